@@ -1,0 +1,46 @@
+"""Exceptions raised by crawlergrip for bad input.
+
+Every error names what was wrong (a field, a key, an object spec) so that the
+command line can print it as one readable line.
+"""
+
+from __future__ import annotations
+
+__all__ = ["CrawlergripError", "DesignError", "UnknownKeyError"]
+
+
+class CrawlergripError(ValueError):
+    """Base class of every input error crawlergrip raises on purpose."""
+
+
+class DesignError(CrawlergripError):
+    """A design parameter is missing, not finite or outside its bound.
+
+    Attributes
+    ----------
+    field : str
+        Name of the offending field (e.g. ``"r_I"``).
+    value : float
+        The value that was given, in SI units.
+    bound : str
+        The bound it violates, written out (e.g. ``"r_I <= R_I - delta = 0.007 m"``).
+    """
+
+    def __init__(self, field: str, value: object, bound: str):
+        self.field = field
+        self.value = value
+        self.bound = bound
+        super().__init__(f"{field}={value!r} violates {bound}")
+
+
+class UnknownKeyError(CrawlergripError, KeyError):
+    """A key or name that crawlergrip does not know; the message lists the valid ones."""
+
+    def __init__(self, what: str, key: object, valid: list[str] | tuple[str, ...]):
+        self.what = what
+        self.key = key
+        self.valid = tuple(valid)
+        super().__init__(f"unknown {what} {key!r}; valid: {', '.join(self.valid)}")
+
+    def __str__(self) -> str:  # KeyError would otherwise repr() the message
+        return self.args[0]
