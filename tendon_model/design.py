@@ -146,6 +146,8 @@ class GripperDesign:
                     raise DesignError(f.name, v, "must be a bool")
                 object.__setattr__(self, f.name, bool(v))
                 continue
+            if isinstance(v, (bool, np.bool_)):  # float(True) would pass silently as 1.0
+                raise DesignError(f.name, v, "must be a real number")
             try:
                 fv = float(v)
             except (TypeError, ValueError):
@@ -198,7 +200,7 @@ class GripperDesign:
         x = np.asarray(x, dtype=float).reshape(-1)
         if x.shape != (8,):
             raise DesignError("x", x.shape, "must have 8 entries (l_D, l_P, l_M, r_I, R_I, R_M, k_s, T_pt)")
-        return cls.from_dict({**dict(zip(OPTIMIZED, x.tolist())), **constants})
+        return cls.from_dict({**dict(zip(OPTIMIZED, x.tolist(), strict=True)), **constants})
 
     # -- conversions ------------------------------------------------------------
     def to_vector(self) -> np.ndarray:
@@ -439,7 +441,7 @@ class DesignSpace:
     def bounds_mm(self) -> list[tuple[str, float, float, str]]:
         """Rows (name, lower, upper, unit) in the mm convention, for tables."""
         rows = []
-        for n, lo, hi in zip(self.names, self.lower, self.upper):
+        for n, lo, hi in zip(self.names, self.lower, self.upper, strict=True):
             s = 1e3 if n in MM_FIELDS else (1e-3 if n in N_PER_MM_FIELDS else 1.0)
             u = "mm" if n in MM_FIELDS else ("N/mm" if n in N_PER_MM_FIELDS else "N")
             rows.append((n, lo * s, hi * s, u))
@@ -503,7 +505,7 @@ class DesignSpace:
         """Readable list of the Table I bounds a design violates (empty when inside)."""
         x = design.to_vector()
         out = []
-        for n, v, lo, hi in zip(self.names, x, self.lower, self.upper):
+        for n, v, lo, hi in zip(self.names, x, self.lower, self.upper, strict=True):
             if n == "r_I":
                 hi = self.r_I_upper(design.R_I)
             if v < lo - 1e-12 or v > hi + 1e-12:
@@ -574,10 +576,26 @@ class DesignBatch:
         self._n = n
 
     def __getattr__(self, name: str) -> Any:
+        # Private and dunder names never come from the field table: pickle and
+        # copy probe for e.g. __setstate__ before _data exists, and looking up
+        # _data here would recurse.
+        if name.startswith("_"):
+            raise AttributeError(name)
         try:
             return self._data[name]
         except KeyError:
             raise AttributeError(name) from None
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"data": self._data, "n": self._n}
+
+    def __setstate__(self, state: Mapping[str, Any]) -> None:
+        data = dict(state["data"])
+        for v in data.values():
+            if isinstance(v, np.ndarray):
+                v.setflags(write=False)
+        self._data = data
+        self._n = int(state["n"])
 
     def __len__(self) -> int:
         return self._n

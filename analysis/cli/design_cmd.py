@@ -1,0 +1,160 @@
+"""``crawlergrip design``: show a design with its derived quantities, or check a design file.
+
+``crawlergrip design show [--design paper|FILE] [--json]`` prints the design
+in the mm convention, whether it lies in the paper's design space, and the
+quantities that follow from it (moment arms, mode-switch tensions, initial
+aperture). ``crawlergrip design check FILE`` validates a file: exit 0 with
+``ok: ...``, or exit 2 with one line naming the problem.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from tendon_model.compiled import actuation_from_tensions
+from tendon_model.design import DESIGN_SPACE, GripperDesign, load_design, named_design
+from tendon_model.kinematics import aperture, initial_pose
+
+__all__ = ["register", "derived_quantities"]
+
+
+def derived_quantities(design: GripperDesign) -> dict[str, dict[str, Any]]:
+    """Quantities that follow from a design, each with a value, a unit and an explaining label.
+
+    Moment arms are read from the compiled eq. 1 (torque per newton of
+    tension) at the initial pose, so they are the model's own numbers.
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design.
+
+    Returns
+    -------
+    dict
+        Name -> ``{"value": float, "unit": str, "label": str}``; lengths in mm, tensions in N.
+    """
+    q0 = initial_pose(design)
+    per_Tm = actuation_from_tensions(design, q0, 1.0, 0.0)
+    per_Ts = actuation_from_tensions(design, q0, 0.0, 1.0)
+    s = math.sqrt(1 + math.sin(design.theta_ofs))
+    mm = 1e3
+    return {
+        "r_M": {"value": design.r_M * mm, "unit": "mm", "label": "MP pulley radius r_M = R_M - delta"},
+        "arm_MP1": {
+            "value": per_Tm[0] * mm,
+            "unit": "mm",
+            "label": "finger 1 MP arm at extension, R_M + r_M (direct run + pulley)",
+        },
+        "arm_IP1": {
+            "value": per_Tm[1] * mm,
+            "unit": "mm",
+            "label": f"finger 1 IP arm at the initial pose, R_I*sqrt(1+sin theta_ofs) - r_I "
+            f"(sqrt(...) = {s:.4f})",
+        },
+        "arm_MP2_Tm": {
+            "value": per_Tm[2] * mm,
+            "unit": "mm",
+            "label": "finger 2 MP arm of T_m at extension, R_M (direct run)",
+        },
+        "arm_IP2_Tm": {
+            "value": per_Tm[3] * mm,
+            "unit": "mm",
+            "label": "finger 2 IP arm of T_m at the initial pose, R_I*sqrt(1+sin theta_ofs)",
+        },
+        "arm_MP2_Ts": {"value": per_Ts[2] * mm, "unit": "mm", "label": "finger 2 MP arm of T_s, +r_M"},
+        "arm_IP2_Ts": {"value": per_Ts[3] * mm, "unit": "mm", "label": "finger 2 IP arm of T_s, -r_I"},
+        "T_switch_ab": {
+            "value": design.T_pt,
+            "unit": "N",
+            "label": "T_m at which the slider starts to move (mode a -> b), unloaded crawler: T_pt",
+        },
+        "T_switch_bc": {
+            "value": design.T_pt + design.k_s * design.x_max,
+            "unit": "N",
+            "label": "T_m at which the slider reaches its end (mode b -> c): T_pt + k_s*x_max",
+        },
+        "reaches_mode_c": {
+            "value": float(design.T_pt + design.k_s * design.x_max <= design.T_max),
+            "unit": "bool",
+            "label": "mode c is reached within T_max (1 = yes)",
+        },
+        "initial_aperture": {
+            "value": float(aperture(design, q0)) * mm,
+            "unit": "mm",
+            "label": "gap between the DP inner faces at the start, l_M + 2 l_P cos(pi/6) - t",
+        },
+        "x_ofs": {
+            "value": -design.r_I * design.theta_ofs * mm,
+            "unit": "mm",
+            "label": "slider offset x_ofs = -r_I*theta_ofs (x_t = 0 at the start)",
+        },
+    }
+
+
+def _show(args: argparse.Namespace) -> int:
+    design = named_design(args.design)
+    violations = DESIGN_SPACE.violations(design)
+    derived = derived_quantities(design)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "source": str(args.design),
+                    "design_mm": design.to_mm(),
+                    "in_design_space": not violations,
+                    "violations": violations,
+                    "derived": derived,
+                },
+                indent=2,
+            )
+        )
+        return 0
+    print(f"design: {args.design}   (lengths mm, k_s and K N/mm, forces N, angles rad)")
+    width = max(len(k) for k in design.to_mm())
+    for k, v in design.to_mm().items():
+        vs = f"{v:.6g}" if isinstance(v, float) else str(v)
+        print(f"  {k:<{width}}  {vs}")
+    if violations:
+        print("inside the paper's design space (Table I): no; " + "; ".join(violations))
+    else:
+        print("inside the paper's design space (Table I): yes")
+    print("derived:")
+    for k, d in derived.items():
+        print(f"  {k:<16} {np.round(d['value'], 4):>10g} {d['unit']:<4}  {d['label']}")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    design = load_design(args.file)
+    violations = DESIGN_SPACE.violations(design)
+    where = (
+        "inside the paper's design space"
+        if not violations
+        else ("valid but outside the paper's design space: " + "; ".join(violations))
+    )
+    print(f"ok: {args.file} is a valid design, {where}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``design`` subcommand and its ``show`` and ``check`` actions."""
+    p = subparsers.add_parser(
+        "design", help="show or check a gripper design", description=__doc__.splitlines()[0]
+    )
+    sub = p.add_subparsers(dest="design_command", metavar="ACTION")
+    sub.required = True
+    show = sub.add_parser("show", help="print a design, its design-space status and derived quantities")
+    show.add_argument(
+        "--design", default="paper", help="'paper' or a .toml/.json design file (default: paper)"
+    )
+    show.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    show.set_defaults(func=_show)
+    check = sub.add_parser("check", help="validate a design file")
+    check.add_argument("file", help="a .toml or .json design file")
+    check.set_defaults(func=_check)

@@ -1,0 +1,541 @@
+"""The compiled hand model: NumPy and CasADi functions generated from :mod:`tendon_model.symbolic`.
+
+Every function here is compiled once from the one symbolic source, with the
+design parameters as *inputs* (so a sweep over designs never recompiles), and
+cached per model variant (the design flags ``literal_mp_spring`` and
+``literal_stopper``; see :class:`tendon_model.symbolic.Variant`).
+
+State and units
+---------------
+``q = (theta_M1, theta_I1, theta_M2, theta_I2, theta_c)`` in rad, rad, rad,
+rad, m; ``dq`` the four joint rates in rad/s; tensions ``T_m`` (motor side)
+and ``T_s`` (slider side) in N. Torques are N m, the crawler force N.
+
+Broadcasting
+------------
+``q`` has shape ``S + (5,)`` (``S`` may be ``()``), ``dq`` shape ``S + (4,)``;
+``T_m`` and ``T_s`` broadcast against ``S``.
+
+* a :class:`~tendon_model.design.GripperDesign` gives results of shape ``S``
+  (plus the trailing component axis, e.g. ``S + (5,)``);
+* a :class:`~tendon_model.design.DesignBatch` of N designs gives results of
+  shape ``(N,) + S``: the outer product, every design at every state.
+
+To pair design ``i`` with state ``i`` instead, pass states of shape
+``(N, 5)`` with a batch and take the diagonal, or loop; the outer product is
+what sweeps need.
+
+CasADi
+------
+:func:`casadi_functions` returns ``casadi.Function`` objects built from the
+same sympy expressions; their design input is the vector
+:func:`design_vector` (the fields of :data:`~tendon_model.symbolic.PARAM_NAMES`
+in that order).
+
+Fast path
+---------
+:func:`scalar_model` substitutes one design's values and compiles plain
+``math`` code for a simulator's per-step loop (no arrays, a few microseconds
+per call).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, NamedTuple
+
+import numpy as np
+import sympy as sp
+
+from . import symbolic as sym
+from .design import DesignBatch, GripperDesign
+from .errors import CrawlergripError, UnknownKeyError
+from .slider import slider_expressions, slider_mode
+from .symbolic import DEFAULT_VARIANT, DQ, PARAM_NAMES, PARAMS, T_M, T_S, Q, Variant
+
+__all__ = [
+    "SliderState",
+    "ScalarModel",
+    "Variant",
+    "variant_of",
+    "design_vector",
+    "actuation_torques",
+    "actuation_from_tensions",
+    "slider_state",
+    "joint_torques",
+    "passive_torques",
+    "design_derivatives",
+    "casadi_functions",
+    "scalar_model",
+    "FUNCTION_SIGNATURES",
+]
+
+Design = GripperDesign | DesignBatch
+
+#: Argument and output order of every compiled function (NumPy and CasADi alike).
+FUNCTION_SIGNATURES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "actuation_from_tensions": (("q", "T_m", "T_s", "p"), ("tau_M1", "tau_I1", "tau_M2", "tau_I2", "tau_c")),
+    "actuation": (("q", "T_m", "p"), ("tau_M1", "tau_I1", "tau_M2", "tau_I2", "tau_c")),
+    "slider": (("q", "p"), ("x_t", "x_s_free", "x_s", "T_s")),
+    "passive": (("q", "dq", "p"), ("tau_M1", "tau_I1", "tau_M2", "tau_I2")),
+    "joint": (("q", "dq", "T_m", "p"), ("tau_M1", "tau_I1", "tau_M2", "tau_I2", "tau_c")),
+}
+
+_VARIANT_FREE = frozenset({"actuation_from_tensions", "actuation", "slider"})
+
+
+class SliderState(NamedTuple):
+    """The slider of eq. 2-6 at a batch of states (arrays of the result shape).
+
+    Attributes
+    ----------
+    x_t : numpy.ndarray
+        Tendon-end displacement implied by the hand state, m.
+    x_s : numpy.ndarray
+        Slider position, clipped to ``[0, x_max]``, m.
+    T_s : numpy.ndarray
+        Slider-side tendon tension, N.
+    mode : numpy.ndarray of str
+        ``"a"`` (slider at rest), ``"b"`` (slider moving, crawler pulls) or
+        ``"c"`` (slider at its end).
+    """
+
+    x_t: np.ndarray
+    x_s: np.ndarray
+    T_s: np.ndarray
+    mode: np.ndarray
+
+
+# --------------------------------------------------------------------------------------
+# symbolic sources
+
+
+@lru_cache(maxsize=16)
+def _exprs(name: str, variant: Variant) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Expr, ...]]:
+    """(flat argument symbols, output expressions) of compiled function ``name``."""
+    if name == "actuation_from_tensions":
+        return (*Q, T_M, T_S, *PARAMS), tuple(sym.actuation_from_tensions_exprs())
+    if name == "actuation":
+        return (*Q, T_M, *PARAMS), tuple(sym.actuation_exprs())
+    if name == "slider":
+        x_t, sl = sym.slider_exprs()
+        return (*Q, *PARAMS), (x_t, sl.x_s_free, sl.x_s, sl.T_s)
+    if name == "passive":
+        return (*Q, *DQ, *PARAMS), tuple(sym.passive_torque_exprs(variant))
+    if name == "joint":
+        return (*Q, *DQ, T_M, *PARAMS), tuple(sym.joint_torque_exprs(variant))
+    if name == "design_derivatives":
+        d = sym.design_derivative_exprs(variant)
+        return (*Q, *DQ, T_M, *PARAMS), tuple(e for n in PARAM_NAMES for e in d[n])
+    raise KeyError(name)
+
+
+def _key(name: str, variant: Variant) -> tuple[str, Variant]:
+    return name, (DEFAULT_VARIANT if name in _VARIANT_FREE else Variant(*variant))
+
+
+@lru_cache(maxsize=32)
+def _numpy_function(name: str, variant: Variant) -> Callable[..., list[Any]]:
+    args, outs = _exprs(name, variant)
+    f = sp.lambdify(args, list(outs), modules="numpy", cse=True)
+    f.__doc__ = (f"Compiled '{name}' (variant {tuple(variant)}). Arguments, in order: "
+                 f"{', '.join(map(str, args))}. Returns a list of {len(outs)} values: "
+                 f"{', '.join(FUNCTION_SIGNATURES.get(name, ((), ('d(joint)/d(param), param-major',)))[1])}.")
+    return f
+
+
+def variant_of(design: Design) -> Variant:
+    """The model variant selected by a design's flags."""
+    if not isinstance(design, (GripperDesign, DesignBatch)):
+        raise CrawlergripError(
+            f"design must be a GripperDesign or a DesignBatch, got {type(design).__name__}"
+        )
+    return Variant(bool(design.literal_mp_spring), bool(design.literal_stopper))
+
+
+def design_vector(design: GripperDesign) -> np.ndarray:
+    """The design's values in :data:`~tendon_model.symbolic.PARAM_NAMES` order (SI), shape (P,).
+
+    This is the ``p`` input of the CasADi functions.
+    """
+    return np.array([getattr(design, n) for n in PARAM_NAMES], dtype=float)
+
+
+def _params(design: Design, state_ndim: int) -> list[Any]:
+    if isinstance(design, GripperDesign):
+        return [getattr(design, n) for n in PARAM_NAMES]
+    if isinstance(design, DesignBatch):
+        return [design.column(n, state_ndim) for n in PARAM_NAMES]
+    raise CrawlergripError(f"design must be a GripperDesign or a DesignBatch, got {type(design).__name__}")
+
+
+def _state(a: Any, n: int, what: str) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    if a.ndim < 1 or a.shape[-1] != n:
+        raise CrawlergripError(f"{what} must have shape (..., {n}), got {a.shape}")
+    return a
+
+
+def _evaluate(
+    name: str, design: Design, arrays: Sequence[np.ndarray], scalars: Sequence[Any], state_ndim: int
+) -> np.ndarray:
+    """Call compiled ``name`` and stack its outputs on a last axis of the broadcast shape."""
+    f = _numpy_function(*_key(name, variant_of(design)))
+    params = _params(design, state_ndim)
+    cols = [a[..., i] for a in arrays for i in range(a.shape[-1])]
+    scalars = [np.asarray(s, dtype=float) for s in scalars]
+    out = f(*cols, *scalars, *params)
+    shape = np.broadcast_shapes(
+        *(np.shape(o) for o in out),
+        *(c.shape for c in cols),
+        *(s.shape for s in scalars),
+        *(np.shape(p) for p in params),
+    )
+    return np.stack([np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out], axis=-1)
+
+
+# --------------------------------------------------------------------------------------
+# public NumPy API
+
+
+def actuation_from_tensions(
+    design: Design, q: np.ndarray, T_m: np.ndarray | float, T_s: np.ndarray | float
+) -> np.ndarray:
+    """Eq. 1 for given tensions: joint actuation torques and crawler force.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    q : array_like, shape S + (5,)
+        States (theta_M1, theta_I1, theta_M2, theta_I2 in rad; theta_c in m).
+    T_m, T_s : array_like or float
+        Motor-side and slider-side tendon tensions, N, broadcasting against ``S``.
+
+    Returns
+    -------
+    numpy.ndarray, shape S + (5,) or (N,) + S + (5,)
+        (tau~_M1, tau~_I1, tau~_M2, tau~_I2) in N m and tau_c in N.
+    """
+    q = _state(q, 5, "q")
+    return _evaluate("actuation_from_tensions", design, [q], [T_m, T_s], q.ndim - 1)
+
+
+def actuation_torques(design: Design, q: np.ndarray, T_m: np.ndarray | float) -> np.ndarray:
+    """Eq. 1 with the slider-side tension ``T_s(q)`` of the slider model (eq. 2-6).
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    q : array_like, shape S + (5,)
+        States, rad and m.
+    T_m : array_like or float
+        Motor-side tendon tension, N, broadcasting against ``S``.
+
+    Returns
+    -------
+    numpy.ndarray, shape S + (5,) or (N,) + S + (5,)
+        (tau~_M1, tau~_I1, tau~_M2, tau~_I2) in N m and tau_c in N.
+    """
+    q = _state(q, 5, "q")
+    return _evaluate("actuation", design, [q], [T_m], q.ndim - 1)
+
+
+def slider_state(design: Design, q: np.ndarray) -> SliderState:
+    """The slider (eq. 2-6) at the given states.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    q : array_like, shape S + (5,)
+        States, rad and m.
+
+    Returns
+    -------
+    SliderState
+        Arrays of shape S (or (N,) + S): ``x_t`` and ``x_s`` in m, ``T_s`` in N, ``mode``.
+    """
+    q = _state(q, 5, "q")
+    out = _evaluate("slider", design, [q], [], q.ndim - 1)
+    x_max = design.x_max if isinstance(design, GripperDesign) else design.column("x_max", q.ndim - 1)
+    return SliderState(out[..., 0], out[..., 2], out[..., 3], slider_mode(out[..., 1], x_max))
+
+
+def passive_torques(design: Design, q: np.ndarray, dq: np.ndarray | None = None) -> np.ndarray:
+    """Springs, parallel-link stopper and damping of eq. 7-10 (no tendon).
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s); its flags select the literal readings.
+    q : array_like, shape S + (5,)
+        States, rad and m (theta_c is ignored).
+    dq : array_like, shape S + (4,), optional
+        Joint rates, rad/s; zero when omitted.
+
+    Returns
+    -------
+    numpy.ndarray, shape S + (4,) or (N,) + S + (4,)
+        (tau_M1, tau_I1, tau_M2, tau_I2), N m.
+    """
+    q = _state(q, 5, "q")
+    dq = np.zeros(q.shape[:-1] + (4,)) if dq is None else _state(dq, 4, "dq")
+    return _evaluate("passive", design, [q, dq], [], q.ndim - 1)
+
+
+def joint_torques(
+    design: Design, q: np.ndarray, dq: np.ndarray | None, T_m: np.ndarray | float
+) -> np.ndarray:
+    """Net joint torques of eq. 9-10 and the crawler force, with ``T_s`` from the slider model.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s); its flags select the literal readings.
+    q : array_like, shape S + (5,)
+        States, rad and m.
+    dq : array_like, shape S + (4,), or None
+        Joint rates, rad/s (None: zero).
+    T_m : array_like or float
+        Motor-side tendon tension, N, broadcasting against ``S``.
+
+    Returns
+    -------
+    numpy.ndarray, shape S + (5,) or (N,) + S + (5,)
+        (tau_M1, tau_I1, tau_M2, tau_I2) in N m, then tau_c in N.
+    """
+    q = _state(q, 5, "q")
+    dq = np.zeros(q.shape[:-1] + (4,)) if dq is None else _state(dq, 4, "dq")
+    return _evaluate("joint", design, [q, dq], [T_m], q.ndim - 1)
+
+
+def design_derivatives(
+    design: Design,
+    q: np.ndarray,
+    T_m: np.ndarray | float,
+    dq: np.ndarray | None = None,
+    names: Sequence[str] | None = None,
+) -> dict[str, np.ndarray]:
+    """Derivatives of :func:`joint_torques` with respect to design parameters (symbolic, compiled).
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    q : array_like, shape S + (5,)
+        States, rad and m.
+    T_m : array_like or float
+        Motor-side tension, N.
+    dq : array_like, shape S + (4,), optional
+        Joint rates, rad/s (zero when omitted).
+    names : sequence of str, optional
+        Parameters to return (default: all of :data:`~tendon_model.symbolic.PARAM_NAMES`).
+        ``R_M`` includes its effect through ``r_M = R_M - delta``.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        For each name, an array like :func:`joint_torques`' result: d(torque)/d(parameter)
+        in (N m or N) per SI unit of the parameter.
+    """
+    names = list(PARAM_NAMES if names is None else names)
+    for n in names:
+        if n not in PARAM_NAMES:
+            raise UnknownKeyError("design parameter", n, PARAM_NAMES)
+    q = _state(q, 5, "q")
+    dq = np.zeros(q.shape[:-1] + (4,)) if dq is None else _state(dq, 4, "dq")
+    out = _evaluate("design_derivatives", design, [q, dq], [T_m], q.ndim - 1)
+    out = out.reshape(out.shape[:-1] + (len(PARAM_NAMES), 5))
+    return {n: out[..., PARAM_NAMES.index(n), :] for n in names}
+
+
+# --------------------------------------------------------------------------------------
+# CasADi
+
+
+def _to_casadi(exprs: Sequence[sp.Expr], env: Mapping[sp.Symbol, Any]) -> list[Any]:
+    """Translate sympy expressions to CasADi SX, sharing common subexpressions."""
+    import casadi as ca
+
+    memo: dict[sp.Basic, Any] = dict(env)
+    unary = {
+        sp.sin: ca.sin,
+        sp.cos: ca.cos,
+        sp.tan: ca.tan,
+        sp.exp: ca.exp,
+        sp.log: ca.log,
+        sp.Abs: ca.fabs,
+        sp.sign: ca.sign,
+    }
+
+    def tr(e: sp.Basic) -> Any:
+        if e in memo:
+            return memo[e]
+        if e.is_Number or e is sp.pi or e is sp.E:
+            r = float(e)
+        elif e is sp.true:
+            r = 1.0
+        elif e is sp.false:
+            r = 0.0
+        elif e.is_Add:
+            r = tr(e.args[0])
+            for a in e.args[1:]:
+                r = r + tr(a)
+        elif e.is_Mul:
+            r = tr(e.args[0])
+            for a in e.args[1:]:
+                r = r * tr(a)
+        elif e.is_Pow:
+            b, x = e.args
+            r = ca.sqrt(tr(b)) if x == sp.S.Half else tr(b) ** tr(x)
+        elif e.func in unary:
+            r = unary[e.func](tr(e.args[0]))
+        elif isinstance(e, sp.Max):
+            r = tr(e.args[0])
+            for a in e.args[1:]:
+                r = ca.fmax(r, tr(a))
+        elif isinstance(e, sp.Min):
+            r = tr(e.args[0])
+            for a in e.args[1:]:
+                r = ca.fmin(r, tr(a))
+        elif isinstance(e, sp.Piecewise):
+            r = tr(e.args[-1][0])
+            if e.args[-1][1] is not sp.true:
+                r = ca.if_else(tr(e.args[-1][1]), r, float("nan"))
+            for val, cond in reversed(e.args[:-1]):
+                r = ca.if_else(tr(cond), tr(val), r)
+        elif isinstance(e, sp.ITE):
+            r = ca.if_else(tr(e.args[0]), tr(e.args[1]), tr(e.args[2]))
+        elif isinstance(e, sp.core.relational.Relational):
+            a, b = tr(e.lhs), tr(e.rhs)
+            r = {"<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b, "==": a == b, "!=": a != b}[e.rel_op]
+        elif isinstance(e, sp.And):
+            r = ca.logic_and(*[tr(a) for a in e.args[:2]]) if len(e.args) == 2 else tr(sp.And(*e.args[:2]))
+        elif isinstance(e, sp.Or):
+            r = ca.logic_or(tr(e.args[0]), tr(sp.Or(*e.args[1:])) if len(e.args) > 2 else tr(e.args[1]))
+        elif isinstance(e, sp.Not):
+            r = ca.logic_not(tr(e.args[0]))
+        else:
+            raise NotImplementedError(f"no CasADi translation for {e.func.__name__}")
+        memo[e] = r
+        return r
+
+    return [tr(e) for e in exprs]
+
+
+@lru_cache(maxsize=8)
+def casadi_functions(variant: Variant | tuple[bool, bool] = DEFAULT_VARIANT) -> dict[str, Any]:
+    """CasADi Functions of the model, built from the same sympy expressions.
+
+    Parameters
+    ----------
+    variant : Variant or (bool, bool)
+        ``(literal_mp_spring, literal_stopper)``; see :func:`variant_of`.
+
+    Returns
+    -------
+    dict of str to casadi.Function
+        Keys and signatures (all inputs dense column vectors; ``p`` is
+        :func:`design_vector`, length ``len(PARAM_NAMES)``):
+
+        * ``"actuation_from_tensions"``: (q[5], T_m, T_s, p) -> tau[5]
+        * ``"actuation"``: (q[5], T_m, p) -> tau[5]
+        * ``"slider"``: (q[5], p) -> [x_t, x_s_free, x_s, T_s] (4)
+        * ``"passive"``: (q[5], dq[4], p) -> tau[4]
+        * ``"joint"``: (q[5], dq[4], T_m, p) -> tau[5]
+
+        Units as in the NumPy functions.
+    """
+    import casadi as ca
+
+    variant = Variant(*variant)
+    qs, dqs = ca.SX.sym("q", 5), ca.SX.sym("dq", 4)
+    Tm, Ts, ps = ca.SX.sym("T_m"), ca.SX.sym("T_s"), ca.SX.sym("p", len(PARAMS))
+    env: dict[sp.Symbol, Any] = {T_M: Tm, T_S: Ts}
+    env.update({s: qs[i] for i, s in enumerate(Q)})
+    env.update({s: dqs[i] for i, s in enumerate(DQ)})
+    env.update({s: ps[i] for i, s in enumerate(PARAMS)})
+    inputs = {"q": qs, "dq": dqs, "T_m": Tm, "T_s": Ts, "p": ps}
+    out = {}
+    for name, (ins, _outs) in FUNCTION_SIGNATURES.items():
+        _, exprs = _exprs(name, variant)
+        res = ca.vertcat(*_to_casadi(exprs, env))
+        out[name] = ca.Function(name, [inputs[i] for i in ins], [res], list(ins), ["out"])
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# scalar fast path
+
+
+@dataclass(frozen=True)
+class ScalarModel:
+    """One design's model as plain-``math`` callables, for a simulator's step loop.
+
+    Attributes
+    ----------
+    design : GripperDesign
+        The design the values were taken from.
+    x_ofs : float
+        Slider offset ``-r_I*theta_ofs``, m.
+    r_M : float
+        MP pulley radius, m.
+    actuation : callable
+        ``actuation(qM1, qI1, qM2, qI2, T_m, T_s) -> (tau_M1, tau_I1, tau_M2, tau_I2, tau_c)``,
+        eq. 1 in N m and N (angles rad, tensions N).
+    passive : callable
+        ``passive(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2) -> (tau_M1, tau_I1, tau_M2, tau_I2)``,
+        N m: the spring branch of ``tau_p`` everywhere (no stopper: the simulator
+        enforces the stop as a constraint), the MP spring and damping.
+    x_t : callable
+        ``x_t(qM2, qI2, theta_c) -> float``, the tendon-end displacement of eq. 2, m.
+    slider : callable
+        ``slider(x_t) -> (x_s, T_s)``: eq. 3-6 for one ``x_t`` (m) -> (m, N).
+    """
+
+    design: GripperDesign
+    x_ofs: float
+    r_M: float
+    actuation: Callable[..., tuple[float, ...]]
+    passive: Callable[..., tuple[float, ...]]
+    x_t: Callable[[float, float, float], float]
+    slider: Callable[[float], tuple[float, float]]
+
+
+def _lambdify_math(args: Sequence[sp.Symbol], exprs: Sequence[sp.Expr], values: Mapping[sp.Symbol, float]):
+    subs = [sp.sympify(e).xreplace(values) for e in exprs]
+    f = sp.lambdify(tuple(args), tuple(subs) if len(subs) > 1 else subs[0], modules="math", cse=True)
+    return f
+
+
+@lru_cache(maxsize=256)
+def scalar_model(design: GripperDesign) -> ScalarModel:
+    """Compile one design's model to plain Python ``math`` code (cached per design).
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design; its ``literal_mp_spring`` flag selects the MP spring reading
+        (``literal_stopper`` has no effect: the fast path has no stopper branch).
+
+    Returns
+    -------
+    ScalarModel
+        Callables with the design's values substituted; see :class:`ScalarModel`.
+    """
+    if not isinstance(design, GripperDesign):
+        raise CrawlergripError(f"scalar_model needs one GripperDesign, got {type(design).__name__}")
+    values = {s: float(getattr(design, n)) for n, s in zip(PARAM_NAMES, PARAMS, strict=True)}
+    variant = variant_of(design)
+    act = _lambdify_math((*Q[:4], T_M, T_S), sym.actuation_from_tensions_exprs(), values)
+    pas = _lambdify_math((*Q[:4], *DQ), sym.passive_torque_exprs(variant, stopper=False), values)
+    x_t = _lambdify_math((Q[2], Q[3], Q[4]), [sym.slider_run_displacement()], values)
+    xs = sp.Symbol("x_t", real=True)
+    sl = slider_expressions(xs, sym.P["K"], sym.P["k_s"], sym.P["T_pt"], sym.P["x_max"])
+    slider = _lambdify_math((xs,), [sl.x_s, sl.T_s], values)
+    x_ofs = float(sym.x_offset().xreplace(values))
+    return ScalarModel(design, x_ofs, design.r_M, act, pas, x_t, slider)

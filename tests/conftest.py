@@ -1,0 +1,25 @@
+"""Shared test configuration.
+
+Hypothesis runs without a deadline (the machines are shared and noisy; speed
+is measured in bench/, not in tests) and with a fixed derandomized profile so
+that CI is reproducible.
+"""
+
+from __future__ import annotations
+
+import os
+
+import matplotlib
+from hypothesis import HealthCheck, settings
+
+matplotlib.use("Agg")
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+settings.register_profile(
+    "default",
+    deadline=None,
+    max_examples=60,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile(os.environ.get("CRAWLERGRIP_HYPOTHESIS_PROFILE", "default"))
