@@ -41,6 +41,7 @@ per call).
 
 from __future__ import annotations
 
+import types
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -506,15 +507,44 @@ class ScalarModel:
     slider: Callable[[float], tuple[float, float]]
 
 
-def _lambdify_math(args: Sequence[sp.Symbol], exprs: Sequence[sp.Expr], values: Mapping[sp.Symbol, float]):
-    subs = [sp.sympify(e).xreplace(values) for e in exprs]
-    f = sp.lambdify(tuple(args), tuple(subs) if len(subs) > 1 else subs[0], modules="math", cse=True)
-    return f
+@lru_cache(maxsize=32)
+def _math_template(name: str, variant: Variant) -> types.FunctionType:
+    """Plain-``math`` code of one scalar function, design parameters left as free names.
+
+    Generated once per (function, variant); :func:`scalar_model` binds a design
+    by giving the code a globals dict holding the parameter values, which costs
+    microseconds instead of a sympy substitution and recompilation per design.
+    """
+    if name == "actuation":
+        args, exprs = (*Q[:4], T_M, T_S), sym.actuation_from_tensions_exprs()
+    elif name == "passive":
+        args, exprs = (*Q[:4], *DQ), sym.passive_torque_exprs(variant, stopper=False)
+    elif name == "x_t":
+        args, exprs = (Q[2], Q[3], Q[4]), [sym.slider_run_displacement()]
+    elif name == "slider":
+        xs = sp.Symbol("x_t", real=True)
+        sl = slider_expressions(xs, sym.P["K"], sym.P["k_s"], sym.P["T_pt"], sym.P["x_max"])
+        args, exprs = (xs,), [sl.x_s, sl.T_s]
+    else:  # pragma: no cover - internal names only
+        raise KeyError(name)
+    exprs = [sp.sympify(e) for e in exprs]
+    free = set().union(*(e.free_symbols for e in exprs)) - set(args)
+    unknown = sorted(str(s) for s in free if s not in set(PARAMS))
+    if unknown:  # pragma: no cover - guards the symbolic source
+        raise RuntimeError(f"scalar {name} has free symbols that are not design parameters: {unknown}")
+    return sp.lambdify(tuple(args), tuple(exprs) if len(exprs) > 1 else exprs[0], modules="math", cse=True)
+
+
+def _bind(template: types.FunctionType, values: Mapping[str, float]) -> types.FunctionType:
+    return types.FunctionType(template.__code__, {**template.__globals__, **values}, template.__name__)
 
 
 @lru_cache(maxsize=256)
 def scalar_model(design: GripperDesign) -> ScalarModel:
-    """Compile one design's model to plain Python ``math`` code (cached per design).
+    """Plain Python ``math`` functions of one design for a simulator's step loop (cached per design).
+
+    The code is generated once per model variant from the symbolic source;
+    binding a design only attaches its parameter values.
 
     Parameters
     ----------
@@ -525,17 +555,13 @@ def scalar_model(design: GripperDesign) -> ScalarModel:
     Returns
     -------
     ScalarModel
-        Callables with the design's values substituted; see :class:`ScalarModel`.
+        Callables with the design's values bound; see :class:`ScalarModel`.
     """
     if not isinstance(design, GripperDesign):
         raise CrawlergripError(f"scalar_model needs one GripperDesign, got {type(design).__name__}")
-    values = {s: float(getattr(design, n)) for n, s in zip(PARAM_NAMES, PARAMS, strict=True)}
+    values = {str(s): float(getattr(design, n)) for n, s in zip(PARAM_NAMES, PARAMS, strict=True)}
     variant = variant_of(design)
-    act = _lambdify_math((*Q[:4], T_M, T_S), sym.actuation_from_tensions_exprs(), values)
-    pas = _lambdify_math((*Q[:4], *DQ), sym.passive_torque_exprs(variant, stopper=False), values)
-    x_t = _lambdify_math((Q[2], Q[3], Q[4]), [sym.slider_run_displacement()], values)
-    xs = sp.Symbol("x_t", real=True)
-    sl = slider_expressions(xs, sym.P["K"], sym.P["k_s"], sym.P["T_pt"], sym.P["x_max"])
-    slider = _lambdify_math((xs,), [sl.x_s, sl.T_s], values)
-    x_ofs = float(sym.x_offset().xreplace(values))
+    act, pas, x_t, slider = (_bind(_math_template(n, variant), values)
+                             for n in ("actuation", "passive", "x_t", "slider"))
+    x_ofs = float(sym.x_offset().xreplace({s: values[str(s)] for s in PARAMS}))
     return ScalarModel(design, x_ofs, design.r_M, act, pas, x_t, slider)
