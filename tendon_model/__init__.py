@@ -84,4 +84,5 @@ __all__ = [
     "save_design",
     "scalar_model",
     "slider_state",
+    "variant_of",
 ]
