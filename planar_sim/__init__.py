@@ -2,4 +2,28 @@
 
 from __future__ import annotations
 
-__all__: list[str] = []
+from .crawler import SliderLaw, belt_update
+from .objects import OBJECT_KINDS, PAPER_OBJECTS, ObjectSpec, paper_objects, parse_object
+from .protocol import DISTURBANCE_KINDS, TrialProtocol
+from .result import OUTCOMES, TRACE_FIELDS, TrialResult
+from .trial import package_versions, run_trial
+from .world import World, build_world
+
+__all__ = [
+    "DISTURBANCE_KINDS",
+    "OBJECT_KINDS",
+    "OUTCOMES",
+    "PAPER_OBJECTS",
+    "TRACE_FIELDS",
+    "ObjectSpec",
+    "SliderLaw",
+    "TrialProtocol",
+    "TrialResult",
+    "World",
+    "belt_update",
+    "build_world",
+    "package_versions",
+    "paper_objects",
+    "parse_object",
+    "run_trial",
+]

@@ -1,0 +1,97 @@
+"""Benchmark: wall time of whole grasp trials at the default protocol, and 1- vs 2-process throughput.
+
+Run ``python bench/bench_sim.py`` (optionally ``--repeats N``). Prints and
+writes ``bench/results/sim.md``: per paper object the steps, the median wall
+time of a trial, steps/s, outcome and lift over 4 seeds; then the throughput
+of the 28 trials (7 objects x 4 seeds) in one process and in two.
+Timings are never asserted in tests.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from planar_sim.objects import PAPER_OBJECTS
+from planar_sim.trial import package_versions, run_trial
+from tendon_model.design import GripperDesign
+
+SEEDS = (0, 1, 2, 3)
+
+
+def _one(job: tuple[str, int]) -> tuple[str, int, float, int, str, float]:
+    obj, seed = job
+    r = run_trial(GripperDesign.paper_optimum(), obj, seed=seed)
+    return obj, seed, r.wall_time, r.steps, r.outcome, r.lift_height
+
+
+def _warm(_: int = 0) -> int:
+    run_trial(GripperDesign.paper_optimum(), "cyl:20", seed=0)
+    return 0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeats", type=int, default=3, help="timed repeats of each trial (default 3)")
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "sim.md"))
+    args = ap.parse_args()
+
+    _warm()
+    rows = []
+    all_times = []
+    for obj in PAPER_OBJECTS:
+        times, steps, outcomes, lifts = [], [], [], []
+        for seed in SEEDS:
+            for _ in range(args.repeats):
+                _, _, wt, n, outc, h = _one((obj, seed))
+                times.append(wt)
+            steps.append(n)
+            outcomes.append(outc)
+            lifts.append(h)
+        all_times += times
+        med = statistics.median(times)
+        n_med = statistics.median(steps)
+        rows.append((obj, n_med, med, n_med / med, ",".join(outcomes), statistics.mean(lifts)))
+
+    jobs = [(o, s) for o in PAPER_OBJECTS for s in SEEDS]
+    t0 = time.perf_counter()
+    for j in jobs:
+        _one(j)
+    t1 = time.perf_counter() - t0
+    with ProcessPoolExecutor(2) as ex:
+        list(ex.map(_warm, range(2)))
+        t0 = time.perf_counter()
+        list(ex.map(_one, jobs))
+        t2 = time.perf_counter() - t0
+
+    lines = [
+        "# Simulation benchmark (paper design, default protocol)",
+        "",
+        f"versions: {package_versions()}; {args.repeats} timed repeats x {len(SEEDS)} seeds per object",
+        "",
+        "| object | steps (median) | median wall / trial (ms) | steps/s | outcomes (seeds 0-3) "
+        "| mean lift (mm) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for obj, n, med, sps, outc, h in rows:
+        lines.append(f"| {obj} | {n:.0f} | {med * 1e3:.1f} | {sps:,.0f} | {outc} | {h * 1e3:.0f} |")
+    lines += [
+        "",
+        f"median over all trials: {statistics.median(all_times) * 1e3:.1f} ms",
+        "",
+        "| processes | 28 trials wall (s) | trials/s | speed-up |",
+        "|---|---|---|---|",
+        f"| 1 | {t1:.2f} | {len(jobs) / t1:.1f} | 1.00 |",
+        f"| 2 | {t2:.2f} | {len(jobs) / t2:.1f} | {t1 / t2:.2f} |",
+        "",
+    ]
+    text = "\n".join(lines)
+    print(text)
+    Path(args.out).write_text(text)
+
+
+if __name__ == "__main__":
+    main()

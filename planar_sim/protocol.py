@@ -1,0 +1,232 @@
+"""The trial protocol: every number that says how one grasp trial is run (SI units).
+
+A :class:`TrialProtocol` is a frozen dataclass validated on construction. Its
+defaults are those of ``docs/simulation.md`` (the project's SPEC, "Trial
+protocol" and "Values the paper does not give"); the world constants that the
+paper leaves open (finger mass, belt inertia and drag, contact frictions) live
+here too, so that a trial is fully described by ``(design, object, protocol, seed)``.
+
+A few fields exist only to let the simulator be checked against the
+quasi-static model (``tests/integration/test_sim_vs_statics.py``):
+``fixed_tension`` (hold one tension instead of the ramp), ``gravity``,
+``lift``, ``static_object``, ``ground`` and ``crawler_blocked``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+from tendon_model.errors import DesignError, UnknownKeyError
+
+__all__ = ["TrialProtocol", "DISTURBANCE_KINDS"]
+
+#: Disturbance laws: ``"proportional"`` (force ``c_F*h``, torque ``c_tau*h``) or
+#: ``"inertial"`` (force ``m*c_a*h``, torque ``I*c_alpha*h``).
+DISTURBANCE_KINDS: tuple[str, ...] = ("proportional", "inertial")
+
+_BOOLS = frozenset({"gravity", "lift", "static_object", "ground", "crawler_blocked", "palm_feedback"})
+_INTS = frozenset({"iterations", "trace_every", "check_every"})
+
+
+@dataclass(frozen=True)
+class TrialProtocol:
+    """How one grasp trial is simulated.
+
+    Parameters
+    ----------
+    dt : float
+        Time step, s (SPEC: 1 ms usable, 2 ms not).
+    iterations : int
+        Pymunk solver iterations per step (10-20).
+    tip_clearance : float
+        Height of the lower fingertip above the ground at the start and during closing, m.
+    palm_clearance : float
+        Gap kept between the palm's underside and the top of a tall object at the start, m.
+        The hand approaches from above and stops at whichever comes first: the
+        tips at ``tip_clearance`` or the palm at ``palm_clearance`` above the object.
+    ramp_time : float
+        Duration of the linear tension ramp 0 -> ``design.T_max``, s.
+    hold_max : float
+        Longest hold at ``T_max`` before lifting, s.
+    settle_speed : float
+        The hold ends early once every joint speed stays below this, rad/s ...
+    settle_time : float
+        ... for this long, s.
+    lift_speed : float
+        Palm lift speed, m/s.
+    lift_cap : float
+        Lift height that ends a trial as a success, m.
+    disturbance : str
+        ``"proportional"`` or ``"inertial"`` (see :data:`DISTURBANCE_KINDS`).
+    c_F : float
+        Force gain of the proportional disturbance, N/m of lift.
+    c_tau : float
+        Torque gain of the proportional disturbance, N m/m of lift.
+    c_a : float
+        Acceleration gain of the inertial disturbance, (m/s^2)/m of lift.
+    c_alpha : float
+        Angular acceleration gain of the inertial disturbance, (rad/s^2)/m of lift.
+    disturbance_period : float
+        The disturbance direction and torque sign are redrawn this often, s.
+    hold_margin : float
+        The object counts as held while it stays within this distance of where
+        it sat in the hand at lift start, m; the score is the largest lift of
+        the object itself while held.
+    fall_margin : float
+        The object has fallen once it moved this far relative to the palm, m.
+    min_hold_height : float
+        A lift score below this means the object was not really lifted (``"dropped"``), m.
+    finger_density : float
+        Effective density of the 3D-printed links, kg/m^3.
+    finger_depth : float
+        Out-of-plane width of the links and palm, m.
+    belt_mass : float
+        Mass of the crawler belt body (a regularisation of the massless belt), kg.
+    belt_drag : float
+        Viscous drag of the belt, N s/m.
+    friction_belt : float
+        Belt-object friction coefficient.
+    friction_finger : float
+        Finger/palm-object friction coefficient.
+    friction_ground : float
+        Ground-object friction coefficient.
+    palm_gain_time : float
+        Time constant of the palm-height feedback during closing, s.
+    max_palm_speed : float
+        Speed limit of the palm feedback, m/s.
+    trace_every : int
+        Steps between trace samples when traces are recorded.
+    check_every : int
+        Steps between fall and validity checks.
+    max_speed : float
+        A body faster than this makes the trial invalid, m/s.
+    max_joint_gap : float
+        A pivot joint stretched more than this makes the trial invalid, m.
+    max_penetration : float
+        The object sunk deeper than this into the ground makes the trial invalid, m.
+    max_stop_violation : float
+        A stopper or MP stop violated by more than this makes the trial invalid, rad.
+    fixed_tension : float or None
+        Validation hook: hold this motor tension (N) from t = 0 instead of the ramp.
+    gravity : bool
+        Validation hook: gravity on (True) or off.
+    lift : bool
+        Validation hook: lift after the hold (True) or end the trial there.
+    static_object : bool
+        Validation hook: the object is a fixed rigid block.
+    ground : bool
+        Validation hook: include the ground.
+    crawler_blocked : bool
+        Validation hook: lock the belt to its finger (theta_c fixed).
+    palm_feedback : bool
+        Validation hook: palm-height feedback during closing (False: the palm stays put).
+    """
+
+    dt: float = 1e-3
+    iterations: int = 20
+    tip_clearance: float = 1e-3
+    palm_clearance: float = 1e-3
+    ramp_time: float = 1.0
+    hold_max: float = 0.5
+    settle_speed: float = 0.05
+    settle_time: float = 0.05
+    lift_speed: float = 0.5
+    lift_cap: float = 3.0
+    disturbance: str = "proportional"
+    c_F: float = 40.0
+    c_tau: float = 1.0
+    c_a: float = 400.0
+    c_alpha: float = 4000.0
+    disturbance_period: float = 0.1
+    hold_margin: float = 0.010
+    fall_margin: float = 0.025
+    min_hold_height: float = 0.005
+    finger_density: float = 600.0
+    finger_depth: float = 0.030
+    belt_mass: float = 0.005
+    belt_drag: float = 0.5
+    friction_belt: float = 1.0
+    friction_finger: float = 0.5
+    friction_ground: float = 0.5
+    palm_gain_time: float = 0.005
+    max_palm_speed: float = 1.0
+    trace_every: int = 10
+    check_every: int = 10
+    max_speed: float = 20.0
+    max_joint_gap: float = 0.005
+    max_penetration: float = 0.004
+    max_stop_violation: float = 0.2
+    fixed_tension: float | None = None
+    gravity: bool = True
+    lift: bool = True
+    static_object: bool = False
+    ground: bool = True
+    crawler_blocked: bool = False
+    palm_feedback: bool = True
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name in _BOOLS:
+                if not isinstance(v, bool):
+                    raise DesignError(f.name, v, "must be a bool")
+            elif f.name in _INTS:
+                if isinstance(v, bool) or not isinstance(v, int):
+                    raise DesignError(f.name, v, "must be an int")
+            elif f.name == "disturbance":
+                if v not in DISTURBANCE_KINDS:
+                    raise UnknownKeyError("disturbance kind", v, DISTURBANCE_KINDS)
+            elif f.name == "fixed_tension":
+                if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                    raise DesignError(f.name, v, "must be None or a finite tension >= 0 N")
+            else:
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise DesignError(f.name, v, "must be a finite real number")
+                object.__setattr__(self, f.name, float(v))
+        self._check_bounds()
+
+    def _check_bounds(self) -> None:
+        def need(name: str, ok: bool, bound: str) -> None:
+            if not ok:
+                raise DesignError(name, getattr(self, name), bound)
+
+        need("dt", 1e-5 <= self.dt <= 5e-3, "1e-5 s <= dt <= 5e-3 s")
+        need("iterations", 1 <= self.iterations <= 200, "1 <= iterations <= 200")
+        for name in ("ramp_time", "lift_speed", "lift_cap", "disturbance_period", "hold_margin",
+                     "fall_margin", "finger_density", "finger_depth", "belt_mass", "palm_gain_time",
+                     "max_palm_speed", "max_speed", "max_joint_gap", "max_penetration",
+                     "max_stop_violation", "settle_speed"):
+            need(name, getattr(self, name) > 0, f"{name} > 0")
+        for name in ("tip_clearance", "palm_clearance", "hold_max", "settle_time", "c_F", "c_tau", "c_a",
+                     "c_alpha", "min_hold_height", "belt_drag", "friction_belt", "friction_finger",
+                     "friction_ground"):
+            need(name, getattr(self, name) >= 0, f"{name} >= 0")
+        need("fall_margin", self.fall_margin >= self.hold_margin, "fall_margin >= hold_margin")
+        need("palm_gain_time", self.palm_gain_time >= self.dt, "palm_gain_time >= dt")
+        need("trace_every", self.trace_every >= 1, "trace_every >= 1")
+        need("check_every", self.check_every >= 1, "check_every >= 1")
+        need("friction_belt", self.friction_belt <= 10, "friction_belt <= 10")
+
+    def replace(self, **changes: Any) -> TrialProtocol:
+        """A copy with some fields changed, validated again; unknown fields raise."""
+        names = [f.name for f in fields(self)]
+        for k in changes:
+            if k not in names:
+                raise UnknownKeyError("protocol field", k, names)
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """All fields as a dict (SI)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> TrialProtocol:
+        """Build a protocol from a mapping of field names; unknown keys raise."""
+        names = [f.name for f in fields(cls)]
+        for k in d:
+            if k not in names:
+                raise UnknownKeyError("protocol field", k, names)
+        return cls(**d)

@@ -1,0 +1,171 @@
+"""The result of one grasp trial: score, outcome, what happened when, optional traces.
+
+A :class:`TrialResult` is plain data (SI units) that serialises to JSON and
+knows how to draw itself (:meth:`TrialResult.filmstrip`,
+:meth:`TrialResult.animate`, both in :mod:`planar_sim.render`, the only module
+that imports matplotlib).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["TrialResult", "OUTCOMES", "TRACE_FIELDS"]
+
+#: How a trial can end. ``power``: held, touching a PP or the palm at lift start;
+#: ``pinch``: held by the DPs only; ``ejected``: the closing pushed the object out
+#: of the hand; ``dropped``: touched by the fingers but not lifted; ``invalid``:
+#: the simulation became unphysical (never scored).
+OUTCOMES: tuple[str, ...] = ("power", "pinch", "ejected", "dropped", "invalid")
+
+#: Columns of the traces, in order (SI: s, rad, m, N).
+TRACE_FIELDS: tuple[str, ...] = (
+    "t", "theta_M1", "theta_I1", "theta_M2", "theta_I2", "theta_c", "x_s", "T_m", "T_s",
+    "y_palm", "obj_x", "obj_y", "obj_angle", "mode",
+)
+
+
+@dataclass
+class TrialResult:
+    """What one trial produced.
+
+    Attributes
+    ----------
+    lift_height : float
+        Score: the largest height the object itself was lifted while held, m (0 for
+        ``ejected``/``dropped``/``invalid``; capped at the protocol's lift cap).
+    outcome : str
+        One of :data:`OUTCOMES`.
+    invalid_reason : str
+        Why the trial is invalid ("" otherwise).
+    ended_by : str
+        ``"cap"``, ``"fell"`` (moved ``fall_margin`` relative to the palm),
+        ``"ground"`` (touched the ground again), ``"no_lift"`` (protocol without
+        lift), ``"not_grasped"`` or ``"invalid"``.
+    mode_times : dict
+        First time (s) each slider mode ``"b"`` and ``"c"`` was reached (absent if never).
+    mode_switches : list of (float, str, str)
+        Every change of the slider mode (time s, from, to), at most 64 kept.
+    slider_travel : float
+        Largest slider position reached, m.
+    crawler_travel : float
+        Belt displacement over the trial, ``theta_c`` at the end, m.
+    contacts : list of str
+        Hand parts touching the object at the end of closing (lift start):
+        ``palm``, ``PP1``, ``DP1``, ``PP2``, ``DP2``, ``belt``.
+    contact_forces : dict
+        Normal force of each touching part at the end of closing, N.
+    closing_time : float
+        Time at which the lift started (end of ramp and hold), s.
+    steps : int
+        Time steps simulated.
+    seed : int
+    dt : float
+        s.
+    iterations : int
+    versions : dict
+        Package versions.
+    wall_time : float
+        Wall-clock time of the trial, s (the only field that varies between identical runs).
+    design : dict
+        The design's fields (SI).
+    object : dict
+        The object's fields (SI).
+    protocol : dict
+        The protocol's fields (SI).
+    traces : dict of numpy.ndarray or None
+        Time series (columns :data:`TRACE_FIELDS`) sampled every ``trace_every`` steps.
+    """
+
+    lift_height: float
+    outcome: str
+    invalid_reason: str = ""
+    ended_by: str = ""
+    mode_times: dict = field(default_factory=dict)
+    mode_switches: list = field(default_factory=list)
+    slider_travel: float = 0.0
+    crawler_travel: float = 0.0
+    contacts: list = field(default_factory=list)
+    contact_forces: dict = field(default_factory=dict)
+    closing_time: float = 0.0
+    steps: int = 0
+    seed: int = 0
+    dt: float = 0.0
+    iterations: int = 0
+    versions: dict = field(default_factory=dict)
+    wall_time: float = 0.0
+    design: dict = field(default_factory=dict)
+    object: dict = field(default_factory=dict)
+    protocol: dict = field(default_factory=dict)
+    traces: dict | None = None
+
+    @property
+    def valid(self) -> bool:
+        """False for an invalid trial."""
+        return self.outcome != "invalid"
+
+    @property
+    def power_grasp(self) -> bool:
+        """True when the trial ended in a power grasp."""
+        return self.outcome == "power"
+
+    def to_dict(self, traces: bool = True) -> dict[str, Any]:
+        """A JSON-ready dict; traces as lists (or None with ``traces=False``)."""
+        d = {f.name: copy.deepcopy(getattr(self, f.name)) for f in fields(self) if f.name != "traces"}
+        d["mode_switches"] = [list(m) for m in self.mode_switches]
+        d["traces"] = None
+        if traces and self.traces is not None:
+            d["traces"] = {k: np.asarray(v).tolist() for k, v in self.traces.items()}
+        return d
+
+    def to_json(self, path: str | Path | None = None, traces: bool = False, indent: int | None = 2) -> str:
+        """JSON text of :meth:`to_dict`; also written to ``path`` when given."""
+        text = json.dumps(self.to_dict(traces=traces), indent=indent, sort_keys=True)
+        if path is not None:
+            Path(path).write_text(text + "\n")
+        return text
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> TrialResult:
+        """Inverse of :meth:`to_dict`."""
+        d = dict(d)
+        if d.get("traces") is not None:
+            tr = {}
+            for k, v in d["traces"].items():
+                tr[k] = np.asarray(v, dtype=str if k == "mode" else float)
+            d["traces"] = tr
+        d["mode_switches"] = [tuple(m) for m in d.get("mode_switches", [])]
+        return cls(**d)
+
+    def fingerprint(self) -> dict[str, Any]:
+        """Everything except the wall time: equal for identical inputs, bit for bit."""
+        d = self.to_dict(traces=True)
+        d.pop("wall_time")
+        return d
+
+    def summary(self) -> str:
+        """One readable line (mm)."""
+        s = (f"{self.object.get('spec', '?')}: {self.outcome}, lift {self.lift_height * 1e3:.0f} mm "
+             f"({self.ended_by}); slider {self.slider_travel * 1e3:.1f} mm, crawler "
+             f"{self.crawler_travel * 1e3:.1f} mm; contacts {','.join(self.contacts) or '-'}")
+        if self.invalid_reason:
+            s += f"; invalid: {self.invalid_reason}"
+        return s
+
+    def filmstrip(self, path: str | Path, n_frames: int = 6, **kw: Any) -> Path:
+        """Draw a row of frames of the trial to ``path`` (PNG, PDF, SVG); needs traces."""
+        from .render import filmstrip
+
+        return filmstrip(self, path, n_frames=n_frames, **kw)
+
+    def animate(self, path: str | Path, fps: int = 25, **kw: Any) -> Path:
+        """Write an animation (GIF; MP4 when the suffix is .mp4 and ffmpeg exists); needs traces."""
+        from .render import animate
+
+        return animate(self, path, fps=fps, **kw)

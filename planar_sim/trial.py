@@ -1,0 +1,418 @@
+"""One whole grasp trial: place, close with the tension ramp, hold, lift under disturbance.
+
+:func:`run_trial` follows the paper's section IV-B as fixed by the project's
+protocol (:class:`~planar_sim.protocol.TrialProtocol`):
+
+1. The object rests on the ground centred under the palm; the hand is wide
+   open with its lower fingertip ``tip_clearance`` above the ground (or its
+   palm just above a tall object).
+2. The motor tension ramps linearly from 0 to ``T_max``; the palm rises with
+   feedback on the lower fingertip so the tips keep their height (it never
+   moves down).
+3. Hold at ``T_max`` until the joints settle (at most ``hold_max``), then lift
+   the palm at ``lift_speed`` while a force and a torque proportional to the
+   lift height push the object's centre, redrawn every ``disturbance_period``.
+4. The trial ends when the object moved ``fall_margin`` relative to the palm,
+   touched the ground again, or the lift reached ``lift_cap``.
+
+Every step the joint torques are those of :func:`tendon_model.compiled.scalar_model`
+(eq. 1 for the tendon, the spring branch of eq. 7-10 and the damping), with
+the joint angles and rates read from the bodies; the stops are constraints
+(:mod:`planar_sim.hand`); the belt and slider are integrated as in
+:mod:`planar_sim.crawler`.
+
+The loop is written for speed (SPEC: Python attribute access dominates the
+step cost): bound methods and constants are cached in locals, only the
+quantities needed are read, and the checks run every ``check_every`` steps.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import math
+import platform
+import time
+from typing import Any
+
+import numpy as np
+import pymunk
+
+from tendon_model.compiled import scalar_model
+from tendon_model.design import GripperDesign, named_design
+
+from .crawler import SliderLaw, belt_update
+from .objects import ObjectSpec, parse_object
+from .protocol import TrialProtocol
+from .result import TRACE_FIELDS, TrialResult
+from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, World, build_world
+
+__all__ = ["run_trial", "package_versions"]
+
+_MODE_OF_PIECE = ("a", "a", "b", "c")
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python, Pymunk, NumPy and crawlergrip."""
+    try:
+        cg = importlib.metadata.version("crawlergrip")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - not installed
+        cg = "unknown"
+    return {"python": platform.python_version(), "pymunk": pymunk.version, "numpy": np.__version__,
+            "crawlergrip": cg}
+
+
+def _as_design(design: GripperDesign | str) -> GripperDesign:
+    return design if isinstance(design, GripperDesign) else named_design(design)
+
+
+def _contacts(world: World) -> tuple[list[str], dict[str, float]]:
+    """Hand parts touching the object now and their normal forces (N), sorted by name."""
+    links = world.hand.shape_link
+    forces: dict[str, float] = {}
+    dt = world.space.current_time_step or 1.0
+
+    def visit(arb: pymunk.Arbiter) -> None:
+        a, b = arb.shapes
+        other = b if a is world.shape else a
+        name = links.get(other)
+        if name is None:
+            return
+        n = arb.normal
+        j = arb.total_impulse
+        f = abs(j.x * n.x + j.y * n.y) / dt / NEWTON
+        forces[name] = forces.get(name, 0.0) + f
+
+    world.body.each_arbiter(visit)
+    names = sorted(forces)
+    return names, {k: forces[k] for k in names}
+
+
+def run_trial(design: GripperDesign | str, obj: ObjectSpec | str, protocol: TrialProtocol | None = None,
+              seed: int = 0, trace: bool = False) -> TrialResult:
+    """Simulate one grasp trial.
+
+    Parameters
+    ----------
+    design : GripperDesign or str
+        The hand (SI), or a name/path for :func:`tendon_model.design.named_design`.
+    obj : ObjectSpec or str
+        The object, or a spec string (``"box:50x10"``, ``"cyl:20"``, ``"poly:..."``, mm).
+    protocol : TrialProtocol, optional
+        How the trial runs (default: ``TrialProtocol()``).
+    seed : int
+        Seed of the disturbance (numpy Generator). Same inputs, same result, bit for bit.
+    trace : bool
+        Record time series (every ``protocol.trace_every`` steps) for plots and animations.
+
+    Returns
+    -------
+    TrialResult
+    """
+    wall0 = time.perf_counter()
+    design = _as_design(design)
+    obj = parse_object(obj)
+    P = protocol if protocol is not None else TrialProtocol()
+    if not isinstance(P, TrialProtocol):
+        raise TypeError(f"protocol must be a TrialProtocol, got {type(P).__name__}")
+    seed = int(seed)
+    model = scalar_model(design)
+    law = SliderLaw.from_design(design)
+    world = build_world(design, obj, P)
+    out = _simulate(design, obj, P, seed, trace, model, law, world)
+    out.wall_time = time.perf_counter() - wall0
+    return out
+
+
+def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: int, trace: bool,
+              model: Any, law: SliderLaw, world: World) -> TrialResult:
+    hand = world.hand
+    space = world.space
+    step = space.step
+    pp1, dp1, pp2, dp2, belt, palm = hand.pp1, hand.dp1, hand.pp2, hand.dp2, hand.belt, hand.palm
+    ob = world.body
+    oshape = world.shape
+    act = model.actuation
+    pas = model.passive
+    x_t_of = model.x_t
+    sin, cos = math.sin, math.cos
+
+    dt = P.dt
+    n_ramp = int(round(P.ramp_time / dt))
+    n_hold_max = int(round(P.hold_max / dt))
+    n_settle = max(1, int(round(P.settle_time / dt)))
+    T_max = design.T_max
+    fixed = P.fixed_tension
+    th = design.theta_ofs
+    c1 = th - math.pi / 2          # alpha_P1 = c1 - theta_M1
+    c2 = 1.5 * math.pi - th        # alpha_P2 = c2 + theta_M2
+    ctip = hand.tip_centre         # mm from the IP
+    rho = design.tip_radius * MM
+    s0 = hand.belt_offset
+    blocked = P.crawler_blocked
+    m_b = P.belt_mass
+    b_c = P.belt_drag
+    mg_b = m_b * GRAVITY if P.gravity else 0.0
+    feedback = P.palm_feedback
+    tip_target = world.tip_target * MM
+    k_fb = 1.0 / P.palm_gain_time
+    v_fb_max = P.max_palm_speed * MM
+    check_every = P.check_every
+    trace_every = P.trace_every
+    settle = P.settle_speed
+
+    # Disturbance draws, made up front from the seeded generator (one per period of the longest lift).
+    rng = np.random.default_rng(seed)
+    n_draw = int(math.ceil(P.lift_cap / P.lift_speed / P.disturbance_period)) + 2
+    d_angle = rng.uniform(0.0, 2.0 * math.pi, n_draw).tolist()
+    d_sign = np.where(rng.random(n_draw) < 0.5, -1.0, 1.0).tolist()
+    if P.disturbance == "proportional":
+        gF, gT = P.c_F, P.c_tau
+    else:
+        gF = obj.mass * P.c_a
+        gT = ob.moment / (KG * MM * MM) * P.c_alpha if not P.static_object else 0.0
+    n_per_draw = max(1, int(round(P.disturbance_period / dt)))
+
+    theta_c = 0.0
+    v_belt = 0.0
+    T_s = 0.0
+    piece = 0
+    mode = "a"
+    mode_times: dict[str, float] = {}
+    switches: list[tuple[float, str, str]] = []
+    x_s_max = 0.0
+    y_palm = world.y_palm0 * MM
+    phase = 0          # 0 closing, 1 hold, 2 lift, 3 done
+    n_quiet = 0
+    k = 0
+    k_phase = 0
+    invalid = ""
+    ended_by = ""
+    score = 0.0
+    contacts: list[str] = []
+    forces: dict[str, float] = {}
+    closing_time = 0.0
+    y_lift0 = 0.0
+    rel0x = rel0y = 0.0
+    obj_y0 = 0.0
+    left_ground = False
+    rows: list[tuple] = []
+    fxd = fyd = tqd = 0.0
+    n_lift_max = int(math.ceil(P.lift_cap / P.lift_speed / dt)) + 1
+    v_lift = P.lift_speed * MM
+    max_v = P.max_speed * MM
+    max_gap = P.max_joint_gap * MM
+    max_pen = P.max_penetration * MM
+    stop_tol = P.max_stop_violation
+    fall2 = (P.fall_margin * MM) ** 2
+    hold2 = (P.hold_margin * MM) ** 2
+    pivots = hand.pivots
+    T_m = 0.0
+
+    while phase < 3:
+        aP1 = pp1.angle
+        aD1 = dp1.angle
+        aP2 = pp2.angle
+        aD2 = dp2.angle
+        wP1 = pp1.angular_velocity
+        wD1 = dp1.angular_velocity
+        wP2 = pp2.angular_velocity
+        wD2 = dp2.angular_velocity
+        qM1 = c1 - aP1
+        qI1 = aP1 - aD1
+        qM2 = aP2 - c2
+        qI2 = aD2 - aP2
+        dqM1 = -wP1
+        dqI1 = wP1 - wD1
+        dqM2 = wP2
+        dqI2 = wD2 - wP2
+
+        if phase == 0:
+            T_m = fixed if fixed is not None else T_max * (k / n_ramp if k < n_ramp else 1.0)
+
+        # Belt: add this step's slide to theta_c and put the belt body back on its place.
+        cd = cos(aD2)
+        sd = sin(aD2)
+        p2x, p2y = dp2.position
+        if blocked:
+            x0 = x_t_of(qM2, qI2, theta_c)
+            xn = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
+            piece = law.piece(xn)
+            T_s = law.slopes[piece] * xn + law.offsets[piece]
+        else:
+            bx, by = belt.position
+            nx = p2x + s0 * cd
+            ny = p2y + s0 * sd
+            theta_c -= ((bx - nx) * cd + (by - ny) * sd) * 1e-3
+            belt.position = (nx, ny)
+            vbx, vby = belt.velocity
+            vdx, vdy = dp2.velocity
+            # Both centres lie on the DP axis, so the DP's turning adds nothing along it.
+            v_belt = -((vbx - vdx) * cd + (vby - vdy) * sd) * 1e-3
+            # Pymunk moves positions with the current velocities before it applies this
+            # step's forces, so the belt force acts on x_t two position updates ahead.
+            x0 = x_t_of(qM2, qI2, theta_c)
+            x1 = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
+            w = (x1 - x0) / dt
+            v_new, T_s, piece = belt_update(law, x1 + dt * v_belt, v_belt, w, T_m, m_b, b_c, dt)
+            F = (m_b * (v_new - v_belt) / dt - mg_b * sd) * NEWTON
+            fx = -F * cd
+            fy = -F * sd
+            belt.force = (fx, fy)
+            dp2.force = (-fx, -fy)
+
+        tM1, tI1, tM2, tI2, _tc = act(qM1, qI1, qM2, qI2, T_m, T_s)
+        pM1, pI1, pM2, pI2 = pas(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2)
+        QM1 = tM1 + pM1
+        QI1 = tI1 + pI1
+        QM2 = tM2 + pM2
+        QI2 = tI2 + pI2
+        pp1.torque = (QI1 - QM1) * NEWTON_METRE
+        dp1.torque = -QI1 * NEWTON_METRE
+        pp2.torque = (QM2 - QI2) * NEWTON_METRE
+        dp2.torque = QI2 * NEWTON_METRE
+
+        if piece != 1 and _MODE_OF_PIECE[piece] != mode:
+            new = _MODE_OF_PIECE[piece]
+            if new not in mode_times:
+                mode_times[new] = k * dt
+            if new == "c":
+                x_s_max = law.x_max
+            if len(switches) < 64:
+                switches.append((k * dt, mode, new))
+            mode = new
+
+        if phase < 2:
+            if feedback:
+                low = min(dp1.position.y + ctip * sin(aD1), p2y + ctip * sd) - rho
+                v = (tip_target - low) * k_fb
+                v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
+                palm.velocity = (0.0, v)
+                y_palm += v * dt
+        else:
+            j = (k - k_phase) // n_per_draw
+            if (k - k_phase) % n_per_draw == 0:
+                h_m = (y_palm - y_lift0) * 1e-3
+                a = d_angle[j]
+                fxd = gF * cos(a) * NEWTON
+                fyd = gF * sin(a) * NEWTON
+                tqd = gT * d_sign[j] * NEWTON_METRE
+            h_m = (y_palm - y_lift0) * 1e-3
+            if not P.static_object:
+                ob.force = (fxd * h_m, fyd * h_m)
+                ob.torque = tqd * h_m
+            y_palm += v_lift * dt
+
+        step(dt)
+        k += 1
+
+        if phase == 1:
+            if (abs(dqM1) < settle and abs(dqI1) < settle and abs(dqM2) < settle and abs(dqI2) < settle):
+                n_quiet += 1
+            else:
+                n_quiet = 0
+            if n_quiet >= n_settle or k - k_phase >= n_hold_max:
+                closing_time = k * dt
+                contacts, forces = _contacts(world)
+                fingers = [c for c in contacts if c != "ground"]
+                if not P.lift:
+                    phase, ended_by = 3, "no_lift"
+                elif not fingers:
+                    phase, ended_by = 3, "not_grasped"
+                else:
+                    phase, k_phase = 2, k
+                    y_lift0 = y_palm
+                    ox, oy = ob.position
+                    rel0x, rel0y = ox, oy - y_palm
+                    obj_y0 = oy
+                    palm.velocity = (0.0, v_lift)
+        elif phase == 0 and k >= n_ramp:
+            phase, k_phase = 1, k
+            T_m = fixed if fixed is not None else T_max
+
+        if k % check_every == 0 or phase == 3:
+            ox, oy = ob.position
+            vx, vy = ob.velocity
+            x_s = law.position(x0)
+            if x_s > x_s_max:
+                x_s_max = x_s
+            if trace and k % trace_every == 0:
+                rows.append((k * dt, qM1, qI1, qM2, qI2, theta_c, x_s, T_m, T_s, y_palm * 1e-3,
+                             ox * 1e-3, oy * 1e-3, ob.angle, mode))
+            bad = _check(ox, oy, vx, vy, max_v, qM1, qI1, qM2, qI2, th, stop_tol, pivots, max_gap,
+                         world, max_pen, dqM1, dqI1, dqM2, dqI2)
+            if bad:
+                invalid, ended_by, phase = bad, "invalid", 3
+                break
+            if phase == 2:
+                dxr = ox - rel0x
+                dyr = (oy - y_palm) - rel0y
+                d2 = dxr * dxr + dyr * dyr
+                h = y_palm - y_lift0
+                if d2 <= hold2:
+                    lifted = oy - obj_y0
+                    cand = lifted if lifted < h else h
+                    if cand > score:
+                        score = cand
+                bottom = oshape.bb.bottom
+                if bottom > 2.0:
+                    left_ground = True
+                if d2 > fall2:
+                    phase, ended_by = 3, "fell"
+                elif left_ground and bottom < 0.5 and world.ground is not None:
+                    phase, ended_by = 3, "ground"
+                elif k - k_phase >= n_lift_max or h >= P.lift_cap * MM:
+                    phase, ended_by = 3, "cap"
+
+    score_m = min(score * 1e-3, P.lift_cap)
+    if invalid:
+        outcome, score_m = "invalid", 0.0
+    elif ended_by == "not_grasped":
+        ox, oy = ob.position
+        moved = math.hypot(ox, oy - obj.rest_height() * MM) * 1e-3
+        outcome = "ejected" if moved > P.fall_margin else "dropped"
+        score_m = 0.0
+    elif ended_by != "no_lift" and score_m < P.min_hold_height:
+        outcome = "dropped"
+    else:
+        outcome = "power" if any(c in ("palm", "PP1", "PP2") for c in contacts) else "pinch"
+    if ended_by == "cap":
+        score_m = P.lift_cap if score_m >= P.lift_cap - 2 * P.lift_speed * P.check_every * dt else score_m
+
+    traces = None
+    if trace:
+        cols = list(zip(*rows, strict=False)) if rows else [[] for _ in TRACE_FIELDS]
+        traces = {name: np.asarray(col, dtype=str if name == "mode" else float)
+                  for name, col in zip(TRACE_FIELDS, cols, strict=False)}
+    return TrialResult(
+        lift_height=float(score_m), outcome=outcome, invalid_reason=invalid, ended_by=ended_by,
+        mode_times=mode_times, mode_switches=switches, slider_travel=float(x_s_max),
+        crawler_travel=float(theta_c), contacts=contacts, contact_forces=forces,
+        closing_time=float(closing_time), steps=k, seed=seed, dt=dt, iterations=P.iterations,
+        versions=package_versions(), design=design.to_dict(), object=obj.to_dict(),
+        protocol=P.to_dict(), traces=traces,
+    )
+
+
+def _check(ox: float, oy: float, vx: float, vy: float, max_v: float, qM1: float, qI1: float, qM2: float,
+           qI2: float, th: float, stop_tol: float, pivots: list, max_gap: float, world: World,
+           max_pen: float, *dq: float) -> str:
+    """Why the state is unphysical, or "" (Pymunk units)."""
+    vals = (ox, oy, vx, vy, qM1, qI1, qM2, qI2, *dq)
+    if not all(math.isfinite(v) for v in vals):
+        return "NaN or infinite state"
+    if vx * vx + vy * vy > max_v * max_v:
+        return f"object speed {math.hypot(vx, vy) * 1e-3:.3g} m/s above the limit"
+    if max(abs(d) for d in dq) > 500.0:
+        return "joint speed above 500 rad/s (runaway)"
+    if min(qM1, qM2) < -stop_tol:
+        return f"MP stop violated by {-min(qM1, qM2):.3g} rad"
+    if min(qM1 + qI1, qM2 + qI2) - th < -stop_tol:
+        return f"parallel-link stopper violated by {th - min(qM1 + qI1, qM2 + qI2):.3g} rad"
+    for parent, anchor, child in pivots:
+        px, py = parent.local_to_world(anchor)
+        cx, cy = child.position
+        if (px - cx) ** 2 + (py - cy) ** 2 > max_gap * max_gap:
+            return f"joint separated by {math.hypot(px - cx, py - cy):.3g} mm"
+    if world.ground is not None and world.shape.bb.bottom < -max_pen:
+        return f"object {-world.shape.bb.bottom:.3g} mm into the ground"
+    return ""

@@ -1,0 +1,71 @@
+"""Object specs: parsing, masses, and clear errors for malformed input."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from planar_sim.objects import PAPER_OBJECTS, ObjectSpec, paper_objects, parse_object
+from tendon_model.errors import CrawlergripError, UnknownKeyError
+
+
+def test_paper_objects_are_the_seven_of_the_paper():
+    objs = paper_objects()
+    assert [o.spec() for o in objs] == list(PAPER_OBJECTS)
+    assert len(objs) == 7
+
+
+@pytest.mark.parametrize("spec, mass", [
+    # area * depth * density with depth 0.1 m and 500 kg/m^3 (paper objects)
+    ("box:50x10", 0.050 * 0.010 * 0.1 * 500),
+    ("box:150x30", 0.150 * 0.030 * 0.1 * 500),
+    ("cyl:80", math.pi * 0.040**2 * 0.1 * 500),
+    ("poly:0,0;20,0;0,10", 0.5 * 0.020 * 0.010 * 0.1 * 500),
+])
+def test_mass_is_area_depth_density(spec, mass):
+    assert parse_object(spec).mass == pytest.approx(mass, rel=1e-12)
+
+
+def test_custom_density_depth_friction():
+    o = parse_object("box:40x20", density=800.0, depth=0.05, friction=0.7)
+    assert o.mass == pytest.approx(0.04 * 0.02 * 0.05 * 800)
+    assert o.friction == 0.7
+
+
+def test_rest_and_top_heights():
+    assert parse_object("box:50x10").rest_height() == pytest.approx(0.005)
+    assert parse_object("cyl:20").top_height() == pytest.approx(0.020)
+    tri = parse_object("poly:0,0;30,0;0,30")
+    assert tri.top_height() == pytest.approx(0.030)
+    assert min(y for _, y in tri.outline()) + tri.rest_height() == pytest.approx(0.0)
+
+
+@pytest.mark.parametrize("bad, words", [
+    ("box:50", "WxT"),
+    ("box:axb", "not a number"),
+    ("box:-5x10", "> 0"),
+    ("cyl:", "not a number"),
+    ("cyl:0", "> 0"),
+    ("poly:0,0;1,1", "at least 3"),
+    ("poly:0,0;0,10;10,0", "clockwise"),
+    ("poly:0,0;10,0;10,10;5,2;0,10", "convex"),
+    ("poly:0,0;10;0,10", "x,y"),
+    ("box50x10", "must look like"),
+])
+def test_malformed_specs_say_why(bad, words):
+    with pytest.raises(CrawlergripError, match=words):
+        parse_object(bad)
+
+
+def test_unknown_kind_lists_valid_ones():
+    with pytest.raises(UnknownKeyError) as e:
+        parse_object("sphere:10")
+    for k in ("box", "cyl", "poly"):
+        assert k in str(e.value)
+
+
+def test_spec_round_trip():
+    for s in [*PAPER_OBJECTS, "poly:0,0;20,0;10,15"]:
+        o = parse_object(s)
+        assert parse_object(o.spec()) == ObjectSpec(**{**o.__dict__, "name": o.spec()})

@@ -1,0 +1,93 @@
+"""Whole trials: they run, classify, repeat bit for bit, and flag unphysical runs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from planar_sim.protocol import TrialProtocol
+from planar_sim.result import OUTCOMES, TRACE_FIELDS, TrialResult
+from planar_sim.trial import run_trial
+from tendon_model.design import GripperDesign
+
+PAPER = GripperDesign.paper_optimum()
+
+
+@pytest.fixture(scope="module")
+def box_result() -> TrialResult:
+    return run_trial(PAPER, "box:50x30", seed=3, trace=True)
+
+
+def test_trial_runs_end_to_end(box_result):
+    r = box_result
+    assert r.outcome in OUTCOMES and r.valid
+    assert 0.0 <= r.lift_height <= TrialProtocol().lift_cap
+    assert r.seed == 3 and r.dt == 1e-3 and r.iterations == TrialProtocol().iterations
+    assert {"pymunk", "numpy", "python"} <= set(r.versions)
+    assert r.contacts, "a 50x30 box between the fingers is touched at the end of closing"
+    assert set(r.traces) == set(TRACE_FIELDS)
+    assert r.traces["t"].shape == r.traces["theta_M1"].shape
+
+
+def test_modes_appear_in_order_during_closing(box_result):
+    """Slider modes a -> b -> c; with a loaded crawler b starts no earlier than the free switch at T_pt."""
+    mt = box_result.mode_times
+    assert "b" in mt and "c" in mt and mt["b"] < mt["c"]
+    ramp = TrialProtocol().ramp_time
+    assert mt["b"] * PAPER.T_max / ramp >= PAPER.T_pt - 1.0
+    assert box_result.slider_travel == pytest.approx(PAPER.x_max, rel=1e-6)
+
+
+def test_same_inputs_same_result_bit_for_bit(box_result):
+    again = run_trial(PAPER, "box:50x30", seed=3, trace=True)
+    assert again.fingerprint() == box_result.fingerprint()
+
+
+def test_seed_changes_the_disturbance_only_after_closing():
+    a = run_trial(PAPER, "cyl:20", seed=0, trace=True)
+    b = run_trial(PAPER, "cyl:20", seed=1, trace=True)
+    n = int(np.searchsorted(a.traces["t"], a.closing_time))
+    np.testing.assert_array_equal(a.traces["theta_M1"][:n], b.traces["theta_M1"][:n])
+    assert a.fingerprint() != b.fingerprint()
+
+
+def test_same_result_in_another_process():
+    code = ("from planar_sim.trial import run_trial; import json;"
+            "r = run_trial('paper', 'cyl:20', seed=2);"
+            "d = r.to_dict(traces=False); d.pop('wall_time'); print(json.dumps(d, sort_keys=True))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    here = run_trial("paper", "cyl:20", seed=2).to_dict(traces=False)
+    here.pop("wall_time")
+    assert json.loads(out) == json.loads(json.dumps(here, sort_keys=True))
+
+
+def test_json_round_trip(box_result, tmp_path):
+    text = box_result.to_json(tmp_path / "r.json", traces=True)
+    back = TrialResult.from_dict(json.loads(text))
+    assert back.lift_height == box_result.lift_height and back.outcome == box_result.outcome
+    np.testing.assert_array_equal(back.traces["theta_c"], box_result.traces["theta_c"])
+
+
+def test_unphysical_run_is_invalid_and_not_scored():
+    """A joint-gap bound below Pymunk's normal joint slack flags the run as invalid."""
+    r = run_trial(PAPER, "cyl:20", TrialProtocol(max_joint_gap=1e-9), seed=0)
+    assert r.outcome == "invalid" and r.lift_height == 0.0
+    assert "joint" in r.invalid_reason and r.ended_by == "invalid"
+
+
+def test_no_object_grasp_is_not_scored():
+    """A tiny 8 mm cylinder under a hand that never closes (no tension) is not grasped."""
+    r = run_trial(PAPER, "cyl:8", TrialProtocol(fixed_tension=0.0, ramp_time=0.05, hold_max=0.02), seed=0)
+    assert r.outcome in ("dropped", "ejected") and r.lift_height == 0.0
+
+
+def test_power_grasp_is_classified_by_proximal_contact():
+    r = run_trial(PAPER, "cyl:20", seed=0)
+    assert r.valid
+    expect = "power" if {"PP1", "PP2", "palm"} & set(r.contacts) else "pinch"
+    if r.outcome in ("power", "pinch"):
+        assert r.outcome == expect
