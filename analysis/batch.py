@@ -1,0 +1,426 @@
+"""Batch evaluation: X (N, D) -> Y (N, K) on any :class:`concurrent.futures.Executor`.
+
+One contract for every expensive evaluation in the package (SALib's model
+contract): a function ``fn`` maps one row ``x`` of shape (D,) to a result of
+shape (K,) (or a scalar, K = 1), and :func:`evaluate_batch` maps it over the
+rows of ``X``. The executor can be a process pool (the default, over all
+cores), a thread pool, or a ``dask.distributed`` client's executor
+(``client.get_executor()``): the numbers do not depend on which, nor on the
+number of workers, because every row is a pure function of its inputs.
+
+Results can be appended to a CSV table as they finish (``out=``). Each row is
+written with a single ``write`` call on an append-mode file and flushed to
+disk, and a reader ignores a trailing line without its newline, so a crash
+never leaves a half row that is read back. A rerun with the same file skips
+the rows already done: the key of a row is a hash of the design vector and of
+the evaluation configuration (see :func:`row_key`). Ctrl-C cancels what has
+not started, keeps what has finished, and raises :class:`KeyboardInterrupt`.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import csv
+import hashlib
+import io
+import json
+import os
+import signal
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tendon_model.design import OPTIMIZED
+from tendon_model.errors import CrawlergripError, DesignError, UnknownKeyError
+
+__all__ = [
+    "evaluate_batch",
+    "map_tasks",
+    "row_key",
+    "read_batch_table",
+    "default_workers",
+    "BatchError",
+    "versions",
+]
+
+_KEY_COL = "key"
+_ROW_COL = "row"
+
+
+class BatchError(CrawlergripError):
+    """A row of a batch evaluation failed; the message names the row and the cause."""
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python, crawlergrip and the libraries that shape results."""
+    import importlib.metadata as md
+    import platform
+
+    out = {"python": platform.python_version()}
+    for pkg in ("crawlergrip", "numpy", "scipy", "pymunk", "casadi", "SALib"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def default_workers() -> int:
+    """Number of worker processes used when none is given: all cores (at least 1)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _ignore_sigint() -> None:
+    # Workers leave Ctrl-C to the parent, which cancels cleanly and keeps finished rows.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _make_pool(workers: int | None) -> cf.Executor:
+    n = default_workers() if workers is None else int(workers)
+    return cf.ProcessPoolExecutor(max_workers=n, initializer=_ignore_sigint)
+
+
+def _check_workers(workers: int | None) -> None:
+    if workers is not None and (not isinstance(workers, (int, np.integer)) or workers < 1):
+        raise DesignError("workers", workers, "workers >= 1 (an integer)")
+
+
+def map_tasks(
+    fn: Callable[..., Any],
+    args: Sequence[tuple],
+    executor: cf.Executor | None = None,
+    workers: int | None = None,
+    progress: bool = False,
+    desc: str | None = None,
+    max_in_flight: int | None = None,
+) -> Iterator[tuple[int, Any]]:
+    """Run ``fn(*args[i])`` for every i and yield ``(i, result)`` as they finish.
+
+    Parameters
+    ----------
+    fn : callable
+        A picklable function (module-level, or a picklable callable object)
+        when the executor runs in other processes.
+    args : sequence of tuple
+        Positional arguments of each call.
+    executor : concurrent.futures.Executor, optional
+        Where to run. ``None``: in this process when ``workers == 1``, else a
+        new :class:`~concurrent.futures.ProcessPoolExecutor` with ``workers``
+        processes (default: all cores), shut down at the end.
+    workers : int, optional
+        Number of processes of the default pool; ignored with ``executor``.
+    progress : bool
+        Show a tqdm bar on stderr.
+    desc : str, optional
+        Label of the bar.
+    max_in_flight : int, optional
+        Most calls submitted but not finished at once (bounds memory and makes
+        Ctrl-C prompt). Default: 4 per worker, at least 8.
+
+    Yields
+    ------
+    (int, object)
+        Index into ``args`` and the call's result, in completion order.
+
+    Notes
+    -----
+    On :class:`KeyboardInterrupt` (or when the consumer stops iterating) the
+    calls not yet started are cancelled and a pool created here is shut down.
+    """
+    _check_workers(workers)
+    args = list(args)
+    if not args:
+        return
+    bar = _bar(len(args), 0, progress, desc)
+    try:
+        if executor is None and workers == 1:
+            for i, a in enumerate(args):
+                r = fn(*a)
+                bar.update(1)
+                yield i, r
+            return
+        own = executor is None
+        ex = _make_pool(workers) if own else executor
+        limit = max_in_flight or max(8, 4 * (workers or default_workers()))
+        pending: dict[cf.Future, int] = {}
+        todo = iter(enumerate(args))
+        try:
+            exhausted = False
+            while True:
+                while not exhausted and len(pending) < limit:
+                    nxt = next(todo, None)
+                    if nxt is None:
+                        exhausted = True
+                        break
+                    i, a = nxt
+                    pending[ex.submit(fn, *a)] = i
+                if not pending:
+                    break
+                done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+                for f in done:
+                    i = pending.pop(f)
+                    r = f.result()
+                    bar.update(1)
+                    yield i, r
+        finally:
+            for f in pending:
+                f.cancel()
+            if own:
+                ex.shutdown(wait=not pending, cancel_futures=True)
+    finally:
+        bar.close()
+
+
+def _bar(total: int, initial: int, progress: bool, desc: str | None):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, disable=not progress, desc=desc, file=sys.stderr,
+                dynamic_ncols=True, leave=False)
+
+
+# --------------------------------------------------------------------------------------
+# keys and the results table
+
+
+def _config_text(fn: Callable, config: Any) -> str:
+    if config is None:
+        config = getattr(fn, "config", None)
+        if callable(config):
+            config = config()
+    if config is None:
+        config = {"fn": f"{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', type(fn).__name__)}"}
+    return json.dumps(config, sort_keys=True, default=str)
+
+
+def row_key(x: np.ndarray, config_text: str) -> str:
+    """Key of one evaluation: SHA-256 (hex, 24 chars) of the row's float64 bytes and the config.
+
+    Parameters
+    ----------
+    x : numpy.ndarray, shape (D,)
+        The input row (SI units for design vectors).
+    config_text : str
+        Canonical JSON text of the evaluation configuration.
+    """
+    h = hashlib.sha256(np.ascontiguousarray(x, dtype="<f8").tobytes())
+    h.update(config_text.encode())
+    return h.hexdigest()[:24]
+
+
+def _names(fn: Callable, attr: str, n: int, prefix: str) -> list[str]:
+    names = getattr(fn, attr, None)
+    if names is not None and len(names) == n:
+        return list(names)
+    if prefix == "x" and n == len(OPTIMIZED):
+        return list(OPTIMIZED)
+    return [f"{prefix}{i}" for i in range(n)]
+
+
+def read_batch_table(path: str | Path):
+    """Read a results table written by :func:`evaluate_batch` into a pandas DataFrame.
+
+    A trailing line without its newline (a write cut by a crash) is ignored.
+    """
+    import pandas as pd
+
+    header, rows = _read_rows(Path(path))
+    return pd.DataFrame([[float(v) if i > 0 else v for i, v in enumerate(r)] for r in rows],
+                        columns=header)
+
+
+def _read_rows(path: Path) -> tuple[list[str], list[list[str]]]:
+    text = path.read_text()
+    if not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    lines = list(csv.reader(io.StringIO(text)))
+    if not lines:
+        return [], []
+    header, body = lines[0], lines[1:]
+    return header, [r for r in body if len(r) == len(header)]
+
+
+class _Table:
+    """Append-only CSV of finished rows; one ``os.write`` + fsync per row."""
+
+    def __init__(self, path: Path, header: list[str]):
+        self.path = path
+        self.header = header
+        new = not path.exists() or path.stat().st_size == 0
+        if not new:
+            self._trim_partial_line()
+        self.fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        if new:
+            self._write(header)
+
+    def _trim_partial_line(self) -> None:
+        with open(self.path, "rb+") as f:
+            data = f.read()
+            if data and not data.endswith(b"\n"):
+                f.truncate(data.rfind(b"\n") + 1)
+
+    def _write(self, fields: list[Any]) -> None:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(fields)
+        os.write(self.fd, buf.getvalue().encode())
+        os.fsync(self.fd)
+
+    def append(self, key: str, row: int, x: np.ndarray, y: np.ndarray) -> None:
+        self._write([key, row, *(repr(float(v)) for v in x), *(repr(float(v)) for v in y)])
+
+    def close(self) -> None:
+        os.close(self.fd)
+
+
+def _load_done(path: Path, d: int) -> tuple[list[str] | None, dict[str, np.ndarray]]:
+    if not path.exists() or path.stat().st_size == 0:
+        return None, {}
+    header, rows = _read_rows(path)
+    if len(header) < 2 + d + 1 or header[0] != _KEY_COL or header[1] != _ROW_COL:
+        raise DesignError("out", str(path), f"must be a results table written by evaluate_batch "
+                          f"(columns key, row, {d} inputs, outputs)")
+    done = {r[0]: np.array([float(v) for v in r[2 + d:]]) for r in rows}
+    return header, done
+
+
+def _as_row(y: Any) -> np.ndarray:
+    a = np.atleast_1d(np.asarray(y, dtype=float))
+    if a.ndim != 1:
+        raise BatchError(f"an evaluation must return a scalar or a 1-D array, got shape {a.shape}")
+    return a
+
+
+def evaluate_batch(
+    fn: Callable[[np.ndarray], Any],
+    X: np.ndarray,
+    executor: cf.Executor | None = None,
+    workers: int | None = None,
+    out: str | Path | None = None,
+    progress: bool = True,
+    config: Any = None,
+    on_error: str = "raise",
+) -> np.ndarray:
+    """Evaluate ``fn`` on every row of ``X``: the X (N, D) -> Y (N, K) contract.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(x)`` with ``x`` of shape (D,) returns a scalar or an array of
+        shape (K,). Must be picklable for a process pool or a dask cluster
+        (a module-level function or a callable object). Optional attributes
+        ``input_names``/``output_names`` name the table columns, and
+        ``config`` (a JSON-able value, or a method returning one) identifies
+        the evaluation settings in the row keys.
+    X : array_like, shape (N, D)
+        Input rows (design vectors in SI units, eq. 1 order, for D = 8).
+    executor : concurrent.futures.Executor, optional
+        Any executor, e.g. ``client.get_executor()`` of ``dask.distributed``.
+        ``None``: a process pool of ``workers`` processes (default all cores),
+        or this process alone when ``workers == 1``.
+    workers : int, optional
+        Size of the default pool (>= 1); ignored when ``executor`` is given.
+    out : str or Path, optional
+        CSV table to append finished rows to (columns ``key``, ``row``, the D
+        inputs, the K outputs). Rows whose key is already in it are not
+        evaluated again; their stored outputs are returned.
+    progress : bool
+        Show a tqdm progress bar on stderr.
+    config : JSON-able, optional
+        Evaluation configuration that enters the row keys; default
+        ``fn.config`` or else the function's qualified name. Change it when
+        the settings change, or old rows would be reused.
+    on_error : {"raise", "nan"}
+        What a failing row does: stop the batch (finished rows are kept), or
+        give NaN outputs and stay out of the table (a rerun retries it).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, K)
+        Outputs in the order of the rows of ``X``.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On Ctrl-C, after cancelling pending rows; finished rows stay in ``out``.
+    BatchError
+        When a row fails and ``on_error == "raise"``.
+    """
+    if on_error not in ("raise", "nan"):
+        raise UnknownKeyError("on_error", on_error, ["raise", "nan"])
+    _check_workers(workers)
+    X = np.asarray(X, dtype=float)
+    if X.ndim != 2:
+        raise DesignError("X", X.shape, "must have shape (N, D)")
+    n, d = X.shape
+    ctext = _config_text(fn, config)
+    keys = [row_key(x, ctext) for x in X]
+    done: dict[str, np.ndarray] = {}
+    header = None
+    path = Path(out) if out is not None else None
+    if path is not None:
+        header, done = _load_done(path, d)
+    results: dict[int, np.ndarray] = {i: done[k] for i, k in enumerate(keys) if k in done}
+    todo = [i for i in range(n) if i not in results]
+    k_out = len(next(iter(done.values()))) if done else None
+    table: _Table | None = None
+    failed: set[int] = set()
+
+    def record(i: int, y: np.ndarray) -> None:
+        nonlocal k_out, table, header
+        if k_out is None:
+            k_out = len(y)
+        if len(y) != k_out:
+            raise BatchError(f"row {i}: evaluation returned {len(y)} outputs, expected {k_out}")
+        results[i] = y
+        if path is not None:
+            if table is None:
+                if header is None:
+                    header = [_KEY_COL, _ROW_COL, *_names(fn, "input_names", d, "x"),
+                              *_names(fn, "output_names", k_out, "y")]
+                table = _Table(path, header)
+            table.append(keys[i], i, X[i], y)
+
+    bar = _bar(n, n - len(todo), progress and bool(todo), getattr(fn, "desc", None) or "batch")
+    tasks = map_tasks(_guarded, [(fn, X[i], on_error) for i in todo], executor, workers, progress=False)
+    try:
+        for j, r in tasks:
+            i = todo[j]
+            bar.update(1)
+            if isinstance(r, _Failure):
+                if on_error == "raise":
+                    raise BatchError(f"row {i} (x = {X[i].tolist()}) failed: {r.message}")
+                failed.add(i)
+                continue
+            record(i, _as_row(r))
+    finally:
+        tasks.close()
+        bar.close()
+        if table is not None:
+            table.close()
+    if k_out is None:
+        k_out = 1
+    Y = np.full((n, k_out), np.nan)
+    for i, y in results.items():
+        Y[i] = y
+    return Y
+
+
+class _Failure:
+    """An exception raised by a row, carried back as a value (pickles everywhere)."""
+
+    def __init__(self, message: str):
+        self.message = message
+
+
+def _guarded(fn: Callable, x: np.ndarray, on_error: str) -> Any:
+    try:
+        return np.asarray(fn(x), dtype=float)
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as e:  # noqa: BLE001 - reported with its row by the caller
+        return _Failure(f"{type(e).__name__}: {e}")

@@ -1,0 +1,67 @@
+"""``crawlergrip score``: simulate a design's grasp trials and print its score (the paper's eq. 11).
+
+``crawlergrip score --design paper|FILE [--objects LIST] [--trials 4] [--workers N] [--seed S] [--json]``
+runs ``trials`` trials of each object on ``workers`` processes (default all
+cores) with a progress bar on stderr, then prints per-object lift heights
+(mm) and outcomes and the three scores; ``--json`` prints the full
+:class:`~analysis.scoring.DesignScore` (heights in m) instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``score`` subcommand."""
+    p = sub.add_parser("score", help="simulate grasp trials and score a design (eq. 11)",
+                       description=__doc__.splitlines()[0].strip("`"))
+    p.add_argument("--design", default="paper", help="'paper' or a design file (.toml/.json); default paper")
+    p.add_argument("--objects", default=None,
+                   help="comma-separated object specs (box:WxT, cyl:D in mm); default the paper's seven")
+    p.add_argument("--trials", type=int, default=4, help="trials per object (default 4)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    p.add_argument("--out", default=None, help="also write the JSON result to this file")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Score the design and print the result; exit 0 (a design with invalid trials is a result too)."""
+    from analysis.batch import default_workers
+    from analysis.scoring import score_design
+    from tendon_model.design import named_design
+    from tendon_model.errors import DesignError
+
+    design = named_design(args.design)
+    objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
+    if objects is not None and not objects:
+        raise DesignError("--objects", args.objects, "must name at least one object")
+    workers = default_workers() if args.workers is None else args.workers
+    s = score_design(design, objects=objects, trials=args.trials, seed=args.seed, workers=workers,
+                     progress=not args.no_progress)
+    if args.out:
+        s.to_json(args.out)
+    if args.json:
+        print(s.to_json())
+        return 0
+    print(f"design: {args.design}   trials per object: {s.trials}   seed: {s.seed}   "
+          f"wall time: {s.wall_time:.2f} s")
+    w = max(len(o.object) for o in s.objects)
+    print(f"{'object':<{w}}  {'mean h (mm)':>11}  outcomes")
+    for o in s.objects:
+        h = o.mean_lift_height
+        hs = f"{1e3 * h:11.1f}" if math.isfinite(h) else f"{'invalid':>11}"
+        print(f"{o.object:<{w}}  {hs}  {', '.join(o.outcomes)}")
+    if s.valid:
+        print(f"score (eq. 11, prod(1 + h)): {s.score:.4f}   mean: {1e3 * s.mean:.1f} mm   "
+              f"minimum: {1e3 * s.minimum:.1f} mm")
+        return 0
+    v = s.score_valid_trials
+    print(f"{s.n_invalid} invalid trial(s): score undefined. From valid trials only: score {v['score']:.4f}")
+    return 0

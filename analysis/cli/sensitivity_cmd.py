@@ -1,0 +1,101 @@
+"""``crawlergrip sensitivity``: how the statics metrics (or the simulated score) depend on the design.
+
+``crawlergrip sensitivity --method sobol|morris|local [--metric NAME] [--samples N] [--seed S]
+[--json] [--plot FILE]``. Sobol and Morris run over the paper's design space;
+``--samples`` is SALib's base size N for Sobol (N * 10 evaluations) and the
+number of trajectories for Morris (N * 9). ``--target score`` screens the
+simulated score by Morris instead (few trajectories, batch-evaluated on
+``--workers`` processes; ``--out FILE`` keeps finished designs so that a rerun
+after Ctrl-C resumes). ``local`` gives the elasticities at ``--design``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``sensitivity`` subcommand."""
+    p = sub.add_parser("sensitivity", help="Sobol, Morris or local sensitivity of metrics or score",
+                       description=__doc__.splitlines()[0].strip("`"))
+    p.add_argument("--method", default="sobol", help="sobol (default), morris or local")
+    p.add_argument("--metric", action="append", default=None,
+                   help="statics metric to analyse (repeatable; default all)")
+    p.add_argument("--target", default="metrics", help="metrics (default) or score (Morris only)")
+    p.add_argument("--samples", type=int, default=None,
+                   help="Sobol base size N (default 512) or Morris trajectories (default 20; score: 4)")
+    p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    p.add_argument("--design", default="paper", help="design of the local method: paper or FILE")
+    p.add_argument("--trials", type=int, default=2, help="score target: trials per object (default 2)")
+    p.add_argument("--workers", type=int, default=None, help="score target: processes (default all cores)")
+    p.add_argument("--out", default=None, help="score target: CSV of finished designs (resumable)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--plot", default=None, metavar="FILE", help="save a plot (png, pdf, svg)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compute, print (table or JSON), optionally plot; exit 0."""
+    from analysis import sensitivity as S
+    from tendon_model.design import named_design
+    from tendon_model.errors import DesignError, UnknownKeyError
+
+    if args.method not in ("sobol", "morris", "local"):
+        raise UnknownKeyError("sensitivity method", args.method, ["sobol", "morris", "local"])
+    if args.target not in ("metrics", "score"):
+        raise UnknownKeyError("sensitivity target", args.target, ["metrics", "score"])
+    if args.samples is not None and args.samples < 2:
+        raise DesignError("--samples", args.samples, "--samples >= 2 (an integer)")
+    metrics = None
+    if args.metric:
+        valid = S.metric_names(include_flags=True)
+        for m in args.metric:
+            if m not in valid:
+                raise UnknownKeyError("metric", m, valid)
+        metrics = tuple(args.metric)
+    if args.target == "score":
+        if args.method != "morris":
+            raise UnknownKeyError("method for the score target", args.method, ["morris"])
+        res = S.score_morris(trajectories=args.samples or 4, seed=args.seed, trials=args.trials,
+                             workers=args.workers, out=args.out, progress=not args.no_progress)
+    elif args.method == "sobol":
+        res = S.sobol_indices(S.MetricFunction(metrics), n=args.samples or 512, seed=args.seed)
+    elif args.method == "morris":
+        res = S.morris(S.MetricFunction(metrics), trajectories=args.samples or 20, seed=args.seed)
+    else:
+        res = S.local_sensitivity(named_design(args.design), metrics)
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        kw = {} if args.method == "local" else {"output": (args.metric or [None])[0]}
+        ax = res.plot(**kw)
+        ax.figure.savefig(args.plot, dpi=120)
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2, default=str))
+        return 0
+    _print_table(res, args.method)
+    return 0
+
+
+def _print_table(res, method: str) -> None:
+    import pandas as pd
+
+    df = res.to_dataframe()
+    with pd.option_context("display.width", 160, "display.max_rows", 400, "display.float_format",
+                           "{:.3g}".format):
+        if method == "local":
+            print("elasticities d ln(metric) / d ln(parameter):")
+            print(df.to_string())
+        elif method == "sobol":
+            for o, g in df.groupby("output", sort=False):
+                print(f"\n{o}:")
+                print(g.drop(columns="output").to_string(index=False))
+        else:
+            for o, g in df.groupby("output", sort=False):
+                print(f"\n{o}:")
+                print(g.drop(columns="output").to_string(index=False))

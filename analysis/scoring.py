@@ -1,0 +1,612 @@
+"""Grasp scores of a design over an object set (the paper's eq. 11 and its alternatives).
+
+A design is scored by simulating ``trials`` grasp trials of each object
+(:func:`planar_sim.run_trial`) and combining the lift heights h (m):
+
+- ``score``: the paper's eq. 11, ``prod_i (1 + mean_j h_ij)``, dimensionless;
+- ``mean``: ``mean_i mean_j h_ij``, m (the paper's first alternative);
+- ``minimum``: ``min_i mean_j h_ij``, m (its second alternative).
+
+Invalid trials (the simulation became unphysical) are never scored as if
+they were valid. The rule: a design with at least one invalid trial is
+flagged ``valid=False`` and its ``score``, ``mean`` and ``minimum`` are NaN.
+What the valid trials alone give is kept apart, in ``score_valid_trials``
+(objects without any valid trial count as height 0 there), for a caller
+who decides to use it knowingly.
+
+Seeds: trial j of object i (its index in ``objects``) draws everything from
+``numpy.random.SeedSequence([seed, i, j])``: its first child seeds the
+simulation, its second the domain randomization. A score is therefore the
+same, bit for bit, whatever the executor and the number of workers.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tendon_model.design import GripperDesign
+from tendon_model.errors import DesignError, UnknownKeyError
+
+from .batch import _check_workers, map_tasks, versions
+
+__all__ = [
+    "Randomization",
+    "ObjectScore",
+    "DesignScore",
+    "ScoreFunction",
+    "score_design",
+    "trial_seeds",
+    "combine_scores",
+    "SCORE_KINDS",
+]
+
+#: The three ways of combining per-object mean lift heights.
+SCORE_KINDS: tuple[str, ...] = ("score", "mean", "minimum")
+
+
+def trial_seeds(seed: int, object_index: int, trial_index: int) -> tuple[int, np.random.SeedSequence]:
+    """Seeds of one trial, derived from the base seed.
+
+    Parameters
+    ----------
+    seed : int
+        Base seed (>= 0).
+    object_index, trial_index : int
+        Position of the object in the object list and of the trial, from 0.
+
+    Returns
+    -------
+    (int, numpy.random.SeedSequence)
+        The simulation seed (a 32-bit integer) and the seed sequence of the
+        trial's domain randomization.
+    """
+    sim, rand = np.random.SeedSequence([int(seed), int(object_index), int(trial_index)]).spawn(2)
+    return int(sim.generate_state(1, dtype=np.uint32)[0]), rand
+
+
+def _check_range(name: str, r: tuple[float, float] | None, lo: float, hi: float) -> None:
+    if r is None:
+        return
+    if len(r) != 2 or not all(math.isfinite(float(v)) for v in r):
+        raise DesignError(name, r, "must be a (low, high) pair of finite numbers")
+    a, b = float(r[0]), float(r[1])
+    if not a <= b:
+        raise DesignError(name, r, f"low <= high must hold, but got (low={a}, high={b})")
+    if a < lo or b > hi:
+        raise DesignError(name, r, f"must lie inside [{lo}, {hi}]")
+
+
+@dataclass(frozen=True)
+class Randomization:
+    """Domain randomization of a trial: ranges drawn uniformly, per trial, from its seed.
+
+    Every range is ``(low, high)``; ``None`` leaves that quantity at the
+    protocol's value.
+
+    Parameters
+    ----------
+    friction_scale : (float, float), optional
+        Factor on every friction coefficient of the protocol (belt, finger and
+        ground contacts alike), dimensionless, > 0.
+    mass_scale : (float, float), optional
+        Factor on the object's density, i.e. on its mass, dimensionless, > 0.
+    placement_offset : (float, float), optional
+        Horizontal offset of the object from the palm centre, m.
+    """
+
+    friction_scale: tuple[float, float] | None = None
+    mass_scale: tuple[float, float] | None = None
+    placement_offset: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        _check_range("friction_scale", self.friction_scale, 1e-6, 1e6)
+        _check_range("mass_scale", self.mass_scale, 1e-6, 1e6)
+        _check_range("placement_offset", self.placement_offset, -1.0, 1.0)
+
+    def draw(self, seq: np.random.SeedSequence) -> dict[str, float]:
+        """Draw the randomized quantities of one trial from its seed sequence.
+
+        Returns a dict with the keys that have a range (``friction_scale``,
+        ``mass_scale``, ``placement_offset``), always drawn in that order.
+        """
+        rng = np.random.default_rng(seq)
+        out = {}
+        for name in ("friction_scale", "mass_scale", "placement_offset"):
+            r = getattr(self, name)
+            u = rng.random()  # drawn even when unused, so one range never shifts another
+            if r is not None:
+                out[name] = float(r[0] + u * (r[1] - r[0]))
+        return out
+
+    def apply(self, protocol: Any, obj: Any, drawn: Mapping[str, float]) -> tuple[Any, Any]:
+        """The trial's (protocol, object) with the drawn values applied (see :func:`_apply_randomization`)."""
+        return _apply_randomization(protocol, obj, drawn)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ranges as a JSON-able dict."""
+        return {k: (list(v) if v is not None else None) for k, v in dataclasses.asdict(self).items()}
+
+
+_MASS_FIELDS = ("density", "object_density")
+_PLACEMENT_FIELDS = ("placement_offset", "object_offset", "object_x", "x_offset")
+
+
+def _apply_randomization(protocol: Any, obj: Any, drawn: Mapping[str, float]) -> tuple[Any, Any]:
+    """The protocol and object of one trial with the drawn randomization applied.
+
+    Friction factors multiply every protocol field named ``friction_*`` (or
+    ``mu_*``): belt, finger and ground contacts alike. The mass factor
+    multiplies the density of the protocol if it has one, else of the object
+    (:class:`planar_sim.ObjectSpec`). The placement offset sets the protocol's
+    or the object's horizontal-offset field. A randomization that finds no
+    field to act on raises, so it is never silently ignored.
+    """
+    if not drawn:
+        return protocol, obj
+    pnames = {f.name for f in dataclasses.fields(protocol)} if dataclasses.is_dataclass(protocol) else set()
+    changes: dict[str, Any] = {}
+    obj_changes: dict[str, Any] = {}
+    if "friction_scale" in drawn:
+        mus = [n for n in sorted(pnames) if n.startswith(("friction_", "mu_"))]
+        if not mus:
+            raise UnknownKeyError("protocol friction field", "friction_*", sorted(pnames))
+        for n in mus:
+            changes[n] = getattr(protocol, n) * drawn["friction_scale"]
+    spec = None
+    if "mass_scale" in drawn or "placement_offset" in drawn:
+        spec = _object_spec(obj)
+    onames = {f.name for f in dataclasses.fields(spec)} if spec is not None else set()
+    if "mass_scale" in drawn:
+        n = next((n for n in _MASS_FIELDS if n in pnames), None)
+        if n is not None:
+            changes[n] = getattr(protocol, n) * drawn["mass_scale"]
+        elif "density" in onames:
+            obj_changes["density"] = spec.density * drawn["mass_scale"]
+        else:
+            raise UnknownKeyError("density field of protocol or object", "density", sorted(pnames | onames))
+    if "placement_offset" in drawn:
+        n = next((n for n in _PLACEMENT_FIELDS if n in pnames), None)
+        m = next((n for n in _PLACEMENT_FIELDS if n in onames), None)
+        if n is not None:
+            changes[n] = drawn["placement_offset"]
+        elif m is not None:
+            obj_changes[m] = drawn["placement_offset"]
+        else:
+            raise UnknownKeyError("placement field of protocol or object (the simulator has no "
+                                  "placement offset yet)", "placement_offset", sorted(pnames | onames))
+    if changes:
+        protocol = dataclasses.replace(protocol, **changes)
+    if obj_changes:
+        obj = dataclasses.replace(spec, **obj_changes)
+    return protocol, obj
+
+
+def _object_spec(obj: Any) -> Any:
+    if dataclasses.is_dataclass(obj):
+        return obj
+    from planar_sim.objects import parse_object
+
+    return parse_object(obj)
+
+
+@dataclass
+class ObjectScore:
+    """Trials of one object.
+
+    Attributes
+    ----------
+    object : str
+        Object spec (``box:WxT``, ``cyl:D``, ... in mm).
+    lift_heights : list of float
+        Lift height of each trial, m (NaN for an invalid trial).
+    outcomes : list of str
+        How each trial ended: power, pinch, ejected, dropped or invalid.
+    invalid_reasons : list of str or None
+        Why a trial was invalid (None for valid trials).
+    seeds : list of int
+        Simulation seed of each trial.
+    randomized : list of dict
+        The randomized quantities drawn for each trial (empty dicts without randomization).
+    """
+
+    object: str
+    lift_heights: list[float]
+    outcomes: list[str]
+    invalid_reasons: list[str | None]
+    seeds: list[int]
+    randomized: list[dict[str, float]] = field(default_factory=list)
+
+    @property
+    def n_invalid(self) -> int:
+        """Number of invalid trials."""
+        return sum(o == "invalid" for o in self.outcomes)
+
+    @property
+    def mean_lift_height(self) -> float:
+        """Mean lift height over the trials, m; NaN when any trial is invalid."""
+        if self.n_invalid:
+            return math.nan
+        return float(np.mean(self.lift_heights))
+
+    @property
+    def mean_valid_lift_height(self) -> float:
+        """Mean lift height over the valid trials only, m (0 when none is valid)."""
+        h = [v for v, o in zip(self.lift_heights, self.outcomes, strict=True) if o != "invalid"]
+        return float(np.mean(h)) if h else 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict (heights in m)."""
+        return {
+            "object": self.object,
+            "mean_lift_height": _json_float(self.mean_lift_height),
+            "lift_heights": [_json_float(h) for h in self.lift_heights],
+            "outcomes": list(self.outcomes),
+            "invalid_reasons": list(self.invalid_reasons),
+            "seeds": list(self.seeds),
+            "randomized": list(self.randomized),
+        }
+
+
+def _json_float(v: float) -> float | None:
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def combine_scores(mean_heights: Sequence[float]) -> dict[str, float]:
+    """The three scores from per-object mean lift heights (m).
+
+    Returns ``{"score": prod(1 + h_i), "mean": mean(h_i), "minimum": min(h_i)}``
+    (``score`` dimensionless, the others in m). NaN in, NaN out.
+    """
+    h = np.asarray(mean_heights, dtype=float)
+    if h.size == 0:
+        raise DesignError("objects", 0, "must hold at least one object")
+    return {"score": float(np.prod(1.0 + h)), "mean": float(np.mean(h)), "minimum": float(np.min(h))}
+
+
+@dataclass
+class DesignScore:
+    """The score of one design over an object set, with everything that produced it.
+
+    Attributes
+    ----------
+    design : GripperDesign
+        The design scored.
+    objects : list of ObjectScore
+        Per-object trials, in the order given.
+    trials : int
+        Trials per object.
+    seed : int
+        Base seed.
+    protocol : dict or None
+        The trial protocol's fields.
+    randomization : dict or None
+        The domain randomization ranges, if any.
+    versions : dict
+        Versions of crawlergrip and its main dependencies.
+    wall_time : float
+        Wall-clock time of the scoring, s.
+    """
+
+    design: GripperDesign
+    objects: list[ObjectScore]
+    trials: int
+    seed: int
+    protocol: dict[str, Any] | None = None
+    randomization: dict[str, Any] | None = None
+    versions: dict[str, str] = field(default_factory=dict)
+    wall_time: float = math.nan
+
+    @property
+    def n_invalid(self) -> int:
+        """Number of invalid trials over all objects."""
+        return sum(o.n_invalid for o in self.objects)
+
+    @property
+    def valid(self) -> bool:
+        """False when any trial was invalid; the scores are then NaN."""
+        return self.n_invalid == 0
+
+    def _combined(self) -> dict[str, float]:
+        return combine_scores([o.mean_lift_height for o in self.objects])
+
+    @property
+    def score(self) -> float:
+        """The paper's eq. 11, ``prod_i (1 + mean_j h_ij)``, dimensionless (NaN if not valid)."""
+        return self._combined()["score"]
+
+    @property
+    def mean(self) -> float:
+        """Mean lift height over objects and trials, m (NaN if not valid)."""
+        return self._combined()["mean"]
+
+    @property
+    def minimum(self) -> float:
+        """Smallest per-object mean lift height, m (NaN if not valid)."""
+        return self._combined()["minimum"]
+
+    @property
+    def score_valid_trials(self) -> dict[str, float]:
+        """The three scores from the valid trials alone (an object with none counts 0 m)."""
+        return combine_scores([o.mean_valid_lift_height for o in self.objects])
+
+    def value(self, kind: str = "score") -> float:
+        """One of :data:`SCORE_KINDS` by name."""
+        if kind not in SCORE_KINDS:
+            raise UnknownKeyError("score kind", kind, SCORE_KINDS)
+        return self._combined()[kind]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict: scores, per-object trials, design (SI), seed, protocol, versions."""
+        c = self._combined()
+        return {
+            "score": _json_float(c["score"]),
+            "mean": _json_float(c["mean"]),
+            "minimum": _json_float(c["minimum"]),
+            "valid": self.valid,
+            "n_invalid": self.n_invalid,
+            "score_valid_trials": self.score_valid_trials,
+            "units": {"score": "1", "mean": "m", "minimum": "m", "lift_heights": "m"},
+            "objects": [o.to_dict() for o in self.objects],
+            "trials": self.trials,
+            "seed": self.seed,
+            "design": self.design.to_dict(),
+            "protocol": self.protocol,
+            "randomization": self.randomization,
+            "versions": self.versions,
+            "wall_time_s": _json_float(self.wall_time),
+        }
+
+    def to_json(self, path: str | Path | None = None, indent: int = 2) -> str:
+        """JSON text of :meth:`to_dict`; also written to ``path`` when given."""
+        text = json.dumps(self.to_dict(), indent=indent, default=str)
+        if path is not None:
+            Path(path).write_text(text + "\n")
+        return text
+
+    def to_dataframe(self):
+        """One row per trial: object, trial, lift_height (m), outcome, invalid_reason, seed."""
+        import pandas as pd
+
+        rows = []
+        for o in self.objects:
+            cols = zip(o.lift_heights, o.outcomes, o.invalid_reasons, o.seeds, strict=True)
+            for j, (h, out, why, s) in enumerate(cols):
+                rows.append({"object": o.object, "trial": j, "lift_height": h, "outcome": out,
+                             "invalid_reason": why, "seed": s})
+        return pd.DataFrame(rows)
+
+    def plot(self, ax=None):
+        """Bar chart of per-object lift heights (mm) with the trials as dots; returns the Axes."""
+        from .plotting import plot_design_score
+
+        return plot_design_score(self, ax=ax)
+
+
+def _protocol_dict(protocol: Any) -> dict[str, Any] | None:
+    if protocol is None:
+        return None
+    if hasattr(protocol, "to_dict"):
+        return protocol.to_dict()
+    if dataclasses.is_dataclass(protocol):
+        return dataclasses.asdict(protocol)
+    return {"repr": repr(protocol)}
+
+
+def _default_trial_fn() -> Callable[..., Any]:
+    try:
+        from planar_sim import run_trial
+    except ImportError:  # the package __init__ does not re-export it (yet)
+        from planar_sim.trial import run_trial
+    return run_trial
+
+
+def _run_one(trial_fn: Callable | None, design: GripperDesign, obj: str, protocol: Any, sim_seed: int,
+             randomization: Randomization | None, rand_seq: np.random.SeedSequence) -> dict[str, Any]:
+    """One trial, run wherever the executor puts it; returns a small picklable dict."""
+    fn = trial_fn or _default_trial_fn()
+    drawn = randomization.draw(rand_seq) if randomization is not None else {}
+    proto, obj_arg = _apply_randomization(protocol, obj, drawn) if drawn else (protocol, obj)
+    kw = {"protocol": proto} if proto is not None else {}
+    r = fn(design, obj_arg, seed=sim_seed, **kw)
+    outcome = str(r.outcome)
+    h = float(r.lift_height)
+    if outcome != "invalid" and not math.isfinite(h):
+        outcome, why = "invalid", f"non-finite lift height {h}"
+    else:
+        why = getattr(r, "invalid_reason", None)
+    return {"lift_height": h if outcome != "invalid" else math.nan, "outcome": outcome,
+            "invalid_reason": why if outcome == "invalid" else None, "drawn": drawn}
+
+
+def _resolve_objects(objects: Sequence[Any] | None) -> list[Any]:
+    """Object specs (strings or ObjectSpec) checked by the simulator's parser; default the paper's seven."""
+    from planar_sim.objects import PAPER_OBJECTS, parse_object
+
+    if objects is None:
+        objects = PAPER_OBJECTS
+    if isinstance(objects, str) or dataclasses.is_dataclass(objects):
+        objects = [objects]
+    objs = [o if dataclasses.is_dataclass(o) else str(o).strip() for o in objects]
+    if not objs:
+        raise DesignError("objects", objs, "must hold at least one object")
+    for o in objs:
+        parse_object(o)
+    return objs
+
+
+def _object_name(obj: Any) -> str:
+    return obj if isinstance(obj, str) else str(getattr(obj, "name", "") or obj.spec())
+
+
+def score_design(
+    design: GripperDesign,
+    objects: Sequence[Any] | None = None,
+    trials: int = 4,
+    seed: int = 0,
+    protocol: Any = None,
+    executor: cf.Executor | None = None,
+    randomize: Randomization | None = None,
+    workers: int = 1,
+    progress: bool = False,
+    trial_fn: Callable[..., Any] | None = None,
+) -> DesignScore:
+    """Score a design by simulating ``trials`` grasp trials of each object.
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design (SI).
+    objects : sequence of str or planar_sim.ObjectSpec, optional
+        Objects (spec strings such as ``"box:50x10"``, ``"cyl:20"`` in mm, or
+        specs); default the paper's seven, :data:`planar_sim.PAPER_OBJECTS`.
+    trials : int
+        Trials per object (>= 1), the paper's m = 4.
+    seed : int
+        Base seed (>= 0); see the module notes for how trial seeds derive from it.
+    protocol : planar_sim.TrialProtocol, optional
+        Trial protocol; default ``TrialProtocol()``.
+    executor : concurrent.futures.Executor, optional
+        Where to run the trials (e.g. a process pool or a dask client's executor).
+    randomize : Randomization, optional
+        Domain randomization drawn per trial from the trial's seed.
+    workers : int
+        Without an executor: 1 runs the trials in this process (the default,
+        since a score is often one row of a larger batch); more starts a
+        process pool of that size for this call.
+    progress : bool
+        Show a tqdm bar over the trials on stderr.
+    trial_fn : callable, optional
+        ``trial_fn(design, obj, protocol=..., seed=...)`` returning an object
+        with ``lift_height`` (m), ``outcome`` and ``invalid_reason``; default
+        :func:`planar_sim.run_trial`. Must be picklable for process executors.
+
+    Returns
+    -------
+    DesignScore
+    """
+    if not isinstance(design, GripperDesign):
+        raise DesignError("design", type(design).__name__, "must be a GripperDesign")
+    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
+        raise DesignError("trials", trials, "trials >= 1 (an integer)")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise DesignError("seed", seed, "seed >= 0 (an integer)")
+    _check_workers(workers)
+    objs = _resolve_objects(objects)
+    if protocol is None and trial_fn is None:
+        from planar_sim.protocol import TrialProtocol
+
+        protocol = TrialProtocol()
+    t0 = time.perf_counter()
+    tasks, where = [], []
+    for i, o in enumerate(objs):
+        for j in range(trials):
+            sim_seed, rand_seq = trial_seeds(seed, i, j)
+            tasks.append((trial_fn, design, o, protocol, sim_seed, randomize, rand_seq))
+            where.append((i, j, sim_seed))
+    res: list[dict[str, Any] | None] = [None] * len(tasks)
+    for k, r in map_tasks(_run_one, tasks, executor, workers if executor is None else None,
+                          progress=progress, desc="trials"):
+        res[k] = r
+    per_obj = []
+    for i, o in enumerate(objs):
+        rows = [(res[k], where[k][2]) for k in range(len(tasks)) if where[k][0] == i]
+        per_obj.append(ObjectScore(
+            object=_object_name(o),
+            lift_heights=[r["lift_height"] for r, _ in rows],
+            outcomes=[r["outcome"] for r, _ in rows],
+            invalid_reasons=[r["invalid_reason"] for r, _ in rows],
+            seeds=[s for _, s in rows],
+            randomized=[r["drawn"] for r, _ in rows],
+        ))
+    return DesignScore(
+        design=design, objects=per_obj, trials=int(trials), seed=int(seed),
+        protocol=_protocol_dict(protocol),
+        randomization=randomize.to_dict() if randomize is not None else None,
+        versions=versions(), wall_time=time.perf_counter() - t0,
+    )
+
+
+@dataclass(frozen=True)
+class ScoreFunction:
+    """A design vector -> scores function for :func:`~analysis.batch.evaluate_batch`.
+
+    ``f(x)`` builds ``GripperDesign.from_vector(x, **constants)`` and returns
+    ``[score, mean, minimum, n_invalid, h_1, ..., h_n]`` (score dimensionless,
+    heights in m), scoring in the calling process (the batch parallelizes over
+    designs).
+
+    Parameters
+    ----------
+    objects : tuple of str, optional
+        Object specs; default the paper's seven.
+    trials : int
+        Trials per object.
+    seed : int
+        Base seed, the same for every design (common random numbers).
+    protocol : planar_sim.TrialProtocol, optional
+        Trial protocol.
+    randomize : Randomization, optional
+        Domain randomization.
+    invalid : {"nan", "valid_trials"}
+        What a design with invalid trials returns: NaN scores (the default
+        rule), or the scores of its valid trials alone (for methods such as
+        Morris that cannot take NaN; the column ``n_invalid`` tells which).
+    constants : tuple of (str, value)
+        Non-optimized design fields (SI), e.g. ``(("x_max", 0.015),)``.
+    trial_fn : callable, optional
+        Replacement for :func:`planar_sim.run_trial` (tests).
+    """
+
+    objects: tuple[str, ...] | None = None
+    trials: int = 4
+    seed: int = 0
+    protocol: Any = None
+    randomize: Randomization | None = None
+    invalid: str = "nan"
+    constants: tuple[tuple[str, Any], ...] = ()
+    trial_fn: Callable[..., Any] | None = None
+
+    def __post_init__(self) -> None:
+        if self.invalid not in ("nan", "valid_trials"):
+            raise UnknownKeyError("invalid rule", self.invalid, ["nan", "valid_trials"])
+        object.__setattr__(self, "objects", tuple(_resolve_objects(self.objects)))
+
+    @property
+    def output_names(self) -> list[str]:
+        """Names of the outputs, in order."""
+        return ["score", "mean", "minimum", "n_invalid", *(f"h[{_object_name(o)}]" for o in self.objects)]
+
+    desc = "designs"
+
+    def config(self) -> dict[str, Any]:
+        """The evaluation settings that enter batch row keys."""
+        return {
+            "kind": "score", "objects": [o if isinstance(o, str) else repr(o) for o in self.objects],
+            "trials": self.trials, "seed": self.seed,
+            "protocol": _protocol_dict(self.protocol),
+            "randomize": self.randomize.to_dict() if self.randomize else None,
+            "invalid": self.invalid, "constants": [list(c) for c in self.constants],
+            "trial_fn": getattr(self.trial_fn, "__qualname__", None),
+        }
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        design = GripperDesign.from_vector(x, **dict(self.constants))
+        s = score_design(design, self.objects, self.trials, self.seed, self.protocol,
+                         randomize=self.randomize, trial_fn=self.trial_fn)
+        if s.valid or self.invalid == "nan":
+            c = s._combined()
+            hs = [o.mean_lift_height for o in s.objects]
+        else:
+            c = s.score_valid_trials
+            hs = [o.mean_valid_lift_height for o in s.objects]
+        return np.array([c["score"], c["mean"], c["minimum"], s.n_invalid, *hs], dtype=float)

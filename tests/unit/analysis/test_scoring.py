@@ -1,0 +1,161 @@
+"""Scores: eq. 11 and its alternatives, seeds, invalid trials, randomization, workers."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from analysis_fakes import ToyProtocol, density_trial, toy_trial
+
+from analysis.scoring import (
+    DesignScore,
+    ObjectScore,
+    Randomization,
+    ScoreFunction,
+    combine_scores,
+    score_design,
+    trial_seeds,
+)
+from tendon_model.design import GripperDesign
+
+OBJS = ["box:50x10", "cyl:20", "cyl:8"]
+
+
+def test_combine_scores_matches_eq11_by_hand():
+    # eq. 11 with m-trial means 0.1, 0.5, 0 m: (1.1)(1.5)(1.0) = 1.65
+    c = combine_scores([0.1, 0.5, 0.0])
+    assert c["score"] == pytest.approx(1.65)
+    assert c["mean"] == pytest.approx(0.2)
+    assert c["minimum"] == 0.0
+
+
+def test_trial_seeds_are_distinct_and_reproducible():
+    seeds = {trial_seeds(0, i, j)[0] for i in range(7) for j in range(4)}
+    assert len(seeds) == 28
+    assert trial_seeds(3, 1, 2)[0] == trial_seeds(3, 1, 2)[0]
+    assert trial_seeds(3, 1, 2)[0] != trial_seeds(4, 1, 2)[0]
+
+
+def test_score_is_mean_heights_product():
+    d = GripperDesign.paper_optimum()
+    s = score_design(d, OBJS, trials=3, seed=5, trial_fn=toy_trial)
+    assert s.valid and s.n_invalid == 0
+    means = [np.mean(o.lift_heights) for o in s.objects]
+    assert s.score == pytest.approx(np.prod(1 + np.array(means)))
+    assert s.minimum == pytest.approx(min(means))
+    for o in s.objects:  # each trial's height is the toy's function of its own seed
+        for h, sd in zip(o.lift_heights, o.seeds, strict=True):
+            assert h == toy_trial(d, o.object, seed=sd).lift_height
+
+
+def test_score_invariant_to_worker_count():
+    d = GripperDesign.paper_optimum()
+    s1 = score_design(d, OBJS, trials=4, seed=2, trial_fn=toy_trial, workers=1)
+    s2 = score_design(d, OBJS, trials=4, seed=2, trial_fn=toy_trial, workers=2)
+    assert s1.to_dataframe().equals(s2.to_dataframe())
+    assert s1.score == s2.score
+
+
+def test_invalid_trials_flag_the_design_and_are_not_scored():
+    d = GripperDesign.paper_optimum(T_pt=45.0)  # the toy's cyl:8 trials are invalid above 40 N
+    s = score_design(d, OBJS, trials=2, trial_fn=toy_trial)
+    assert not s.valid and s.n_invalid == 2
+    assert math.isnan(s.score) and math.isnan(s.mean) and math.isnan(s.minimum)
+    vt = s.score_valid_trials
+    means = [np.mean(s.objects[0].lift_heights), np.mean(s.objects[1].lift_heights), 0.0]
+    assert vt["score"] == pytest.approx(np.prod(1 + np.array(means)))
+    js = json.loads(s.to_json())
+    assert js["score"] is None and js["valid"] is False
+    assert js["objects"][2]["outcomes"] == ["invalid", "invalid"]
+
+
+def test_json_shape():
+    s = score_design(GripperDesign.paper_optimum(), OBJS, trials=2, seed=1, trial_fn=toy_trial)
+    js = json.loads(s.to_json())
+    assert set(js) >= {"score", "objects", "seed", "versions", "design", "protocol"}
+    assert [o["object"] for o in js["objects"]] == OBJS
+    assert all(len(o["outcomes"]) == 2 and o["mean_lift_height"] > 0 for o in js["objects"])
+
+
+def test_randomization_is_drawn_per_trial_and_applied():
+    r = Randomization(friction_scale=(0.5, 1.5), mass_scale=(0.8, 1.2), placement_offset=(-0.005, 0.005))
+    d = GripperDesign.paper_optimum()
+    s = score_design(d, OBJS[:2], trials=3, seed=0, protocol=ToyProtocol(), randomize=r, trial_fn=toy_trial)
+    drawn = [x for o in s.objects for x in o.randomized]
+    f = [x["friction_scale"] for x in drawn]
+    assert len(set(f)) == 6 and all(0.5 <= v <= 1.5 for v in f)
+    assert all(-0.005 <= x["placement_offset"] <= 0.005 for x in drawn)
+    # the toy's height scales with mu_belt: the friction draw must have reached the protocol
+    o = s.objects[0]
+    for h, sd, x in zip(o.lift_heights, o.seeds, o.randomized, strict=True):
+        expected = toy_trial(d, o.object, ToyProtocol(friction_belt=x["friction_scale"]), sd).lift_height
+        assert h == pytest.approx(expected)
+    s2 = score_design(d, OBJS[:2], trials=3, seed=0, protocol=ToyProtocol(), randomize=r, trial_fn=toy_trial)
+    assert s2.to_dataframe().equals(s.to_dataframe())
+
+
+def test_randomization_rejects_bad_ranges():
+    with pytest.raises(ValueError, match="friction_scale"):
+        Randomization(friction_scale=(1.5, 0.5))
+    with pytest.raises(ValueError, match="mass_scale"):
+        Randomization(mass_scale=(0.0, 1.0))
+
+
+@pytest.mark.parametrize("kw, field", [({"trials": 0}, "trials"), ({"seed": -1}, "seed"),
+                                       ({"objects": ["sphere:3"]}, "object")])
+def test_bad_input_names_the_field(kw, field):
+    with pytest.raises(ValueError, match=field):
+        score_design(GripperDesign.paper_optimum(), **{"objects": OBJS, **kw}, trial_fn=toy_trial)
+
+
+def test_score_function_row():
+    f = ScoreFunction(objects=tuple(OBJS), trials=2, seed=3, trial_fn=toy_trial)
+    x = GripperDesign.paper_optimum().to_vector()
+    y = f(x)
+    s = score_design(GripperDesign.paper_optimum(), OBJS, trials=2, seed=3, trial_fn=toy_trial)
+    assert len(y) == len(f.output_names) == 4 + len(OBJS)
+    assert y[0] == s.score and y[3] == 0
+
+
+def test_object_score_mean_nan_with_invalid():
+    o = ObjectScore("cyl:8", [0.1, math.nan], ["power", "invalid"], ["x", "nan"], [1, 2])
+    assert math.isnan(o.mean_lift_height) and o.mean_valid_lift_height == pytest.approx(0.1)
+    assert isinstance(DesignScore, type)
+
+
+def test_mass_randomization_reaches_the_object_spec():
+    from planar_sim.protocol import TrialProtocol
+
+    r = Randomization(mass_scale=(0.5, 2.0))
+    s = score_design(GripperDesign.paper_optimum(), ["box:50x10"], trials=3, protocol=TrialProtocol(),
+                     randomize=r, trial_fn=density_trial)
+    o = s.objects[0]
+    for h, x in zip(o.lift_heights, o.randomized, strict=True):  # 500 kg/m^3 times the drawn factor
+        assert h == pytest.approx(0.5 * x["mass_scale"])
+    fr = score_design(GripperDesign.paper_optimum(), ["box:50x10"], trials=1, protocol=TrialProtocol(),
+                      randomize=Randomization(friction_scale=(2.0, 2.0)), trial_fn=toy_trial)
+    assert fr.valid
+
+
+@pytest.mark.slow
+def test_real_simulator_score_invariant_to_worker_count():
+    d = GripperDesign.paper_optimum()
+    objs = ["box:50x30", "cyl:20"]
+    s1 = score_design(d, objs, trials=2, seed=11, workers=1)
+    s2 = score_design(d, objs, trials=2, seed=11, workers=2)
+    assert s1.to_dataframe().equals(s2.to_dataframe())
+    np.testing.assert_equal(s1.score, s2.score)
+    assert s1.protocol is not None and s1.protocol["dt"] > 0  # the protocol that ran is recorded
+    for o in s1.objects:
+        assert all(out in {"power", "pinch", "ejected", "dropped", "invalid"} for out in o.outcomes)
+
+
+def test_object_specs_are_passed_through():
+    from planar_sim.objects import parse_object
+
+    heavy = parse_object("box:50x10", density=1500.0)
+    s = score_design(GripperDesign.paper_optimum(), [heavy, "cyl:20"], trials=1, trial_fn=density_trial)
+    assert [o.object for o in s.objects] == ["box:50x10", "cyl:20"]
+    assert s.objects[0].lift_heights == [1.5] and s.objects[1].lift_heights == [0.5]

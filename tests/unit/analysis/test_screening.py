@@ -1,0 +1,190 @@
+"""Screening: sampling, feasibility rules, ranking, results on disk."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from analysis_fakes import toy_metrics
+
+from analysis.screening import (
+    RULE_NAMES,
+    FeasibilityRules,
+    QuasiStaticObjective,
+    ScreeningResult,
+    casadi_statics,
+    refine,
+    screen,
+    smooth_objective,
+)
+from tendon_model.design import DESIGN_SPACE, DesignBatch, GripperDesign
+
+PAPER = GripperDesign.paper_optimum()
+
+
+def _metrics(**over):
+    base = {"grasp_force_min": 25.0, "grasp_force_flatness": 0.8, "aperture_rest": 0.2, "T_switch_b": 24.0,
+            "T_switch_c": 86.0, "ejection_free_fraction": 0.9, "draw_in_band_width": 30.0}
+    base.update(over)
+    return {k: np.array([v]) for k, v in base.items()}
+
+
+@pytest.mark.parametrize("over, failed", [
+    ({}, []),
+    ({"grasp_force_min": 19.9}, ["grasp_force"]),
+    ({"aperture_rest": 0.159}, ["aperture"]),          # 150 mm + 10 mm clearance needed
+    ({"T_switch_c": 100.0}, ["switch_range"]),         # must be strictly inside T_max = 100 N
+    ({"T_switch_b": 90.0, "T_switch_c": 80.0}, ["switch_range"]),
+    ({"ejection_free_fraction": 0.2}, ["no_ejection"]),
+    ({"draw_in_band_width": 0.0}, ["crawler_band"]),
+    ({"grasp_force_min": np.nan}, ["grasp_force"]),    # unknown never passes
+    ({"grasp_force_min": 5.0, "draw_in_band_width": 0.0}, ["grasp_force", "crawler_band"]),
+])
+def test_rules_flag_what_they_should(over, failed):
+    ok = FeasibilityRules().evaluate(_metrics(**over), 100.0)
+    assert list(ok) == list(RULE_NAMES)
+    assert [r for r in RULE_NAMES if not ok[r][0]] == failed
+
+
+def test_check_on_hand_made_designs():
+    rules = FeasibilityRules()
+    assert rules.check(PAPER, metrics_fn=toy_metrics) == []
+    # T_switch_c = T_pt + k_s * x_max = 24 N + 5 N/mm * 20 mm = 124 N > T_max
+    assert rules.check(PAPER.replace(k_s=5000.0), metrics_fn=toy_metrics) == ["switch_range"]
+    # a short, narrow hand: l_M + 2 l_P cos 30 deg - 2 * 16 mm = 40 + 103.9 - 32 = 112 mm < 160 mm
+    small = PAPER.replace(l_P=0.060, l_M=0.040)
+    assert "aperture" in rules.check(small, metrics_fn=toy_metrics)
+
+
+def test_rules_validate_thresholds():
+    with pytest.raises(ValueError, match="min_ejection_free_fraction"):
+        FeasibilityRules(min_ejection_free_fraction=1.5)
+    with pytest.raises(ValueError, match="min_grasp_force"):
+        FeasibilityRules(min_grasp_force=-1.0)
+
+
+def test_screen_ranks_feasible_designs_and_is_seeded(tmp_path):
+    r = screen(512, seed=3, metrics_fn=toy_metrics)
+    r2 = screen(512, seed=3, metrics_fn=toy_metrics)
+    np.testing.assert_array_equal(r.X, r2.X)
+    assert r.n == 512 and 0 < r.feasible.sum() < 512
+    # r_I's dependent bound holds for every sample
+    assert np.all(r.X[:, 3] <= r.X[:, 4] - DESIGN_SPACE.delta + 1e-15)
+    J = r.objective[r.order]
+    assert np.all(np.diff(J) <= 0) and np.all(np.isfinite(J))
+    assert np.all(np.isnan(r.objective[~r.feasible]))
+    top = r.top(5)
+    assert len(top) == 5 and all(isinstance(d, GripperDesign) for d in top)
+    best = top[0]
+    m = toy_metrics(DesignBatch.from_designs([best]))
+    assert QuasiStaticObjective()(m, 100.0)[0] == pytest.approx(J[0])
+    assert FeasibilityRules().check(best, metrics_fn=toy_metrics) == []
+    df = r.to_dataframe()
+    assert (df["rank"] > 0).sum() == r.feasible.sum()
+    bad = df[~df["feasible"]].iloc[0]
+    assert bad["failed"] and all(name in RULE_NAMES for name in bad["failed"].split(";"))
+    for suffix in (".csv", ".parquet"):
+        p = r.save(tmp_path / f"screen{suffix}")
+        back = ScreeningResult.load(p)
+        np.testing.assert_allclose(back.X, r.X)
+        np.testing.assert_array_equal(back.order, r.order)
+        assert back.seed == 3
+
+
+def test_screen_lhs_and_bad_input():
+    r = screen(64, seed=1, method="lhs", metrics_fn=toy_metrics)
+    assert r.n == 64
+    with pytest.raises(ValueError, match="samples"):
+        screen(-5, metrics_fn=toy_metrics)
+    with pytest.raises(ValueError, match="sampling method"):
+        screen(8, method="grid", metrics_fn=toy_metrics)
+
+
+def test_screening_plot():
+    ax = screen(128, seed=0, metrics_fn=toy_metrics).plot()
+    assert ax.get_xlabel() == "grasp_force_min (N)"
+
+
+def _random_designs(n=6, seed=4):
+    return DESIGN_SPACE.sample(n, seed=seed, method="random")
+
+
+def test_casadi_grasp_forces_match_the_statics_module():
+    # two codes for one balance: closed form in CasADi vs tendon_model.statics.parallel_grasp (NumPy)
+    from tendon_model.statics.grasp import parallel_grasp
+    from tendon_model.statics.metrics import METRIC_WIDTHS
+
+    F = casadi_statics()
+    X = np.vstack([PAPER.to_vector(), _random_designs()])
+    for x in X:
+        d = GripperDesign.from_vector(x)
+        ref = parallel_grasp(d, np.array(METRIC_WIDTHS), d.T_max)
+        ok = np.asarray(ref.feasible)
+        f = np.asarray(F(x=x)["grasp_forces"]).ravel()
+        np.testing.assert_allclose(f[ok], np.asarray(ref.force)[ok], rtol=1e-9)
+        o = F(x=x)
+        assert float(o["T_switch_c"]) == pytest.approx(d.T_pt + d.k_s * d.x_max)
+
+
+def test_smooth_objective_gradient_matches_finite_differences():
+    import casadi as ca
+
+    Js = smooth_objective()
+    x = ca.SX.sym("x", 8)
+    grad = ca.Function("g", [x], [ca.gradient(Js(x), x)])
+    for x0 in [PAPER.to_vector(), *_random_designs(3, seed=9)]:
+        g = np.asarray(grad(x0)).ravel()
+        fd = np.zeros(8)
+        for j in range(8):
+            h = 1e-6 * abs(x0[j])
+            e = np.zeros(8)
+            e[j] = h
+            fd[j] = (float(Js(x0 + e)) - float(Js(x0 - e))) / (2 * h)
+        # central differences: truncation ~h^2, rounding ~1e-16 / h relative
+        np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-6 * np.abs(g).max())
+
+
+def test_refine_improves_the_smooth_objective_within_the_constraints():
+    r = screen(128, seed=2, metrics_fn=toy_metrics)
+    ref = refine(r, k=2, metrics_fn=toy_metrics)
+    assert ref.X.shape == (2, 8)
+    assert all(s == "Solve_Succeeded" for s in ref.status)
+    assert np.all(ref.J_smooth >= ref.J_smooth_start - 1e-9)
+    F = casadi_statics()
+    rules = FeasibilityRules()
+    for x in ref.X:
+        o = F(x=x)
+        assert np.asarray(o["grasp_forces"]).min() >= rules.min_grasp_force - 1e-6
+        assert float(o["aperture_rest"]) >= 0.160 - 1e-8
+        assert float(o["T_switch_c"]) <= 100.0
+        assert x[3] <= x[4] - 1e-3 + 1e-12
+        assert np.all(x >= DESIGN_SPACE.lower - 1e-12) and np.all(x <= DESIGN_SPACE.upper + 1e-12)
+    assert len(ref.designs()) == 2 and len(ref.to_dataframe()) == 2
+
+
+@pytest.mark.parametrize("changes, expected, why", [
+    ({}, [], "the paper's optimum: 46 N flat grasp, 223 mm aperture, switches at 24 and 86 N"),
+    ({"k_s": 5000.0}, ["switch_range"],
+     "T_switch_c = T_pt + k_s x_max = 24 + 5 N/mm * 20 mm = 124 N > T_max"),
+    ({"T_pt": 50.0, "k_s": 20.0}, ["crawler_band"],
+     "the slider ends at 50.4 N, before the belt can beat the friction on the other finger"),
+])
+def test_rules_on_hand_made_designs_with_the_statics(changes, expected, why):
+    assert FeasibilityRules().check(PAPER.replace(**changes)) == expected, why
+
+
+def test_rules_on_hand_made_designs_with_the_statics_subsets():
+    rules = FeasibilityRules()
+    # l_M + 2 l_P cos 30 deg - t = 40 + 103.9 - 16 = 127.9 mm < 150 + 10 mm
+    small = rules.check(PAPER.replace(l_P=0.060, l_M=0.040))
+    assert "aperture" in small and "switch_range" not in small
+    # a large distal moment arm (R_I - r_I = 8 mm) with a weak MP arm ejects enveloped objects
+    assert "no_ejection" in rules.check(PAPER.replace(R_I=0.012, r_I=0.004, R_M=0.010))
+
+
+def test_screen_with_the_statics_ranks_the_paper_design_feasible():
+    r = screen(256, seed=0)
+    assert 0 < r.feasible.sum() < 256
+    m = r.to_dataframe()
+    best = r.top(1)[0]
+    assert FeasibilityRules().check(best) == []
+    assert m.loc[r.order[0], "objective"] == pytest.approx(np.nanmax(m["objective"]))
