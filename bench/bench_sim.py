@@ -16,6 +16,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from planar_sim.objects import PAPER_OBJECTS
+from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import package_versions, run_trial
 from tendon_model.design import GripperDesign
 
@@ -71,6 +72,10 @@ def main() -> None:
         "# Simulation benchmark (paper design, default protocol)",
         "",
         f"versions: {package_versions()}; {args.repeats} timed repeats x {len(SEEDS)} seeds per object",
+        "",
+        f"protocol: dt = {TrialProtocol().dt * 1e3:g} ms, {TrialProtocol().iterations} iterations, seeds "
+        f"{SEEDS[0]}-{SEEDS[-1]}, design K_damp = {GripperDesign.paper_optimum().K_damp:g} N m s/rad. "
+        "Wall times on a shared 2-core machine (other jobs running): read them as upper bounds.",
         "",
         "| object | steps (median) | median wall / trial (ms) | steps/s | outcomes (seeds 0-3) "
         "| mean lift (mm) |",

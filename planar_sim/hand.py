@@ -31,13 +31,19 @@ from tendon_model.design import GripperDesign
 from .crawler import BELT_PROUD
 from .protocol import TrialProtocol
 
-__all__ = ["Hand", "build_hand", "LINK_NAMES", "HAND_GROUP"]
+__all__ = ["Hand", "build_hand", "LINK_NAMES", "PALM_FILTER", "FINGER1_FILTER", "FINGER2_FILTER"]
 
 #: Names of the hand's parts, as used in contact reports.
 LINK_NAMES: tuple[str, ...] = ("palm", "PP1", "DP1", "PP2", "DP2", "belt")
 
-#: Shape-filter group of every hand shape: the hand's parts never collide with each other.
-HAND_GROUP: int = 1
+_CAT_PALM, _CAT_F1, _CAT_F2 = 0b001, 0b010, 0b100
+_ALL = pymunk.ShapeFilter.ALL_MASKS()
+#: Shape filters of the hand: a finger's links never collide with each other or with the palm (they
+#: overlap at the joints), but the two fingers do collide with each other (the DPs meet when the
+#: hand closes on nothing or on a thin object), and everything collides with the object and ground.
+PALM_FILTER = pymunk.ShapeFilter(categories=_CAT_PALM, mask=_ALL ^ (_CAT_PALM | _CAT_F1 | _CAT_F2))
+FINGER1_FILTER = pymunk.ShapeFilter(categories=_CAT_F1, mask=_ALL ^ (_CAT_PALM | _CAT_F1))
+FINGER2_FILTER = pymunk.ShapeFilter(categories=_CAT_F2, mask=_ALL ^ (_CAT_PALM | _CAT_F2))
 
 _MM = 1e3
 _KG = 1e3
@@ -87,6 +93,7 @@ def _link(
     origin: tuple[float, float],
     angle: float,
     friction: float,
+    filt: pymunk.ShapeFilter,
 ) -> tuple[pymunk.Body, list]:
     """A link body with its origin on the proximal joint, x along the link."""
     t = design.link_thickness * _MM
@@ -102,7 +109,6 @@ def _link(
     # Pymunk turns a body about its centre of gravity: set the angle before placing the origin.
     body.angle = angle
     body.position = origin
-    filt = pymunk.ShapeFilter(group=HAND_GROUP)
     if distal and abs(rho - t / 2) > 1e-9:
         shapes = [
             pymunk.Poly(body, [(0, -t / 2), (c, -t / 2), (c, t / 2), (0, t / 2)]),
@@ -142,13 +148,12 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
     rho = design.tip_radius * _MM
     y = y_palm * _MM
     mu = protocol.friction_finger
-    filt = pymunk.ShapeFilter(group=HAND_GROUP)
 
     palm = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
     palm.position = (0.0, y)
     palm_shape = pymunk.Segment(palm, (-l_M / 2, 0.0), (l_M / 2, 0.0), t / 2)
     palm_shape.friction = mu
-    palm_shape.filter = filt
+    palm_shape.filter = PALM_FILTER
     space.add(palm, palm_shape)
 
     aP1, aD1 = th - math.pi / 2, -math.pi / 2
@@ -156,10 +161,10 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
     mp1, mp2 = (l_M / 2, y), (-l_M / 2, y)
     ip1 = (mp1[0] + l_P * math.cos(aP1), y + l_P * math.sin(aP1))
     ip2 = (mp2[0] + l_P * math.cos(aP2), y + l_P * math.sin(aP2))
-    pp1, s_pp1 = _link(space, design, protocol, l_P, False, mp1, aP1, mu)
-    dp1, s_dp1 = _link(space, design, protocol, l_D, True, ip1, aD1, mu)
-    pp2, s_pp2 = _link(space, design, protocol, l_P, False, mp2, aP2, mu)
-    dp2, s_dp2 = _link(space, design, protocol, l_D, True, ip2, aD2, mu)
+    pp1, s_pp1 = _link(space, design, protocol, l_P, False, mp1, aP1, mu, FINGER1_FILTER)
+    dp1, s_dp1 = _link(space, design, protocol, l_D, True, ip1, aD1, mu, FINGER1_FILTER)
+    pp2, s_pp2 = _link(space, design, protocol, l_P, False, mp2, aP2, mu, FINGER2_FILTER)
+    dp2, s_dp2 = _link(space, design, protocol, l_D, True, ip2, aD2, mu, FINGER2_FILTER)
 
     cons = [
         pymunk.PivotJoint(palm, pp1, (l_M / 2, 0.0), (0.0, 0.0)),
@@ -196,7 +201,7 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
     for s in belt_shapes:
         s.friction = protocol.friction_belt
         s.elasticity = 0.0
-        s.filter = filt
+        s.filter = FINGER2_FILTER
     bj = [
         pymunk.GrooveJoint(dp2, belt, (s0 - l_D, 0.0), (s0 + l_D, 0.0), (0.0, 0.0)),
         pymunk.GearJoint(dp2, belt, 0.0, 1.0),

@@ -27,7 +27,8 @@ __all__ = ["TrialProtocol", "DISTURBANCE_KINDS"]
 #: ``"inertial"`` (force ``m*c_a*h``, torque ``I*c_alpha*h``).
 DISTURBANCE_KINDS: tuple[str, ...] = ("proportional", "inertial")
 
-_BOOLS = frozenset({"gravity", "lift", "static_object", "ground", "crawler_blocked", "palm_feedback"})
+_BOOLS = frozenset({"gravity", "lift", "static_object", "ground", "crawler_blocked", "palm_feedback",
+                    "palm_feedforward"})
 _INTS = frozenset({"iterations", "trace_every", "check_every"})
 
 
@@ -123,6 +124,10 @@ class TrialProtocol:
         Validation hook: lock the belt to its finger (theta_c fixed).
     palm_feedback : bool
         Validation hook: palm-height feedback during closing (False: the palm stays put).
+    palm_feedforward : bool
+        The palm feedback cancels the lower tip's speed relative to the palm (from the finger's
+        joint rates) besides correcting the height error; False: pure proportional feedback, under
+        which a fast-closing tip sags by speed x ``palm_gain_time`` and drags on the ground.
     """
 
     dt: float = 1e-3
@@ -166,6 +171,7 @@ class TrialProtocol:
     ground: bool = True
     crawler_blocked: bool = False
     palm_feedback: bool = True
+    palm_feedforward: bool = True
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -7,8 +7,8 @@ protocol (:class:`~planar_sim.protocol.TrialProtocol`):
    open with its lower fingertip ``tip_clearance`` above the ground (or its
    palm just above a tall object).
 2. The motor tension ramps linearly from 0 to ``T_max``; the palm rises with
-   feedback on the lower fingertip so the tips keep their height (it never
-   moves down).
+   feedback (and feed-forward of the tip's speed relative to the palm) so that
+   the lower fingertip does not go below ``tip_clearance``; it never moves down.
 3. Hold at ``T_max`` until the joints settle (at most ``hold_max``), then lift
    the palm at ``lift_speed`` while a force and a torque proportional to the
    lift height push the object's centre, redrawn every ``disturbance_period``.
@@ -154,6 +154,8 @@ def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: in
     mg_b = m_b * GRAVITY if P.gravity else 0.0
     feedback = P.palm_feedback
     tip_target = world.tip_target * MM
+    ff = 1.0 if P.palm_feedforward else 0.0
+    v_palm = 0.0
     k_fb = 1.0 / P.palm_gain_time
     v_fb_max = P.max_palm_speed * MM
     check_every = P.check_every
@@ -283,10 +285,21 @@ def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: in
 
         if phase < 2:
             if feedback:
-                low = min(dp1.position.y + ctip * sin(aD1), p2y + ctip * sd) - rho
-                v = (tip_target - low) * k_fb
+                # Lower tip and its vertical speed relative to the palm (what the joints do to it):
+                # the palm cancels that speed and corrects the height error with time constant
+                # palm_gain_time, so the tip holds its height instead of sagging onto the ground.
+                y1 = dp1.position.y + ctip * sin(aD1)
+                y2 = p2y + ctip * sd
+                if y1 <= y2:
+                    low = y1 - rho
+                    v_rel = dp1.velocity.y + wD1 * ctip * cos(aD1) - v_palm
+                else:
+                    low = y2 - rho
+                    v_rel = dp2.velocity.y + wD2 * ctip * cd - v_palm
+                v = (tip_target - low) * k_fb - v_rel * ff
                 v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
                 palm.velocity = (0.0, v)
+                v_palm = v
                 y_palm += v * dt
         else:
             j = (k - k_phase) // n_per_draw

@@ -57,7 +57,7 @@ class World:
     y_palm0 : float
         Palm (MP joint) height at the start, m.
     tip_target : float
-        Height at which the palm feedback holds the lower fingertip, m.
+        Height below which the palm feedback does not let the lower fingertip go, m.
     """
 
     space: pymunk.Space
@@ -70,18 +70,20 @@ class World:
 
 
 def start_palm_height(design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol) -> tuple[float, float]:
-    """Palm height at the start and the fingertip height the feedback holds, m.
+    """Palm height at the start and the lowest fingertip height the feedback allows, m.
 
     The hand comes down from above and stops when its lower fingertip is
     ``tip_clearance`` above the ground or its palm (half a link thickness
     below the MP joints) is ``palm_clearance`` above the object, whichever
-    comes first.
+    comes first. During closing the feedback only keeps the lower tip from
+    going below ``tip_clearance`` (the palm never moves down): above a tall
+    object the tips start higher and may descend as the MPs flex, wrapping
+    below the object's equator instead of being held at their start height.
     """
     q0 = initial_pose(design)
     y_tip = float(palm_height_for_tip_clearance(design, q0, protocol.tip_clearance))
     y_obj = obj.top_height() + protocol.palm_clearance + design.link_thickness / 2
-    y = max(y_tip, y_obj)
-    return y, protocol.tip_clearance + (y - y_tip)
+    return max(y_tip, y_obj), protocol.tip_clearance
 
 
 def build_world(design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol) -> World:

@@ -134,7 +134,7 @@ class GripperDesign:
     tip_radius: float = 0.008
     K: float = 1.0e5
     K_stop: float = 50.0
-    K_damp: float = 0.02
+    K_damp: float = 0.002
     literal_mp_spring: bool = False
     literal_stopper: bool = False
 

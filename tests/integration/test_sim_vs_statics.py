@@ -1,46 +1,154 @@
-"""The simulator against the quasi-static model.
+"""The Pymunk simulator against the quasi-static model (:mod:`tendon_model.statics`).
 
-Reference numbers: the quasi-static unloaded-crawler switch tensions of the
-SPEC (mode b at T_m = T_pt, mode c at T_m = T_pt + k_s*x_max, from eq. 2-6
-with T_s = T_m), and the rigid-belt limit (blocked crawler: theta_c fixed).
+Every reference number comes from the statics (an equilibrium of the same
+compiled torques with the stops as exact constraints, solved independently of
+Pymunk). Tolerances say what separates the two: the simulator's finite solver
+iterations and joint slack, the belt's 5 g regularising mass, and a settling
+that is exponential but cut after a finite hold.
 """
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import run_trial
+from tendon_model import statics
 from tendon_model.design import GripperDesign
+from tendon_model.kinematics import finger_points
 
 PAPER = GripperDesign.paper_optimum()
-CLOSE_ONLY = TrialProtocol(lift=False)
+
+#: The hand alone in space: no gravity, no ground, palm held still, object fixed in place.
+BARE = TrialProtocol(lift=False, gravity=False, ground=False, palm_feedback=False, static_object=True)
 
 
-def _tension_at(t: float) -> float:
-    return PAPER.T_max * t / CLOSE_ONLY.ramp_time
+def _last(r, name: str) -> float:
+    return float(r.traces[name][-1])
 
 
-@pytest.mark.parametrize("obj", ["cyl:20", "box:150x30"])
-def test_slider_switches_at_the_quasi_static_tensions(obj):
-    """Mode b starts where the unloaded slider law says (T_pt, within 1.5 N: the belt is free until the
-    object loads it); a load on the belt can only delay mode c past T_pt + k_s*x_max."""
-    r = run_trial(PAPER, obj, CLOSE_ONLY, seed=0)
+@pytest.mark.parametrize("T_m", [2.0, 4.0, 5.0])
+def test_free_closing_joint_angles_match_statics(T_m):
+    """Fixed tension, nothing touched: the settled joint angles are the statics equilibrium.
+
+    The tensions lie on the statics' parallel path (the stopper holds, the fingers have not met:
+    they meet at 6.6 N for the paper design). A small 8 mm cylinder at the centre is never reached
+    (checked: no contact). Tolerance 1 degree on theta_M (the residual motion after a 2 s hold with
+    K'' = 0.002 N m s/rad), 0.5 degree on the DP's deviation from parallel (stopper joint slack).
+    """
+    P = BARE.replace(fixed_tension=T_m, ramp_time=1.5, hold_max=1.0, settle_speed=0.005, settle_time=0.1)
+    r = run_trial(PAPER, "cyl:8", P, trace=True)
+    ref = statics.free_closing(PAPER, T_m)
+    assert r.valid and r.contacts == []
+    assert bool(ref.converged[0]) and ref.phase[0] in ("parallel", "stops")
+    qM_ref = float(ref.q[0, 0])
+    for m, i in (("theta_M1", "theta_I1"), ("theta_M2", "theta_I2")):
+        assert math.degrees(_last(r, m)) == pytest.approx(math.degrees(qM_ref), abs=1.0)
+        dev = _last(r, m) + _last(r, i) - PAPER.theta_ofs
+        assert abs(math.degrees(dev)) < 0.5
+
+
+@pytest.mark.parametrize("T_m", [8.0, 12.0])
+def test_pinch_of_a_fixed_block_matches_the_parallel_grasp_force(T_m):
+    """A fixed 150 mm block, fixed tension in mode (a): each finger's normal force is the statics'
+    centred parallel-grasp force (the block cannot slide, so no balanced pair). Finger 2 touches the
+    block with its DP and its belt (summed). Contacts are frictionless: the statics' force is the normal
+    force of a frictionless pinch, and with friction the tangential forces on a fixed block are
+    statically indeterminate (they shifted the normal forces by 36% in a trial). Tolerance 2%: the belt
+    stands 0.3 mm proud, and a resting contact's impulse carries the solver's residual."""
+    P = BARE.replace(fixed_tension=T_m, ramp_time=1.0, hold_max=1.0, palm_feedback=True,
+                     friction_finger=0.0, friction_belt=0.0)
+    r = run_trial(PAPER, "box:150x30", P, trace=True)
+    ref = statics.parallel_grasp(PAPER, 0.150, T_m, crawler="free")
+    assert r.valid and bool(ref.feasible) and bool(ref.stopper_holds)
+    f = r.contact_forces
+    f1 = f.get("DP1", 0.0)
+    f2 = f.get("DP2", 0.0) + f.get("belt", 0.0)
+    assert f1 == pytest.approx(float(ref.force_finger1), rel=0.02)
+    assert f2 == pytest.approx(float(ref.force_finger2), rel=0.02)
+    for m, i in (("theta_M1", "theta_I1"), ("theta_M2", "theta_I2")):
+        assert abs(math.degrees(_last(r, m) + _last(r, i) - PAPER.theta_ofs)) < 0.5
+
+
+def _ramp_switches(r) -> tuple[float, float]:
+    rate = PAPER.T_max / TrialProtocol().ramp_time
+    mt = r.mode_times
+    return rate * mt.get("b", math.inf), rate * mt.get("c", math.inf)
+
+
+def _statics_switch(curve, mode: str) -> float:
+    idx = np.flatnonzero(curve.mode == mode)
+    return float(curve.T_m[idx[0]]) if idx.size else math.inf
+
+
+def test_free_crawler_slider_follows_statics():
+    """Closing in the air on the tension ramp with an unloaded belt (frictionless, so whatever it
+    touches once the fingers meet cannot hold it): the slider position follows the statics'
+    free-crawler mode curve, which leaves its rest at T_pt and reaches its end at T_pt + k_s*x_max.
+    Tolerances: 0.3 mm over mode (b) away from the switches, 1.5 N on the b -> c switch (15 ms of
+    the 100 N/s ramp, the lag of the 5 g belt) and 1 mm everywhere: when the DPs meet (about 13 N)
+    the impact briefly pulls the tendon end (the 5 g belt lags), a transient the statics has not."""
+    P = BARE.replace(palm_feedback=True, friction_belt=0.0)
+    r = run_trial(PAPER, "cyl:8", P, trace=True)
     assert r.valid
-    T_b = _tension_at(r.mode_times["b"])
-    assert T_b == pytest.approx(PAPER.T_pt, abs=1.5)
-    if "c" in r.mode_times:
-        assert _tension_at(r.mode_times["c"]) >= PAPER.T_pt + PAPER.k_s * PAPER.x_max - 1.5
-        assert r.slider_travel == pytest.approx(PAPER.x_max, rel=1e-6)
-    else:  # a loaded belt held the slider short of its end: T_s < T_m, x_s < x_max
-        assert 0.0 < r.slider_travel < PAPER.x_max
+    tr = r.traces
+    T = tr["T_m"]
+    ref = statics.mode_curve(PAPER, T, crawler="free")
+    T_b, T_c = statics.free_switch_tensions(statics.closing.as_paired(PAPER)[0])
+    T_b, T_c = float(T_b[0]), float(T_c[0])
+    assert T_b == pytest.approx(PAPER.T_pt, rel=1e-6) and T_c > T_b
+    err = np.abs(tr["x_s"] - ref.x_s)
+    mid = (T > T_b + 4.0) & (T < T_c - 4.0)
+    assert mid.sum() > 20
+    assert err[mid].max() < 0.3e-3
+    assert err.max() < 1e-3
+    assert _ramp_switches(r)[1] == pytest.approx(T_c, abs=1.5)
+    assert r.slider_travel == pytest.approx(PAPER.x_max, rel=1e-6)
 
 
-def test_blocked_crawler_keeps_theta_c_and_free_crawler_travels():
-    """Blocked: the belt does not move (theta_c = 0). Free: the belt travels at least the slider stroke
-    (crawler travel equals slider travel plus what follows the joints)."""
-    blocked = run_trial(PAPER, "box:150x30", CLOSE_ONLY.replace(crawler_blocked=True), seed=0)
-    free = run_trial(PAPER, "box:150x30", CLOSE_ONLY, seed=0)
-    assert blocked.valid and free.valid
-    assert blocked.crawler_travel == 0.0
-    assert free.crawler_travel >= PAPER.x_max
+def test_blocked_crawler_switches_where_statics_says():
+    """Belt locked to its finger: the slider follows finger 2's posture. The statics' blocked-crawler
+    mode curve says where (if anywhere within T_max) it leaves its rest and reaches its end; the
+    simulator agrees within 2 N on the same ramp, or both never switch."""
+    P = BARE.replace(palm_feedback=True, crawler_blocked=True)
+    r = run_trial(PAPER, "cyl:8", P)
+    assert r.valid and r.crawler_travel == 0.0
+    T = np.linspace(0.0, PAPER.T_max, 401)
+    curve = statics.mode_curve(PAPER, T, crawler="blocked", theta_c=0.0)
+    sim_b, sim_c = _ramp_switches(r)
+    for sim, ref in ((sim_b, _statics_switch(curve, "b")), (sim_c, _statics_switch(curve, "c"))):
+        if math.isinf(ref):
+            assert math.isinf(sim)
+        else:
+            assert sim == pytest.approx(ref, abs=2.0)
+
+
+def test_block_is_drawn_towards_the_palm_in_mode_b():
+    """A loose 150x30 block pinched in mode (a); in mode (b) the belt draws its side along finger 2
+    towards the palm (the block turns clockwise, sliding on finger 1). The rise of the block's left
+    side relative to finger 2's fingertip over mode (b) equals the slider's advance (= the belt's
+    advance on the finger, the posture being still) within 25%: the belt contact on the tip arc moves
+    along the DP axis only (docs/simulation.md). Gravity off: under gravity at the default frictions
+    the belt slips on this block (docs/simulation.md, "Draw-in")."""
+    P = TrialProtocol(lift=False, gravity=False)
+    r = run_trial(PAPER, "box:150x30", P, trace=True)
+    assert r.valid
+    tr = r.traces
+    idx = np.flatnonzero(tr["mode"] == "b")
+    assert idx.size > 10
+    i0, i1 = idx[0], idx[-1]
+
+    def tip2_y(i: int) -> float:
+        q = np.array([tr["theta_M1"][i], tr["theta_I1"][i], tr["theta_M2"][i], tr["theta_I2"][i], 0.0])
+        return float(finger_points(PAPER, q, float(tr["y_palm"][i])).tip2[1])
+
+    def side_y(i: int) -> float:
+        return float(tr["obj_y"][i] - 0.075 * math.sin(tr["obj_angle"][i]))
+
+    rise = (side_y(i1) - tip2_y(i1)) - (side_y(i0) - tip2_y(i0))
+    belt = tr["x_s"][i1] - tr["x_s"][i0]
+    assert belt > 5e-3, "the slider (and with it the belt) advances in mode b"
+    assert rise == pytest.approx(belt, rel=0.25)
