@@ -37,8 +37,32 @@ from .sensitivity import (
     score_morris,
     sobol_indices,
 )
+from .study import (
+    SAMPLERS,
+    AnalyticObjective,
+    StudyError,
+    StudySummary,
+    fail_stale_trials,
+    open_study,
+    optimize,
+    resolve_storage,
+    suggest_design,
+)
+from .study_record import StudyRecord, paper_comparison, parameter_effects
 
 __all__ = [
+    "SAMPLERS",
+    "AnalyticObjective",
+    "StudyError",
+    "StudyRecord",
+    "StudySummary",
+    "fail_stale_trials",
+    "open_study",
+    "optimize",
+    "paper_comparison",
+    "parameter_effects",
+    "resolve_storage",
+    "suggest_design",
     "RULE_NAMES",
     "SCORE_KINDS",
     "BatchError",
