@@ -1,0 +1,183 @@
+"""``crawlergrip statics``: quasi-static metrics of a design, with optional plots.
+
+``crawlergrip statics [--design paper|FILE] [--tension 100] [--json] [--plot FILE]``
+prints every metric of :data:`tendon_model.statics.METRICS` (lengths in mm,
+forces in N, labelled) and the parallel grasp force over the paper's object
+widths at the given tension. ``--tension`` replaces the design's ``T_max``
+(the metrics are defined at ``T_max``). ``--plot FILE`` draws the free-closing
+path, the force-width curve and the mode diagram (matplotlib, Agg backend).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from tendon_model.design import GripperDesign, named_design
+from tendon_model.errors import CrawlergripError
+from tendon_model.statics import (
+    METRIC_WIDTHS,
+    METRICS,
+    design_metrics,
+    free_closing,
+    mode_curve,
+    parallel_grasp,
+)
+
+__all__ = ["register", "statics_report", "plot_statics"]
+
+_MM = {"m"}
+
+
+def _display(name: str, value: Any) -> tuple[str, str]:
+    """Value and unit as printed: metres shown in mm."""
+    unit = METRICS[name][0]
+    if isinstance(value, (bool, np.bool_)):
+        return ("yes" if value else "no"), ""
+    v = float(value)
+    if unit in _MM:
+        v, unit = v * 1e3, "mm"
+    if unit == "1":
+        unit = ""
+    if math.isinf(v):
+        return ("inf" if v > 0 else "-inf"), unit
+    return f"{v:.4g}", unit
+
+
+def _jsonable(v: Any) -> Any:
+    """JSON has no infinity: write it as the string "inf"."""
+    if isinstance(v, float) and math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return v
+
+
+def statics_report(design: GripperDesign, tension: float | None = None) -> dict[str, Any]:
+    """Metrics and the parallel-grasp force table of one design, JSON-ready (SI values).
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design.
+    tension : float, optional
+        Replaces ``T_max``, N.
+
+    Returns
+    -------
+    dict
+        ``{"T_max_N", "metrics": {name: {"value", "unit", "description"}},
+        "parallel_grasp": [{"width_mm", "force_N", "stopper_holds"}]}``; ``inf`` as the string "inf".
+    """
+    if tension is not None:
+        if not (tension > 0 and math.isfinite(tension)):
+            raise CrawlergripError(f"--tension must be a finite tension > 0 N, got {tension}")
+        design = design.replace(T_max=float(tension))
+    m = design_metrics(design).row(0)
+    metrics = {k: {"value": _jsonable(v), "unit": METRICS[k][0], "description": METRICS[k][1]}
+               for k, v in m.items()}
+    pg = parallel_grasp(design, np.array(METRIC_WIDTHS), design.T_max)
+    table = [{"width_mm": w * 1e3, "force_N": float(f), "stopper_holds": bool(h)}
+             for w, f, h in zip(METRIC_WIDTHS, pg.force, pg.stopper_holds, strict=True)]
+    return {"T_max_N": design.T_max, "metrics": metrics, "parallel_grasp": table}
+
+
+def plot_statics(design: GripperDesign, path: str) -> None:
+    """Draw the closing path, the force-width curve and the mode diagram to ``path`` (PNG/PDF/SVG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from tendon_model import kinematics
+
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
+    # Closing path: finger outlines (joint lines) at a few tensions, palm fixed.
+    ax = axes[0]
+    T = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0, 30.0, design.T_max])
+    fc = free_closing(design, T)
+    pts = kinematics.finger_points(design, fc.q)
+    cmap = plt.get_cmap("viridis")
+    for i, t in enumerate(T):
+        c = cmap(i / max(len(T) - 1, 1))
+        for mp, ip, tip in ((pts.mp1, pts.ip1, pts.tip1), (pts.mp2, pts.ip2, pts.tip2)):
+            xy = np.stack([mp[i], ip[i], tip[i]]) * 1e3
+            ax.plot(xy[:, 0], xy[:, 1], "-o", color=c, ms=3, label=f"{t:g} N" if mp is pts.mp1 else None)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y relative to the MP joints (mm)")
+    ax.set_title("free closing (joint lines)")
+    ax.legend(fontsize=7, ncol=2)
+    # Force against width.
+    ax = axes[1]
+    rest = float(kinematics.aperture_parallel(design, 0.0))
+    w = np.linspace(0.005, min(0.2, rest * 0.999), 60)
+    free = parallel_grasp(design, w, design.T_max)
+    blk = parallel_grasp(design, w, design.T_max, crawler="blocked")
+    ax.plot(w * 1e3, free.force, label="free crawler (T_s = T_m)")
+    ax.plot(w * 1e3, blk.force_finger2, "--", label="blocked belt, finger 2 (centred)")
+    ok = blk.converged & blk.feasible
+    ax.plot(w[ok] * 1e3, blk.force[ok], ":", label="blocked belt, balanced pair")
+    for wi in METRIC_WIDTHS:
+        ax.axvline(wi * 1e3, color="0.85", lw=0.8, zorder=0)
+    ax.set_xlabel("object width (mm)")
+    ax.set_ylabel(f"parallel grasp force at {design.T_max:g} N (N)")
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8)
+    ax.set_title("parallel grasp force")
+    # Mode diagram.
+    ax = axes[2]
+    Tm = np.linspace(0.0, design.T_max * 1.2, 121)
+    mc = mode_curve(design, Tm)
+    ax.plot(Tm, mc.x_s * 1e3, label="slider position x_s (mm)")
+    ax.plot(Tm, mc.T_s, label="slider-side tension T_s (N)")
+    colors = {"a": "tab:blue", "b": "tab:orange", "c": "tab:green"}
+    for mode, c in colors.items():
+        sel = mc.mode == mode
+        if sel.any():
+            ax.axvspan(Tm[sel].min(), Tm[sel].max(), color=c, alpha=0.12, label=f"mode {mode}")
+    ax.axvline(design.T_max, color="k", lw=0.8, ls="--")
+    ax.set_xlabel("motor tension T_m (N)")
+    ax.set_title("slider modes, unloaded crawler")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _run(args: argparse.Namespace) -> int:
+    design = named_design(args.design)
+    rep = statics_report(design, args.tension)
+    if args.plot:
+        plot_statics(design if args.tension is None else design.replace(T_max=float(args.tension)), args.plot)
+    if args.json:
+        print(json.dumps(rep, indent=2))
+        return 0
+    print(f"quasi-static metrics of design {args.design!r} at T_max = {rep['T_max_N']:g} N "
+          "(free crawler unless stated)")
+    for name, d in rep["metrics"].items():
+        v = d["value"]
+        val, unit = _display(name, float(v) if isinstance(v, str) else v)
+        print(f"  {name:<26} {val:>10} {unit:<3} {METRICS[name][1]}")
+    print(f"parallel grasp at {rep['T_max_N']:g} N (contact at mid-DP):")
+    for row in rep["parallel_grasp"]:
+        print(f"  width {row['width_mm']:6.1f} mm   force {row['force_N']:7.2f} N   "
+              f"stopper holds: {'yes' if row['stopper_holds'] else 'no'}")
+    if args.plot:
+        print(f"plot written to {args.plot}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``statics`` subcommand."""
+    p = subparsers.add_parser("statics", help="quasi-static metrics of a design (grasp force, modes, ...)",
+                              description=__doc__.splitlines()[0])
+    p.add_argument("--design", default="paper", help="'paper' or a .toml/.json design file (default: paper)")
+    p.add_argument("--tension", type=float, default=None,
+                   help="maximum motor tension T_max in N (default: the design's, 100 N)")
+    p.add_argument("--json", action="store_true", help="print JSON (SI values) instead of a table")
+    p.add_argument("--plot", metavar="FILE", default=None,
+                   help="draw closing path, force-width curve and mode diagram to FILE (.png/.pdf/.svg)")
+    p.set_defaults(func=_run)

@@ -1,0 +1,115 @@
+"""Benchmark of the quasi-static model; writes ``bench/results/statics.md``.
+
+Measures (one process, warm caches, best of ``--repeat``): ``design_metrics``
+for N designs of the paper's space (Latin hypercube, seeded), one free-closing curve of
+100 tensions for the paper design and for a design whose stopper releases
+early (continuation path), a free ``mode_curve``, and ``parallel_grasp`` over
+widths. Also tabulates the paper design's parallel grasp force over widths
+10..150 mm at 100 N. Targets: 100,000 designs under 10 s, one curve under 50 ms.
+Run with ``python bench/bench_statics.py [--n 100000]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+from pathlib import Path
+
+import casadi
+import numpy as np
+import scipy
+
+from tendon_model.design import DESIGN_SPACE, DesignBatch, GripperDesign
+from tendon_model.statics import design_metrics, free_closing, mode_curve, parallel_grasp
+
+SEED = 0
+
+
+def _best(f, repeat: int) -> tuple[float, float]:
+    """Best wall time and best CPU time of this process over ``repeat`` calls, s."""
+    wall, cpu = np.inf, np.inf
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        f()
+        wall, cpu = min(wall, time.perf_counter() - t0), min(cpu, time.process_time() - c0)
+    return wall, cpu
+
+
+def _fmt(t: tuple[float, float], unit: str = "ms") -> str:
+    k = 1e3 if unit == "ms" else 1.0
+    return f"{t[0] * k:.1f} {unit} wall, {t[1] * k:.1f} {unit} CPU"
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=100_000, help="designs for design_metrics")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "statics.md"))
+    args = ap.parse_args(argv)
+
+    paper = GripperDesign.paper_optimum()
+    curling = GripperDesign.paper_optimum(R_I=0.012, r_I=0.004, R_M=0.010)
+    design_metrics(paper)  # compile and warm caches
+    free_closing(curling, [1.0, 10.0])
+    batch = DesignBatch.from_vectors(DESIGN_SPACE.sample(args.n, seed=SEED, method="lhs"))
+    T = np.linspace(0.0, 100.0, 100)
+    rows: list[tuple[str, str]] = []
+
+    t = _best(lambda: design_metrics(batch), max(1, args.repeat - 1))
+    m = design_metrics(batch)
+    rows.append((f"design_metrics, {args.n:,} designs ({len(m.columns)} metrics)",
+                 f"{_fmt(t, 's')} ({args.n / t[1]:,.0f} designs per CPU s); "
+                 f"converged {m['converged'].mean():.4f}"))
+    t = _best(lambda: free_closing(paper, T), args.repeat)
+    rows.append(("free_closing, paper design, 100 tensions", _fmt(t)))
+    t = _best(lambda: free_closing(curling, T), args.repeat)
+    rows.append(("free_closing, stopper-releasing design (R_I 12, r_I 4, R_M 10 mm), 100 tensions", _fmt(t)))
+    t = _best(lambda: mode_curve(paper, T), args.repeat)
+    rows.append(("mode_curve (free crawler), paper design, 100 tensions", _fmt(t)))
+    w = np.linspace(0.010, 0.150, 15)
+    t = _best(lambda: parallel_grasp(paper, w, 100.0), args.repeat)
+    rows.append(("parallel_grasp, paper design, 15 widths (free)", _fmt(t)))
+    t = _best(lambda: parallel_grasp(paper, w, 100.0, crawler="blocked"), args.repeat)
+    rows.append(("parallel_grasp, paper design, 15 widths (blocked, balanced pair)", _fmt(t)))
+
+    free = parallel_grasp(paper, w, 100.0)
+    blk = parallel_grasp(paper, w, 100.0, crawler="blocked")
+    lines = [
+        "# Statics benchmark",
+        "",
+        f"seed {SEED} (Latin-hypercube sample of DESIGN_SPACE); python {platform.python_version()}, "
+        f"numpy {np.__version__}, "
+        f"scipy {scipy.__version__}, casadi {casadi.__version__}; {platform.machine()}, shared machine "
+        "(2 cores, several engineers), single process; best of repeats.",
+        "",
+        "| what | result |",
+        "|---|---|",
+        *[f"| {a} | {b} |" for a, b in rows],
+        "",
+        "## Paper design: parallel grasp force at T_m = 100 N",
+        "",
+        "Both DPs on the stopper, contact at mid-DP. Free crawler: T_s = T_m, identical fingers.",
+        "Blocked: belt held where free closing left it at contact; balanced pair (object free to slide).",
+        "",
+        "| width (mm) | free: force (N) | stopper holds | s_min (mm from IP) | blocked: finger 1 / finger 2 "
+        "centred (N) | blocked: balanced (N) | offset (mm) | T_s (N) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for i, wi in enumerate(w):
+        bal = f"{blk.force[i]:.1f}" if blk.converged[i] else "no balance"
+        off = f"{blk.offset[i] * 1e3:.1f}" if blk.converged[i] else "-"
+        lines.append(f"| {wi * 1e3:.0f} | {free.force[i]:.2f} | {bool(free.stopper_holds[i])} | "
+                     f"{free.s_min1[i] * 1e3:.1f} | "
+                     f"{blk.force_finger1[i]:.1f} / {blk.force_finger2[i]:.1f} | "
+                     f"{bal} | {off} | {blk.T_s[i]:.1f} |")
+    lines += ["", f"Free crawler: min {free.force.min():.2f} N, max {free.force.max():.2f} N, "
+              f"flatness {free.force.min() / free.force.max():.3f}. The prototype measured a flat force "
+              "above 20 N (paper Fig. 7), with transmission friction this model does not have.", ""]
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text("\n".join(lines))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,55 @@
+"""Quasi-static model of the hand: closing, grasp forces, modes, contacts, crawler capacity, metrics.
+
+Everything here is an equilibrium of the compiled model
+(:mod:`tendon_model.compiled`: eq. 1 and the springs) with the stops written
+as explicit unilateral constraints (MP hard stop, parallel-link stopper,
+finger-finger contact), solved by active sets; no stiff penalty gains. All
+functions take a :class:`~tendon_model.design.GripperDesign` or a
+:class:`~tendon_model.design.DesignBatch` and are vectorized over designs.
+SI units throughout. See ``docs/statics.md``.
+
+Modules: :mod:`.closing` (free closing), :mod:`.grasp` (parallel grasp),
+:mod:`.modes` (slider modes), :mod:`.contacts` (enveloping contact forces,
+ejection map), :mod:`.crawler` (draw-in band), :mod:`.metrics` (one row per
+design), :mod:`.solvers` (active-set equilibrium, three backends).
+"""
+
+from __future__ import annotations
+
+from .closing import FreeClosingResult, ParallelPath, free_closing, parallel_path
+from .contacts import GRASP_STATES, Contact, ContactForces, GraspStateMap, contact_forces, grasp_state_map
+from .crawler import CrawlerBand, balanced_force, crawler_band
+from .grasp import ParallelGraspResult, parallel_grasp
+from .metrics import METRIC_WIDTHS, METRICS, STOPPER_CONTACT_FRACTION, DesignMetrics, design_metrics
+from .modes import ModeCurve, free_switch_tensions, mode_curve
+from .solvers import CONSTRAINTS, CRAWLER_MODES, SOLVERS, Equilibrium
+
+__all__ = [
+    "CONSTRAINTS",
+    "CRAWLER_MODES",
+    "GRASP_STATES",
+    "METRICS",
+    "METRIC_WIDTHS",
+    "SOLVERS",
+    "STOPPER_CONTACT_FRACTION",
+    "Contact",
+    "ContactForces",
+    "CrawlerBand",
+    "DesignMetrics",
+    "Equilibrium",
+    "FreeClosingResult",
+    "GraspStateMap",
+    "ModeCurve",
+    "ParallelGraspResult",
+    "ParallelPath",
+    "balanced_force",
+    "contact_forces",
+    "crawler_band",
+    "design_metrics",
+    "free_closing",
+    "free_switch_tensions",
+    "grasp_state_map",
+    "mode_curve",
+    "parallel_grasp",
+    "parallel_path",
+]

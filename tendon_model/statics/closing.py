@@ -1,0 +1,529 @@
+"""Free closing: the hand closing in the air as the motor tension rises.
+
+With nothing touching the fingers the crawler belt is free (massless and
+frictionless), so its force balance ``tau_c = T_m - T_s = 0`` gives
+``T_s = T_m`` in every slider mode: both fingers receive identical torques and
+close as mirror images. The slider sits where its spring balances ``T_m``::
+
+    x_s = clip((T_m - T_pt) / k_s, 0, x_max),     x_t = x_s + T_s / K
+
+(the imaginary compliance ``K`` only adds ``T_s/K``), and the belt position
+``theta_c`` follows from ``x_t = theta_c + r_I*theta_I2 - r_M*theta_M2 + x_ofs``.
+
+Closing runs through three phases, each an active set of
+:mod:`tendon_model.statics.solvers`:
+
+1. both stops hold (MP on its hard stop, DP on the parallel-link stopper);
+2. the *parallel path*: the MP flexes, the stopper holds the DP vertical.
+   With ``theta_I = theta_ofs - theta_M`` the two joint balances reduce to
+   the 1-D equation ``tau~_M - tau~_I + (spring_M - spring_I) = 0`` (the
+   multiplier ``lambda_s = -(tau~_I + spring_I)`` is eliminated), which is
+   linear in the tension, so the path is parametrized by ``theta_M``:
+   ``T(theta_M) = -(spring_M - spring_I) / (a_M - a_I)`` with ``a`` the moment
+   arms per newton. Where ``T(theta_M)`` is not monotonic the hand snaps
+   through; the path follows its running maximum;
+3. either the stopper releases (``lambda_s`` reaches 0: the IP flexes and the
+   DP tilts inwards), or the DPs meet face to face (the finger-finger
+   constraint becomes active) and closing ends.
+
+Early in phase 2 (``alpha_P > 0``) MP flexion swings the DP *outwards*: the
+aperture first grows to ``l_M + 2*l_P - t`` at ``theta_M = theta_ofs - pi/2``
+while the tips drop; :class:`FreeClosingResult` reports both.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .. import kinematics
+from ..design import DesignBatch, GripperDesign
+from ..errors import CrawlergripError
+from ._model import PairedBatch, act, as_paired, slider, springs
+from .solvers import HandProblem, check_solver, continuation, solve_equilibrium
+
+__all__ = ["ParallelPath", "FreeClosingResult", "parallel_path", "free_closing", "parallel_posture",
+           "TIP_CLEARANCE", "theta_meet", "posture_in_range",
+           "free_slider"]
+
+#: Initial height of the lowest fingertip above the ground, m (the paper's 1 mm margin).
+TIP_CLEARANCE = 1e-3
+
+
+def parallel_posture(db: PairedBatch, theta_M1: np.ndarray, theta_M2: np.ndarray | None = None,
+                     theta_c: np.ndarray | float = 0.0) -> np.ndarray:
+    """Full states with both DPs on the stopper (``theta_I = theta_ofs - theta_M``), shape ``S + (5,)``.
+
+    ``theta_M*`` have shape ``(N,) + S'`` (rad); ``theta_M2`` defaults to ``theta_M1``.
+    """
+    theta_M1 = np.asarray(theta_M1, dtype=float)
+    theta_M2 = theta_M1 if theta_M2 is None else np.asarray(theta_M2, dtype=float)
+    theta_M1, theta_M2 = np.broadcast_arrays(theta_M1, theta_M2)
+    th = db.column("theta_ofs", theta_M1.ndim)
+    tc = np.broadcast_to(np.asarray(theta_c, dtype=float), theta_M1.shape)
+    return np.stack(np.broadcast_arrays(theta_M1, th - theta_M1, theta_M2, th - theta_M2, tc), axis=-1)
+
+
+def _path_coefficients(db: PairedBatch, theta_M: np.ndarray):
+    """Per-newton moment arms and spring torques of finger 1 on the parallel path.
+
+    Returns ``(a_M, a_I, S_M, S_I)``, each shaped like ``theta_M``: ``a`` in N m/N
+    (free crawler, ``T_s = T_m``), ``S`` in N m.
+    """
+    q = parallel_posture(db, theta_M)
+    a = act(db, q, 1.0, 1.0)
+    s = springs(db, q)
+    return a[..., 0], a[..., 1], s[..., 0], s[..., 1]
+
+
+@dataclass
+class ParallelPath:
+    """The free-closing path with the stopper holding, sampled in ``theta_M``.
+
+    All arrays have shape ``(N, n)`` (grid) or ``(N,)`` (per design); SI units.
+
+    Attributes
+    ----------
+    theta_M : numpy.ndarray
+        Grid of MP angles from 0 to ``theta_meet``, rad.
+    tension : numpy.ndarray
+        Tension that holds the hand at each grid angle, ``T(theta_M)``, N (inf
+        where the tendon cannot flex the MP against the springs).
+    tension_path : numpy.ndarray
+        Running maximum of ``tension``: the tension at which quasi-static
+        closing reaches each angle, N.
+    lambda_s : numpy.ndarray
+        Stopper multiplier at each grid angle under ``tension``, N m.
+    theta_meet : numpy.ndarray
+        MP angle at which the DP inner faces meet (aperture 0), rad.
+    closing_onset_tension : numpy.ndarray
+        ``T(0)``: the MP leaves its hard stop above it, N.
+    ip_flexion_onset_tension : numpy.ndarray
+        Tension at which ``lambda_s`` first reaches 0 on the path, N (inf if the DPs meet first).
+    ip_flexion_onset_theta_M : numpy.ndarray
+        MP angle there, rad (``theta_meet`` if the DPs meet first).
+    closing_end_tension : numpy.ndarray
+        Tension at which the DPs meet while still parallel, N (inf if the stopper releases first).
+    residual : numpy.ndarray
+        Largest torque residual of the refined onset points, N m.
+    """
+
+    theta_M: np.ndarray
+    tension: np.ndarray
+    tension_path: np.ndarray
+    lambda_s: np.ndarray
+    theta_meet: np.ndarray
+    closing_onset_tension: np.ndarray
+    ip_flexion_onset_tension: np.ndarray
+    ip_flexion_onset_theta_M: np.ndarray
+    closing_end_tension: np.ndarray
+    residual: np.ndarray
+
+    def to_dict(self) -> dict[str, np.ndarray]:
+        """Fields as a dict of arrays."""
+        return asdict(self)
+
+
+def theta_meet(db: PairedBatch) -> np.ndarray:
+    """MP angle at which the DP inner faces meet in the parallel posture, rad, shape (N,).
+
+    Solves ``l_M + 2*l_P*cos(alpha_P) - t = 0`` on the closing branch (``alpha_P < 0``).
+    """
+    c = (db.link_thickness - db.l_M) / (2 * db.l_P)
+    if np.any(c < -1):
+        bad = int(np.argmax(c < -1))
+        raise CrawlergripError(f"design {bad}: l_M - link_thickness > 2*l_P, the DPs can never meet")
+    c = np.minimum(c, 1.0)
+    return db.theta_ofs - np.pi / 2 + np.arccos(c)
+
+
+def _tension_of(db: PairedBatch, theta_M: np.ndarray):
+    a_M, a_I, S_M, S_I = _path_coefficients(db, theta_M)
+    den = a_M - a_I
+    with np.errstate(divide="ignore", invalid="ignore"):
+        T = np.where(den > 0, -(S_M - S_I) / den, np.inf)
+    T = np.maximum(T, 0.0)
+    lam = -(T * a_I + S_I)
+    return T, lam, a_I, S_I
+
+
+def parallel_path(design: GripperDesign | DesignBatch | PairedBatch, n: int = 257) -> ParallelPath:
+    """Sample the parallel (stopper-held) free-closing path of every design.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    n : int
+        Grid points in ``theta_M`` between 0 and ``theta_meet``; onset points are
+        refined on the grid interval by regula falsi.
+
+    Returns
+    -------
+    ParallelPath
+        Arrays with a leading design axis of length N (1 for a single design).
+    """
+    db, _ = as_paired(design)
+    tm = theta_meet(db)
+    grid = tm[:, None] * np.linspace(0.0, 1.0, n)[None, :]
+    T, lam, _, _ = _tension_of(db, grid)
+    T_path = np.maximum.accumulate(T, axis=1)
+    # On the path, the hand sits at grid angles where T equals its running max;
+    # the stopper releases at the first such angle with lambda_s < 0.
+    on_path = T >= T_path - 1e-12 * np.maximum(T_path, 1.0)
+    release = on_path & (lam < 0)
+    has_rel = release.any(axis=1)
+    k = np.where(has_rel, np.argmax(release, axis=1), n - 1)
+    # Refine the release angle between grid k-1 and k (lambda_s crosses 0 along the path).
+    lo = grid[np.arange(len(k)), np.maximum(k - 1, 0)]
+    hi = grid[np.arange(len(k)), k]
+    th_rel, T_rel, res = _refine_release(db, lo, hi, has_rel & (k > 0))
+    T0, lam0, _, _ = _tension_of(db, np.zeros_like(tm))
+    # Released already at theta_M = 0 (k == 0): onset at T where lambda_s(0, T) = 0.
+    a_M0, a_I0, S_M0, S_I0 = _path_coefficients(db, np.zeros_like(tm))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        T_rel0 = np.where(a_I0 > 0, -S_I0 / a_I0, np.inf)
+    at0 = has_rel & (k == 0)
+    ip_T = np.where(has_rel, np.where(at0, np.minimum(T_rel0, T0), T_rel), np.inf)
+    ip_th = np.where(has_rel, np.where(at0, 0.0, th_rel), tm)
+    end_T = np.where(has_rel, np.inf, T_path[:, -1])
+    return ParallelPath(grid, T, T_path, lam, tm, T0, ip_T, ip_th, end_T, res)
+
+
+def _refine_release(db: PairedBatch, lo: np.ndarray, hi: np.ndarray, mask: np.ndarray, iters: int = 30):
+    """Angle in [lo, hi] where lambda_s(theta, T(theta)) = 0, its tension and torque residual.
+
+    Illinois regula falsi on the designs in ``mask`` only (the others get ``hi``).
+    """
+    th = hi.copy()
+    T_out, _, _, _ = _tension_of(db, hi)
+    res = np.zeros(len(hi))
+    idx = np.flatnonzero(mask)
+    if idx.size:
+        sub = db.take(idx)
+        a, b = lo[idx].copy(), hi[idx].copy()
+        fa, fb = _tension_of(sub, a)[1], _tension_of(sub, b)[1]
+        side = np.zeros(idx.size)
+        for _ in range(iters):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                c = np.where(fb != fa, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
+            c = np.where(np.isfinite(c) & (c > np.minimum(a, b)) & (c < np.maximum(a, b)), c, 0.5 * (a + b))
+            fc = _tension_of(sub, c)[1]
+            same = np.sign(fc) == np.sign(fb)
+            # Illinois: halve the retained end's value when the same end is kept twice.
+            fa = np.where(same, np.where(side == 1, fa / 2, fa), fb)
+            a = np.where(same, a, b)
+            side = np.where(same, 1, -1)
+            b, fb = c, fc
+            if np.all(np.abs(fc) < 1e-13):
+                break
+        T, lam, _, _ = _tension_of(sub, b)
+        a_M, a_I, S_M, S_I = _path_coefficients(sub, b)
+        th[idx], T_out[idx] = b, T
+        res[idx] = np.maximum(np.abs(T * (a_M - a_I) + S_M - S_I), np.abs(lam))
+    return th, T_out, res
+
+
+def _slider_at(db: PairedBatch, x_t: np.ndarray):
+    """Slider state at tendon-end displacements ``x_t`` (shape ``(N,) + S'``), via the compiled law."""
+    q0 = kinematics.initial_pose(db)  # x_t = theta_c in the initial pose (x_ofs makes it so)
+    q = np.broadcast_to(q0.reshape((len(db),) + (1,) * (x_t.ndim - 1) + (5,)), x_t.shape + (5,)).copy()
+    q[..., 4] = x_t
+    return slider(db, q)
+
+
+def free_slider(db: PairedBatch, T_m: np.ndarray, iters: int = 80):
+    """Tendon-end displacement and slider state of an unloaded crawler, ``T_s(x_t) = T_m``.
+
+    Parameters
+    ----------
+    db : PairedBatch
+    T_m : numpy.ndarray, shape (N,) + S'
+        Motor-side tension, N.
+
+    Returns
+    -------
+    (x_t, SliderState)
+        ``x_t`` in m; the state's ``T_s`` equals ``T_m`` to within 1e-9 N.
+    """
+    T_m = np.asarray(T_m, dtype=float)
+    nd = T_m.ndim
+    K, k_s, T_pt, x_max = (db.column(n, nd) for n in ("K", "k_s", "T_pt", "x_max"))
+    lo = np.zeros(T_m.shape)
+    hi = np.broadcast_to(x_max + (T_m + T_pt) / k_s + 2 * T_m / K + 1e-6, T_m.shape).copy()
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        below = _slider_at(db, mid).T_s < T_m
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    x_t = np.where(T_m > 0, 0.5 * (lo + hi), 0.0)
+    st = _slider_at(db, x_t)
+    return x_t, st
+
+
+@dataclass
+class FreeClosingResult:
+    """Free closing of the hand over a tension ramp.
+
+    Arrays have shape ``(M,)`` for one design or ``(N, M)`` for a batch
+    (``M`` tensions), plus a trailing axis where noted; SI units.
+
+    Attributes
+    ----------
+    T_m : numpy.ndarray
+        Motor-side tension, N.
+    q : numpy.ndarray, (..., 5)
+        State (theta_M1, theta_I1, theta_M2, theta_I2 in rad; theta_c in m).
+    T_s : numpy.ndarray
+        Slider-side tension (= T_m, free belt), N.
+    x_s, x_t : numpy.ndarray
+        Slider position and tendon-end displacement, m.
+    mode : numpy.ndarray of str
+        Slider mode "a", "b" or "c".
+    lambda_mp : numpy.ndarray, (..., 2)
+        MP hard-stop reactions of fingers 1 and 2, N m.
+    lambda_stopper : numpy.ndarray, (..., 2)
+        Parallel-link stopper reactions, N m.
+    finger_contact_force : numpy.ndarray
+        Horizontal force between the two DPs where they meet, N.
+    midline_force : numpy.ndarray, (..., 2)
+        Reaction of the centre-line constraints of a blocked-crawler closing (see
+        :func:`~tendon_model.statics.solvers.constraints`), N; zero otherwise.
+    phase : numpy.ndarray of str
+        "stops" (both stops hold), "parallel" (MP flexing, DP held vertical),
+        "ip_flexion" (stopper released), "fingers_met" (DPs touch).
+    aperture : numpy.ndarray
+        Gap between the DP inner faces, m (kinematics.aperture).
+    fingertip_height : numpy.ndarray, (..., 2)
+        Lowest point of each DP with the palm held where the tips start
+        ``TIP_CLEARANCE`` above the ground, m (negative: the palm must lift).
+    palm_lift : numpy.ndarray
+        Palm rise that keeps the lower tip at ``TIP_CLEARANCE``, m (negative: the palm may descend).
+    residual : numpy.ndarray
+        Max-norm KKT residual of each equilibrium (N m, rad, m).
+    converged : numpy.ndarray of bool
+    in_range : numpy.ndarray of bool
+        The posture is inside the range the planar model describes: each DP
+        tilted inwards by at most 90 degrees (``0 <= phi <= pi/2``) and each PP
+        short of pointing horizontally inwards (``theta_M < theta_ofs + pi/2``),
+        and each DP's distal end on its own side of the centre line. Outside
+        it the fingers would fold through each other or themselves (the
+        model has no link-link collisions besides the DP-DP constraint).
+    """
+
+    T_m: np.ndarray
+    q: np.ndarray
+    T_s: np.ndarray
+    x_s: np.ndarray
+    x_t: np.ndarray
+    mode: np.ndarray
+    lambda_mp: np.ndarray
+    lambda_stopper: np.ndarray
+    finger_contact_force: np.ndarray
+    midline_force: np.ndarray
+    phase: np.ndarray
+    aperture: np.ndarray
+    fingertip_height: np.ndarray
+    palm_lift: np.ndarray
+    residual: np.ndarray
+    converged: np.ndarray
+    in_range: np.ndarray
+
+    def to_dict(self) -> dict[str, np.ndarray]:
+        """Fields as a dict of arrays."""
+        return asdict(self)
+
+
+def posture_in_range(db: PairedBatch, q: np.ndarray) -> np.ndarray:
+    """See :attr:`FreeClosingResult.in_range`; ``q`` of shape ``(N,) + S' + (5,)``."""
+    nd = q.ndim - 1
+    th = db.column("theta_ofs", nd)
+    ok = np.ones(q.shape[:-1], dtype=bool)
+    for m, i in ((0, 1), (2, 3)):
+        phi = q[..., m] + q[..., i] - th
+        ok &= (phi >= -1e-9) & (phi <= np.pi / 2) & (q[..., m] < th + np.pi / 2)
+    s_end = db.column("l_D", nd) - db.column("tip_radius", nd)
+    tol = 1e-9
+    ok &= kinematics.dp_inner_point(db, q, 1, s_end)[..., 0] >= -tol
+    ok &= kinematics.dp_inner_point(db, q, 2, s_end)[..., 0] <= tol
+    return ok
+
+
+def _released_path(db1: PairedBatch, theta_start: float, n: int = 97):
+    """Free-closing path of one design after its stopper released, sampled, as a warm start.
+
+    Segment A (only if the stopper releases with the MP still on its stop): ``theta_M = 0``
+    and the DP tilts by ``phi``; the IP balance gives ``T = -S_I/a_I``, until the MP stop's
+    reaction ``-(T*a_M + S_M)`` reaches 0. Segment B: for each ``theta_M`` the tilt ``phi`` in
+    ``[0, pi/2]`` solves the IP balance with ``T`` from the MP balance (bisection). The path
+    is cut where the DP tips meet. Returns ``(T_path, theta_M, phi, met)`` as 1-D arrays.
+    """
+    from .solvers import constraints
+
+    th_ofs = float(db1.theta_ofs[0])
+
+    def coeffs(tM, ph):
+        q = np.stack(np.broadcast_arrays(tM, th_ofs - tM + ph, tM, th_ofs - tM + ph, 0.0 * tM), -1)[None]
+        a = act(db1, q, 1.0, 1.0)[0]
+        sp_ = springs(db1, q)[0]
+        return a[..., 0], a[..., 1], sp_[..., 0], sp_[..., 1]
+
+    pieces_T, pieces_M, pieces_P = [], [], []
+    if theta_start <= 0.0:
+        ph = np.linspace(0.0, np.pi / 2, n)
+        a_M, a_I, S_M, S_I = coeffs(np.zeros(n), ph)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            T = np.where(a_I > 0, -S_I / a_I, np.inf)
+        lam_M = -(T * a_M + S_M)
+        keep = np.cumprod(lam_M >= 0).astype(bool)
+        pieces_T.append(T[keep])
+        pieces_M.append(np.zeros(keep.sum()))
+        pieces_P.append(ph[keep])
+    tM = np.linspace(max(theta_start, 0.0), th_ofs + np.pi / 2 - 1e-3, n)
+    lo, hi = np.zeros(n), np.full(n, np.pi / 2)
+
+    def h(ph):
+        a_M, a_I, S_M, S_I = coeffs(tM, ph)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            T = -(S_M - S_I) / (a_M - a_I)
+        return T * a_I + S_I, T
+
+    h_lo = h(lo)[0]
+    for _ in range(48):
+        mid = 0.5 * (lo + hi)
+        hm = h(mid)[0]
+        up = np.sign(hm) == np.sign(h_lo)
+        lo, hi, h_lo = np.where(up, mid, lo), np.where(up, hi, mid), np.where(up, hm, h_lo)
+    ph = 0.5 * (lo + hi)
+    _, T = h(ph)
+    pieces_T.append(np.where(np.isfinite(T) & (T >= 0), T, np.inf))
+    pieces_M.append(tM)
+    pieces_P.append(ph)
+    T, tM, ph = (np.concatenate(x) for x in (pieces_T, pieces_M, pieces_P))
+    z = np.stack([tM, th_ofs - tM + ph, tM, th_ofs - tM + ph], -1)[None]
+    gap = constraints(db1, z)[0][0, :, 4]
+    met = gap < 0
+    if met.any():
+        k = int(np.argmax(met))
+        T, tM, ph = T[: k + 1], tM[: k + 1], ph[: k + 1]
+    return np.maximum.accumulate(np.where(np.isfinite(T), T, np.inf)), tM, ph, bool(met.any())
+
+
+def _initial_guess(db: PairedBatch, path: ParallelPath, T: np.ndarray):
+    """Joint guess and active set, shapes ``(N, M, 4)`` and ``(N, M, 5)``.
+
+    Before the stopper releases: the parallel path. After: :func:`_released_path`.
+    """
+    N, M = T.shape
+    th = np.empty((N, M))
+    for i in range(N):
+        th[i] = np.interp(T[i], path.tension_path[i], path.theta_M[i],
+                          left=0.0, right=path.theta_M[i, -1])
+        # np.interp needs increasing x; the running max is non-decreasing, which it accepts.
+    th = np.where(T <= path.closing_onset_tension[:, None], 0.0, th)
+    released = T > path.ip_flexion_onset_tension[:, None]
+    th = np.where(released, np.minimum(th, path.ip_flexion_onset_theta_M[:, None]), th)
+    phi = np.zeros((N, M))
+    met_rel = np.zeros((N, M), dtype=bool)
+    stop = T <= path.closing_onset_tension[:, None]
+    for i in np.flatnonzero(released.any(axis=1)):
+        Tp, tM, ph, met = _released_path(db.take(np.array([i])), float(path.ip_flexion_onset_theta_M[i]))
+        r = released[i]
+        if Tp.size == 0:
+            continue
+        fin = np.isfinite(Tp)
+        Tp, tM, ph = Tp[fin], tM[fin], ph[fin]
+        if Tp.size == 0:
+            continue
+        th[i, r] = np.interp(T[i, r], Tp, tM)
+        phi[i, r] = np.interp(T[i, r], Tp, ph)
+        stop[i, r] = th[i, r] <= 0.0
+        met_rel[i, r] = met & (T[i, r] >= Tp[-1])
+    theta_ofs = db.column("theta_ofs", 2)
+    z = np.stack([th, theta_ofs - th + phi, th, theta_ofs - th + phi], axis=-1)
+    active = np.zeros((N, M, 5), dtype=bool)
+    active[..., 0] = active[..., 2] = stop
+    active[..., 1] = active[..., 3] = ~released
+    met = ((T >= path.closing_end_tension[:, None]) & ~released) | met_rel
+    active[..., 4] = met
+    return z, active
+
+
+def free_closing(design: GripperDesign | DesignBatch, T_m: np.ndarray | float, solver: str = "newton",
+                 raise_on_failure: bool = False) -> FreeClosingResult:
+    """Equilibria of the hand closing in the air (free crawler) at the given tensions.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    T_m : float or array_like, shape (M,)
+        Motor-side tensions, N (>= 0).
+    solver : {"newton", "scipy", "casadi"}
+        Backend for the constrained equilibrium (see :mod:`~tendon_model.statics.solvers`).
+    raise_on_failure : bool
+        Raise :class:`~tendon_model.errors.CrawlergripError` if any equilibrium
+        does not converge (default: flag it in ``converged``).
+
+    Returns
+    -------
+    FreeClosingResult
+        Shapes ``(M,)`` for a GripperDesign, ``(N, M)`` for a batch.
+    """
+    check_solver(solver)
+    db, single = as_paired(design)
+    T = np.atleast_1d(np.asarray(T_m, dtype=float))
+    if T.ndim != 1:
+        raise CrawlergripError(f"T_m must be a scalar or a 1-D array of tensions, got shape {T.shape}")
+    if np.any(~np.isfinite(T)) or np.any(T < 0):
+        raise CrawlergripError("T_m must be finite and >= 0 N")
+    N, M = len(db), len(T)
+    TT = np.broadcast_to(T, (N, M))
+    path = parallel_path(db)
+    z0, a0 = _initial_guess(db, path, TT)
+    pb = HandProblem(db, TT, "free", 0.0)
+    eq = solve_equilibrium(pb, z0, a0, solver=solver)
+    if not eq.converged.all():
+        eq = continuation(pb, eq, solver)
+    out = _assemble(db, pb, eq, path)
+    if raise_on_failure and not out.converged.all():
+        bad = np.argwhere(~out.converged)[0]
+        raise CrawlergripError(f"free_closing did not converge for design {bad[0]} at T_m={T[bad[1]]:g} N "
+                               f"(residual {out.residual[tuple(bad)]:.2e})")
+    if single:
+        out = FreeClosingResult(**{k: v[0] for k, v in asdict(out).items()})
+    return out
+
+
+def _assemble(db: PairedBatch, pb: HandProblem, eq, path: ParallelPath | None) -> FreeClosingResult:
+    z = eq.z
+    N, M = z.shape[:2]
+    TT = np.broadcast_to(pb.T_m, (N, M)).astype(float)
+    if pb.crawler == "free":
+        # The belt sits where the slider law returns T_s = T_m (compiled law, inverted).
+        x_t, st = free_slider(db, TT)
+        q0 = np.concatenate([z, np.zeros((N, M, 1))], axis=-1)
+        theta_c = x_t - slider(db, q0).x_t
+        q = np.concatenate([z, theta_c[..., None]], axis=-1)
+    else:
+        tc = np.broadcast_to(np.asarray(pb.theta_c, dtype=float), (N, M))
+        q = np.concatenate([z, tc[..., None]], axis=-1)
+        st = slider(db, q)
+        x_t = st.x_t
+    x_s, T_s, mode = st.x_s, st.T_s, st.mode
+    lam = eq.lam
+    act_ = eq.active
+    phase = np.where(act_[..., 4:].any(-1), "fingers_met",
+                     np.where(act_[..., 0] & act_[..., 2], "stops",
+                              np.where(act_[..., 1] & act_[..., 3], "parallel", "ip_flexion")))
+    ap = kinematics.aperture(db, q)
+    y0 = kinematics.palm_height_for_tip_clearance(db, kinematics.initial_pose(db)[:, None, :], TIP_CLEARANCE)
+    tips = kinematics.fingertip_height(db, q, y0)
+    lift = TIP_CLEARANCE - tips.min(-1)
+    return FreeClosingResult(TT, q, np.asarray(T_s, float), np.asarray(x_s, float), np.asarray(x_t, float),
+                             mode, lam[..., [0, 2]], lam[..., [1, 3]],
+                             np.zeros(lam.shape[:-1]) if pb.midline else lam[..., 4],
+                             lam[..., 4:6] if pb.midline else np.zeros(lam.shape[:-1] + (2,)),
+                             phase, ap, tips, lift,
+                             eq.residual, eq.converged, posture_in_range(db, q))
+

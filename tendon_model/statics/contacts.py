@@ -1,0 +1,334 @@
+"""Contact forces of an enveloping grasp, and the map of where a grasp holds or ejects.
+
+A contact is a point on a link's inner face (:class:`Contact`: finger, link
+``"P"`` or ``"D"``, distance ``s`` from the link's proximal joint). The object
+pushes the finger along minus the face's inward normal ``n`` with a normal
+force ``f >= 0`` (frictionless contacts, the classic underactuated-finger
+analysis). Per finger, the joint balance is::
+
+    Q(q) + sum_c J_c^T (-f_c n_c) + reactions = 0
+
+with ``Q`` the tendon (eq. 1) plus spring torques, ``J_c`` from
+:func:`tendon_model.kinematics.contact_jacobian`, and reactions of the stops
+that are *on* (the stopper when ``phi = 0``, the MP stop when ``theta_M = 0``).
+The unknowns (contact forces and reactions of stops that are on) must number
+two per finger, the finger's two joints. A required force or reaction below
+zero means that equilibrium does not exist: a negative DP force is the
+*ejection* of the object, a negative PP force the PP lifting off.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .. import kinematics
+from ..design import DesignBatch, GripperDesign
+from ..errors import CrawlergripError, UnknownKeyError
+from ._model import PairedBatch, act, as_paired, slider, springs
+from .solvers import check_crawler
+
+__all__ = ["Contact", "ContactForces", "contact_forces", "GraspStateMap", "grasp_state_map", "GRASP_STATES"]
+
+#: State codes of :class:`GraspStateMap`.
+GRASP_STATES: dict[int, str] = {0: "stable", 1: "ejects", 2: "pp_lifts", 3: "both_negative"}
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A contact on a link's inner face.
+
+    Attributes
+    ----------
+    finger : int
+        1 (right) or 2 (left, crawler).
+    link : str
+        "P" (proximal phalanx) or "D" (distal phalanx).
+    s : float or numpy.ndarray
+        Distance along the link from its proximal joint, m.
+    """
+
+    finger: int
+    link: str
+    s: float | np.ndarray
+
+
+@dataclass
+class ContactForces:
+    """Normal forces of given contacts; arrays ``S`` (one design) or ``(N,) + S``, SI.
+
+    Attributes
+    ----------
+    forces : numpy.ndarray, (..., C)
+        Normal force at each contact, N (in the order given).
+    lambda_stopper, lambda_mp : numpy.ndarray, (..., 2)
+        Reactions of stops that are on, per finger, N m (0 where off).
+    stable : numpy.ndarray of bool
+        Every force and reaction >= 0.
+    ejects : numpy.ndarray of bool
+        Some DP force < 0.
+    residual : numpy.ndarray
+        Max |joint balance| after solving, N m.
+    """
+
+    forces: np.ndarray
+    lambda_stopper: np.ndarray
+    lambda_mp: np.ndarray
+    stable: np.ndarray
+    ejects: np.ndarray
+    residual: np.ndarray
+
+    def to_dict(self) -> dict[str, np.ndarray]:
+        """Fields as a dict of arrays."""
+        return asdict(self)
+
+
+def _normal(db: PairedBatch, q: np.ndarray, finger: int, link: str) -> np.ndarray:
+    """Inward unit normal of a link's inner face, shape ``q.shape[:-1] + (2,)``."""
+    a = kinematics.link_point(db, q, finger, link, 0.0, "inner")
+    b = kinematics.link_point(db, q, finger, link, 0.0, "axis")
+    d = a - b
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def _torques(db: PairedBatch, q: np.ndarray, T_m, crawler: str) -> np.ndarray:
+    T_s = T_m if crawler == "free" else slider(db, q).T_s
+    return act(db, q, T_m, T_s)[..., :4] + springs(db, q)
+
+
+def contact_forces(design: GripperDesign | DesignBatch, q: np.ndarray, contacts: Sequence[Contact],
+                   T_m: np.ndarray | float, crawler: str = "free", tol: float = 1e-9) -> ContactForces:
+    """Normal forces that hold the fingers at posture ``q`` with the given contacts.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    q : array_like, shape S + (5,) or (N,) + S' + (5,)
+        Posture (rad, m). With a batch, the first axis pairs with the designs.
+    contacts : sequence of Contact
+        Up to two per finger; each ``s`` broadcasts against the state shape.
+    T_m : float or array_like
+        Motor-side tension, N.
+    crawler : {"free", "blocked"}
+        ``T_s = T_m``, or ``T_s`` from the slider law at ``q`` (belt held at ``q[..., 4]``).
+    tol : float
+        A stop counts as on within ``tol`` rad of it.
+
+    Returns
+    -------
+    ContactForces
+    """
+    check_crawler(crawler)
+    db, single = as_paired(design)
+    q = np.asarray(q, dtype=float)
+    if single:
+        q = q[None]
+    if q.shape[0] != len(db) or q.shape[-1] != 5:
+        raise CrawlergripError(f"q must have shape (N, ..., 5) with N = {len(db)}, got {q.shape}")
+    for c in contacts:
+        if c.finger not in (1, 2):
+            raise UnknownKeyError("finger", c.finger, ["1", "2"])
+        if c.link not in ("P", "D"):
+            raise UnknownKeyError("link", c.link, ["P", "D"])
+    S = q.shape[:-1]
+    nd = len(S)
+    tau = _torques(db, q, np.asarray(T_m, dtype=float), crawler)
+    th = db.column("theta_ofs", nd)
+    C = len(contacts)
+    forces = np.zeros(S + (C,))
+    lam_s = np.zeros(S + (2,))
+    lam_m = np.zeros(S + (2,))
+    resid = np.zeros(S)
+    for k, finger in enumerate((1, 2)):
+        idx = [i for i, c in enumerate(contacts) if c.finger == finger]
+        if not idx:
+            continue
+        j = 0 if finger == 1 else 2
+        on_stop = np.abs(q[..., j] + q[..., j + 1] - th) <= tol
+        on_mp = np.abs(q[..., j]) <= tol
+        cols = []
+        for i in idx:
+            c = contacts[i]
+            J = kinematics.contact_jacobian(db, q, finger, c.link, c.s)
+            n = _normal(db, q, finger, c.link)
+            cols.append(-np.einsum("...ij,...i->...j", J, n))  # generalized force per newton
+        n_unknown = len(idx) + on_stop.astype(int) + on_mp.astype(int)
+        if np.any(n_unknown != 2):
+            raise CrawlergripError(
+                f"finger {finger}: contacts plus stops that are on must give exactly 2 unknowns "
+                f"(got {int(n_unknown.min())}..{int(n_unknown.max())}); add or remove a contact")
+        stop_col = np.broadcast_to(np.array([1.0, 1.0]), S + (2,))
+        mp_col = np.broadcast_to(np.array([1.0, 0.0]), S + (2,))
+        # Build the 2x2 system column by column: contacts first, then the stops that are on.
+        A = np.zeros(S + (2, 2))
+        for m, col in enumerate(cols):
+            A[..., :, m] = col
+        if len(cols) == 1:
+            A[..., :, 1] = np.where(on_stop[..., None], stop_col, mp_col)
+        b = -tau[..., j:j + 2]
+        x = np.linalg.solve(A, b[..., None])[..., 0]
+        for m, i in enumerate(idx):
+            forces[..., i] = x[..., m]
+        if len(cols) == 1:
+            lam_s[..., k] = np.where(on_stop, x[..., 1], 0.0)
+            lam_m[..., k] = np.where(on_stop, 0.0, x[..., 1])
+        resid = np.maximum(resid, np.abs(np.einsum("...ij,...j->...i", A, x) - b).max(-1))
+    is_dp = np.array([c.link == "D" for c in contacts])
+    ejects = np.any((forces < -1e-12) & is_dp, axis=-1)
+    stable = (np.all(forces >= -1e-12, axis=-1) & np.all(lam_s >= -1e-12, axis=-1)
+              & np.all(lam_m >= -1e-12, axis=-1))
+    out = ContactForces(forces, lam_s, lam_m, stable, ejects, resid)
+    if single:
+        out = ContactForces(**{k: v[0] for k, v in asdict(out).items()})
+    return out
+
+
+@dataclass
+class GraspStateMap:
+    """Where an enveloping grasp (one PP and one DP contact per finger) holds.
+
+    Arrays have shape ``(N, n_theta, n_phi, n_sP, n_sD)`` (``(N,)`` dropped for a
+    single design) over the grid axes; SI units.
+
+    Attributes
+    ----------
+    theta_M, phi : numpy.ndarray
+        Grid of MP flexion and of the DP's tilt past parallel ``phi = theta_M + theta_I - theta_ofs``, rad.
+    s_P, s_D : numpy.ndarray
+        Contact positions as fractions of ``l_P`` and ``l_D``.
+    force_P, force_D : numpy.ndarray
+        Normal forces on finger ``finger``'s PP and DP, N.
+    state : numpy.ndarray of int
+        :data:`GRASP_STATES` code.
+    stable_fraction : numpy.ndarray
+        Fraction of the map that is stable, per design.
+    T_m : float
+        Tension used, N.
+    finger : int
+    residual : numpy.ndarray
+        Max joint-balance residual, N m.
+    """
+
+    theta_M: np.ndarray
+    phi: np.ndarray
+    s_P: np.ndarray
+    s_D: np.ndarray
+    force_P: np.ndarray
+    force_D: np.ndarray
+    state: np.ndarray
+    stable_fraction: np.ndarray
+    T_m: float
+    finger: int
+    residual: np.ndarray
+
+    def to_dict(self) -> dict:
+        """Fields as a dict of arrays."""
+        return asdict(self)
+
+
+#: Default grid of the grasp-state map: MP angles and DP tilts (rad), contact fractions.
+DEFAULT_MAP_GRID: dict[str, tuple[float, ...]] = {
+    "theta_M": tuple(np.radians([60.0, 80.0, 100.0, 120.0])),
+    "phi": tuple(np.radians([15.0, 40.0, 65.0])),
+    "s_P": (0.3, 0.55, 0.8),
+    "s_D": (0.25, 0.5, 0.75),
+}
+
+
+def grasp_state_map(design: GripperDesign | DesignBatch, T_m: float | None = None, finger: int = 1,
+                    crawler: str = "free", theta_M: Sequence[float] | None = None,
+                    phi: Sequence[float] | None = None, s_P: Sequence[float] | None = None,
+                    s_D: Sequence[float] | None = None, chunk: int = 4096) -> GraspStateMap:
+    """Contact forces of an enveloping grasp over closing configurations and contact positions.
+
+    For each posture (``theta_M``, DP tilt ``phi`` > 0 past parallel, so the
+    stopper is off) and each pair of contact positions (``s_P`` along the PP,
+    ``s_D`` along the DP's straight face, as fractions), solve the two
+    normal forces of :func:`contact_forces` at tension ``T_m``.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    T_m : float, optional
+        Tension, N (default: each design's ``T_max``).
+    finger : {1, 2}
+        Which finger (identical with a free crawler).
+    crawler : {"free", "blocked"}
+        As in :func:`contact_forces`; "blocked" holds the belt at 0.
+    theta_M, phi : sequence of float, optional
+        Grid, rad (defaults :data:`DEFAULT_MAP_GRID`). ``phi`` must be > 0.
+    s_P, s_D : sequence of float, optional
+        Contact fractions in (0, 1]; ``s_D`` is a fraction of ``l_D - tip_radius``.
+    chunk : int
+        Designs per evaluation block (bounds memory).
+
+    Returns
+    -------
+    GraspStateMap
+    """
+    check_crawler(crawler)
+    if finger not in (1, 2):
+        raise UnknownKeyError("finger", finger, ["1", "2"])
+    db, single = as_paired(design)
+    g = DEFAULT_MAP_GRID
+    tM = np.asarray(g["theta_M"] if theta_M is None else theta_M, dtype=float)
+    ph = np.asarray(g["phi"] if phi is None else phi, dtype=float)
+    sP = np.asarray(g["s_P"] if s_P is None else s_P, dtype=float)
+    sD = np.asarray(g["s_D"] if s_D is None else s_D, dtype=float)
+    if np.any(ph <= 0):
+        raise CrawlergripError("phi must be > 0 rad (the map is of postures off the stopper)")
+    for name, a in (("s_P", sP), ("s_D", sD)):
+        if np.any(a <= 0) or np.any(a > 1):
+            raise CrawlergripError(f"{name} fractions must lie in (0, 1]")
+    # The generalized force of a unit normal force, J(s)^T n, is affine in s (the
+    # point slides along a straight face with a fixed normal), so evaluate it at
+    # s = 0 and s = 1 m per posture and interpolate: exact, and cheap.
+    TH, PH = np.meshgrid(tM, ph, indexing="ij")
+    fP_all, fD_all, res_all = [], [], []
+    j = 0 if finger == 1 else 2
+    for start in range(0, len(db), chunk):
+        sub = db.take(np.arange(start, min(start + chunk, len(db))))
+        n = len(sub)
+        col = lambda name, nd=3, sub=sub: sub.column(name, nd)  # noqa: E731
+        thI = col("theta_ofs") - TH + PH
+        z = np.zeros((n,) + TH.shape + (5,))
+        z[..., 0] = z[..., 2] = TH
+        z[..., 1] = z[..., 3] = thI
+        T = col("T_max") if T_m is None else np.asarray(T_m, dtype=float)
+        tau = _torques(sub, z, T, crawler)[..., j:j + 2]
+        cols = {}
+        for link in ("P", "D"):
+            nrm = _normal(sub, z, finger, link)
+            c0, c1 = (-np.einsum("...ij,...i->...j", kinematics.contact_jacobian(sub, z, finger, link, sv),
+                                 nrm) for sv in (0.0, 1.0))
+            cols[link] = (c0, c1 - c0)
+        L_P = col("l_P")[..., None]
+        L_D = (col("l_D") - col("tip_radius"))[..., None]
+        sp_ = (sP[None, None, None, :] * L_P)[..., :, None]  # (n,1,1,nsP,1)
+        sd_ = (sD[None, None, None, :] * L_D)[..., None, :]  # (n,1,1,1,nsD)
+        e = lambda a: a[..., None, None]  # noqa: E731
+        aP0, aP1 = e(cols["P"][0][..., 0]) + sp_ * e(cols["P"][1][..., 0]), e(cols["P"][0][..., 1]) + \
+            sp_ * e(cols["P"][1][..., 1])
+        aD0, aD1 = e(cols["D"][0][..., 0]) + sd_ * e(cols["D"][1][..., 0]), e(cols["D"][0][..., 1]) + \
+            sd_ * e(cols["D"][1][..., 1])
+        bM, bI = -e(tau[..., 0]), -e(tau[..., 1])
+        det = aP0 * aD1 - aD0 * aP1
+        fP = (bM * aD1 - aD0 * bI) / det
+        fD = (aP0 * bI - aP1 * bM) / det
+        res = np.maximum(np.abs(aP0 * fP + aD0 * fD - bM), np.abs(aP1 * fP + aD1 * fD - bI))
+        fP_all.append(fP)
+        fD_all.append(fD)
+        res_all.append(res)
+    fP, fD, res = (np.concatenate(a, axis=0) for a in (fP_all, fD_all, res_all))
+    state = np.where(fD < 0, np.where(fP < 0, 3, 1), np.where(fP < 0, 2, 0)).astype(np.int8)
+    frac = (state == 0).reshape(len(db), -1).mean(axis=1)
+    Tval = float("nan") if T_m is None else float(T_m)
+    out = GraspStateMap(tM, ph, sP, sD, fP, fD, state, frac, Tval, finger, res)
+    if single:
+        out = GraspStateMap(tM, ph, sP, sD, fP[0], fD[0], state[0], frac[0],
+                            float(db.T_max[0]) if T_m is None else float(T_m), finger, res[0])
+    return out

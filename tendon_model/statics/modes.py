@@ -1,0 +1,168 @@
+"""Slider modes over a tension ramp: (a) slider at rest, (b) moving (crawler pulls), (c) at its end.
+
+Two belt conditions:
+
+* ``crawler="free"`` (unloaded crawler): the belt's balance ``T_m - T_s = 0``
+  sets the tendon-end displacement ``x_t`` so that the slider law of
+  :func:`tendon_model.compiled.slider_state` returns ``T_s = T_m``; the slider
+  law is inverted numerically (it is monotone in ``x_t``), so the mode
+  boundaries come from the compiled model, not from a retyped formula. They
+  fall at ``T_m = T_pt`` and ``T_m = T_pt + k_s*x_max`` (paper, Sec. III), which
+  the tests check.
+* ``crawler="blocked"``: the belt is held at ``theta_c`` (default 0, its
+  initial position). Then ``x_t = theta_c + r_I*theta_I2 - r_M*theta_M2 + x_ofs``
+  follows finger 2's posture, and ``T_s`` (hence finger 2's torques) follows
+  ``x_t``: the two are solved together by :mod:`~tendon_model.statics.solvers`.
+  The fingers then close unequally, so instead of the DP-DP contact each DP's
+  tip is kept on its side of the hand's centre line (``midline_force``).
+  Flexing finger 2 (``theta_M2`` up) pulls ``x_t`` below 0 and the slider-side
+  run goes slack (``T_s = 0``): with the belt held at its start, finger 2 closes
+  on the motor-side run alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..design import DesignBatch, GripperDesign
+from ..errors import CrawlergripError
+from ._model import PairedBatch, as_paired
+from .closing import FreeClosingResult, _assemble, _initial_guess, _slider_at, free_closing, parallel_path
+from .solvers import HandProblem, check_crawler, check_solver, continuation, solve_equilibrium
+
+__all__ = ["ModeCurve", "mode_curve", "free_switch_tensions"]
+
+
+def free_switch_tensions(db: PairedBatch, iters: int = 56):
+    """Tensions at which an unloaded crawler switches a -> b and b -> c, N, shape (N,).
+
+    The mode of the compiled slider law changes at two tendon-end
+    displacements; each is found by bisection on ``x_t`` and its tension is
+    the law's ``T_s`` there (``T_s = T_m`` for a free belt).
+    """
+    hi0 = db.x_max + (10 * db.T_max + db.T_pt) / db.k_s + 1e-3
+    out = []
+    for target in ("a", "c"):
+        lo, hi = np.zeros(len(db)), hi0.copy()
+        for _ in range(iters):
+            mid = 0.5 * (lo + hi)
+            m = _slider_at(db, mid).mode
+            before = (m == "a") if target == "a" else (m != "c")
+            lo, hi = np.where(before, mid, lo), np.where(before, hi, mid)
+        out.append(_slider_at(db, 0.5 * (lo + hi)).T_s)
+    return out[0], out[1]
+
+
+@dataclass
+class ModeCurve:
+    """Slider mode along a tension ramp; arrays ``(M,)`` (one design) or ``(N, M)``, SI.
+
+    Attributes
+    ----------
+    T_m : numpy.ndarray
+        Motor-side tension, N.
+    mode : numpy.ndarray of str
+        "a", "b" or "c".
+    x_s, x_t : numpy.ndarray
+        Slider position and tendon-end displacement, m.
+    T_s : numpy.ndarray
+        Slider-side tension, N.
+    theta_c : numpy.ndarray
+        Belt position, m.
+    slack : numpy.ndarray of bool
+        The slider-side run is slack (``T_s = 0`` while ``T_m > 0``).
+    q : numpy.ndarray, (..., 5)
+        Equilibrium state (rad, m).
+    T_switch_b, T_switch_c : numpy.ndarray
+        Tensions of the a -> b and b -> c switches, N (per design; inf if not reached;
+        for "blocked" they are read off the sampled ramp, to its resolution).
+    crawler : str
+    closing : FreeClosingResult
+        The full equilibria behind the curve.
+    converged : numpy.ndarray of bool
+    """
+
+    T_m: np.ndarray
+    mode: np.ndarray
+    x_s: np.ndarray
+    x_t: np.ndarray
+    T_s: np.ndarray
+    theta_c: np.ndarray
+    slack: np.ndarray
+    q: np.ndarray
+    T_switch_b: np.ndarray
+    T_switch_c: np.ndarray
+    crawler: str
+    closing: FreeClosingResult
+    converged: np.ndarray
+
+    def to_dict(self) -> dict:
+        """Fields as a dict (the closing result as a nested dict)."""
+        return asdict(self)
+
+
+def mode_curve(design: GripperDesign | DesignBatch, T_m: np.ndarray | float, crawler: str = "free",
+               theta_c: float | np.ndarray = 0.0, solver: str = "newton") -> ModeCurve:
+    """Slider mode, slider position and tensions along a ramp of motor tension, hand closing in the air.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s).
+    T_m : float or array_like, shape (M,)
+        Motor-side tensions, N (>= 0).
+    crawler : {"free", "blocked"}
+        Unloaded belt (``T_s = T_m``) or belt held at ``theta_c``.
+    theta_c : float or array_like, shape (N,)
+        Belt position for ``"blocked"``, m.
+    solver : {"newton", "scipy", "casadi"}
+        Backend of the joint equilibrium.
+
+    Returns
+    -------
+    ModeCurve
+    """
+    check_crawler(crawler)
+    check_solver(solver)
+    db, single = as_paired(design)
+    T = np.atleast_1d(np.asarray(T_m, dtype=float))
+    if T.ndim != 1 or np.any(~np.isfinite(T)) or np.any(T < 0):
+        raise CrawlergripError("T_m must be a 1-D array of finite tensions >= 0 N")
+    N, M = len(db), len(T)
+    if crawler == "free":
+        fc = free_closing(db, T, solver=solver)
+        Tb, Tc = free_switch_tensions(db)
+    else:
+        TT = np.broadcast_to(T, (N, M))
+        tc = np.broadcast_to(np.asarray(theta_c, dtype=float).reshape(-1, 1) if np.ndim(theta_c) else
+                             np.asarray(theta_c, dtype=float), (N, M))
+        z0, a0 = _initial_guess(db, parallel_path(db), TT)
+        # Fingers close unequally: keep each DP on its side of the centre line.
+        a0 = np.concatenate([a0[..., :4], a0[..., 4:5], a0[..., 4:5]], axis=-1)
+        pb = HandProblem(db, TT, "blocked", tc, midline=True)
+        eq = solve_equilibrium(pb, z0, a0, solver=solver)
+        if not eq.converged.all():
+            eq = continuation(pb, eq, solver)
+        fc = _assemble(db, pb, eq, None)
+        Tb = _first_crossing(T, fc.mode != "a")
+        Tc = _first_crossing(T, fc.mode == "c")
+    slack = (fc.T_s <= 0) & (fc.T_m > 0)
+    out = ModeCurve(fc.T_m, fc.mode, fc.x_s, fc.x_t, fc.T_s, fc.q[..., 4], slack, fc.q, Tb, Tc, crawler, fc,
+                    fc.converged)
+    if single:
+        fcs = FreeClosingResult(**{k: v[0] for k, v in asdict(fc).items()})
+        vals = {f: getattr(out, f) for f in ModeCurve.__dataclass_fields__}
+        vals = {f: (v if f in ("crawler", "closing") else v[0]) for f, v in vals.items()}
+        vals["closing"] = fcs
+        out = ModeCurve(**vals)
+    return out
+
+
+def _first_crossing(T: np.ndarray, flag: np.ndarray) -> np.ndarray:
+    """First tension of each row where ``flag`` holds (inf if never), N."""
+    order = np.argsort(T)
+    f = flag[:, order]
+    has = f.any(axis=1)
+    return np.where(has, T[order][np.argmax(f, axis=1)], np.inf)

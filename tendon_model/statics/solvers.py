@@ -1,0 +1,469 @@
+"""Equilibrium of the two fingers with unilateral constraints (active sets), three backends.
+
+The hand's quasi-static state is the joint vector ``z = (theta_M1, theta_I1,
+theta_M2, theta_I2)`` (rad). At equilibrium the generalized forces balance::
+
+    Q(z) + sum_i lambda_i * grad g_i(z) = 0,     g_i(z) >= 0,  lambda_i >= 0,  lambda_i * g_i(z) = 0
+
+where ``Q`` is the tendon torque of eq. 1 (from :mod:`tendon_model.compiled`)
+plus the extension springs (spring branch, no stiff gain), and the five
+unilateral constraints are (:data:`CONSTRAINTS`):
+
+0. ``theta_M1 >= 0`` (MP hard stop, finger 1),
+1. ``theta_M1 + theta_I1 - theta_ofs >= 0`` (parallel-link stopper, finger 1),
+2. ``theta_M2 >= 0``, 3. the stopper of finger 2,
+4. ``gap(z) >= 0``: the distal ends of the two DP inner faces (where the
+   straight face meets the tip arc) may not cross horizontally
+   (finger-finger contact, frictionless: the contact force is horizontal,
+   which is exact for the mirror-symmetric free closing). This is the
+   innermost point of a DP that is vertical or tilted inwards by at most
+   90 degrees; beyond, results are flagged ``in_range=False``.
+
+An *active set* fixes which constraints hold with equality; the equality
+problem (a (4+C)x(4+C) KKT system: 4 force balances, C rows that are either
+``g_i = 0`` or ``lambda_i = 0``) is solved, then constraints with a negative
+multiplier are released and violated ones added, one change per problem and
+round, until the complementarity conditions hold.
+
+Backends (argument ``solver``):
+
+* ``"newton"`` (default): damped Newton on all problems at once (NumPy,
+  vectorized over designs and tensions), forward-difference Jacobian;
+* ``"scipy"``: :func:`scipy.optimize.root` (``hybr``) per problem;
+* ``"casadi"``: a CasADi ``rootfinder`` (Newton) per problem, built from
+  :func:`tendon_model.compiled.casadi_functions`; it does not model the
+  finger-finger constraint (a problem that needs it raises).
+
+Every result carries the residual and a ``converged`` flag.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .. import compiled, kinematics, symbolic
+from ..errors import CrawlergripError, UnknownKeyError
+from ._model import PairedBatch, act, joint_dim, slider, springs
+
+__all__ = ["CONSTRAINTS", "SOLVERS", "CRAWLER_MODES", "HandProblem", "Equilibrium", "solve_equilibrium",
+           "hand_forces", "constraints", "continuation", "initial_active_set"]
+
+CONSTRAINTS: tuple[str, ...] = ("mp_stop_1", "stopper_1", "mp_stop_2", "stopper_2", "finger_contact")
+SOLVERS: tuple[str, ...] = ("newton", "scipy", "casadi")
+CRAWLER_MODES: tuple[str, ...] = ("free", "blocked")
+
+#: Residual tolerances: force balance (N m) and constraint rows (rad or m).
+TOL_FORCE = 1e-9
+TOL_CONSTRAINT = 1e-10
+#: Multipliers (N m or N) and gaps (rad or m) smaller than these in magnitude count as zero.
+TOL_LAMBDA = 1e-9
+TOL_G = 1e-9
+
+
+def check_solver(solver: str) -> str:
+    if solver not in SOLVERS:
+        raise UnknownKeyError("solver", solver, SOLVERS)
+    return solver
+
+
+def check_crawler(crawler: str) -> str:
+    if crawler not in CRAWLER_MODES:
+        raise UnknownKeyError("crawler mode", crawler, CRAWLER_MODES)
+    return crawler
+
+
+@dataclass(frozen=True)
+class HandProblem:
+    """What is fixed while the joints find their equilibrium.
+
+    Attributes
+    ----------
+    db : PairedBatch
+        N designs, paired with the leading axis of every state array.
+    T_m : numpy.ndarray
+        Motor-side tension, N, broadcasting against the state shape ``(N,) + S'``.
+    crawler : {"free", "blocked"}
+        ``"free"``: massless frictionless belt, ``T_s = T_m``. ``"blocked"``:
+        the belt is held at ``theta_c`` and ``T_s`` follows the slider law.
+    theta_c : numpy.ndarray
+        Belt displacement for ``"blocked"``, m (ignored when free).
+    """
+
+    db: PairedBatch
+    T_m: np.ndarray
+    crawler: str = "free"
+    theta_c: np.ndarray | float = 0.0
+    midline: bool = False
+    """Replace the DP-DP contact by two centre-line constraints (see :func:`constraints`)."""
+
+    @property
+    def n_constraints(self) -> int:
+        """5 (DP-DP contact) or 6 (each DP tip kept on its side of the centre line)."""
+        return 6 if self.midline else 5
+
+
+def full_state(z: np.ndarray, theta_c: np.ndarray | float) -> np.ndarray:
+    """``(theta_M1, theta_I1, theta_M2, theta_I2, theta_c)`` from the joint vector."""
+    tc = np.broadcast_to(np.asarray(theta_c, dtype=float), z.shape[:-1])
+    return np.concatenate([z, tc[..., None]], axis=-1)
+
+
+def slider_tension(pb: HandProblem, q: np.ndarray) -> np.ndarray:
+    """``T_s`` at full states ``q``: ``T_m`` (free crawler) or the slider law (blocked), N."""
+    if pb.crawler == "free":
+        return np.broadcast_to(pb.T_m, q.shape[:-1]).astype(float)
+    return slider(pb.db, q).T_s
+
+
+def hand_forces(pb: HandProblem, z: np.ndarray) -> np.ndarray:
+    """Generalized forces ``Q(z)`` (tendon + springs, no constraint reactions), shape ``z.shape``, N m."""
+    q = full_state(z, pb.theta_c)
+    T_s = slider_tension(pb, q)
+    return act(pb.db, q, pb.T_m, T_s)[..., :4] + springs(pb.db, q)
+
+
+def _gap_point(db: PairedBatch, q: np.ndarray):
+    nd = joint_dim(q)
+    s_end = db.column("l_D", nd) - db.column("tip_radius", nd)
+    return s_end
+
+
+def constraints(db: PairedBatch, z: np.ndarray, theta_c: np.ndarray | float = 0.0, midline: bool = False):
+    """Constraint values ``g`` (shape ``S + (C,)``) and gradients ``G`` (``S + (C, 4)``).
+
+    Units: rad for the stops, m for the finger-finger gap (horizontal distance
+    between the distal ends of the DP inner faces, finger 1 minus finger 2).
+    With ``midline`` (C = 6) the gap is replaced by two constraints keeping each
+    DP's distal face end on its own side of the hand's centre line, ``x1 >= 0``
+    and ``-x2 >= 0``: a stand-in, when the fingers close unequally, for the
+    other finger or an object between them (the model has no link-link
+    collisions), which otherwise let one finger sweep through the palm.
+    """
+    q = full_state(z, theta_c)
+    nd = joint_dim(q)
+    th = db.column("theta_ofs", nd)
+    s_end = _gap_point(db, q)
+    # The distal end of the DP inner face is its innermost point while the DP is
+    # vertical or tilted inwards (phi in [0, pi/2], the range statics reports as valid).
+    p1 = kinematics.dp_inner_point(db, q, 1, s_end)
+    p2 = kinematics.dp_inner_point(db, q, 2, s_end)
+    x1, J1 = p1[..., 0], kinematics.contact_jacobian(db, q, 1, "D", s_end)[..., 0, :]
+    x2, J2 = p2[..., 0], kinematics.contact_jacobian(db, q, 2, "D", s_end)[..., 0, :]
+    last = (x1, -x2) if midline else (x1 - x2,)
+    g = np.stack(np.broadcast_arrays(z[..., 0], z[..., 0] + z[..., 1] - th, z[..., 2],
+                                     z[..., 2] + z[..., 3] - th, *last), axis=-1)
+    G = np.zeros(z.shape[:-1] + (len(last) + 4, 4))
+    G[..., 0, 0] = 1.0
+    G[..., 1, 0:2] = 1.0
+    G[..., 2, 2] = 1.0
+    G[..., 3, 2:4] = 1.0
+    G[..., 4, 0:2] = J1
+    if midline:
+        G[..., 5, 2:4] = -J2
+    else:
+        G[..., 4, 2:4] = -J2
+    return g, G
+
+
+@dataclass
+class Equilibrium:
+    """Solution of the constrained equilibrium at every problem.
+
+    Attributes
+    ----------
+    z : numpy.ndarray, shape S + (4,)
+        Joint angles, rad.
+    lam : numpy.ndarray, shape S + (C,)
+        Multipliers of :data:`CONSTRAINTS` (N m for the stops, N for the finger contact).
+    active : numpy.ndarray of bool, shape S + (C,)
+        Final active set.
+    residual : numpy.ndarray, shape S
+        Max-norm of the KKT residual (force rows N m, constraint rows rad or m).
+    complementarity : numpy.ndarray, shape S
+        Largest violation of ``lambda >= 0`` / ``g >= 0`` (same units).
+    converged : numpy.ndarray of bool, shape S
+    """
+
+    z: np.ndarray
+    lam: np.ndarray
+    active: np.ndarray
+    residual: np.ndarray
+    complementarity: np.ndarray
+    converged: np.ndarray
+
+
+def _kkt_residual(pb: HandProblem, z: np.ndarray, lam: np.ndarray, active: np.ndarray):
+    Q = hand_forces(pb, z)
+    g, G = constraints(pb.db, z, pb.theta_c, pb.midline)
+    r1 = Q + np.einsum("...ij,...i->...j", G, lam)
+    r2 = np.where(active, g, lam)
+    return r1, r2, g, G
+
+
+def _newton(pb: HandProblem, z: np.ndarray, lam: np.ndarray, active: np.ndarray, max_iter: int = 40):
+    """Damped Newton on the KKT system at a fixed active set, all problems at once."""
+    eps = 1e-7
+    stalled = np.zeros(z.shape[:-1], dtype=bool)
+    for _ in range(max_iter):
+        r1, r2, g, G = _kkt_residual(pb, z, lam, active)
+        res = np.maximum(np.abs(r1).max(-1), np.abs(r2).max(-1))
+        todo = (res > TOL_FORCE) & ~stalled
+        if not todo.any():
+            break
+        # Forward differences of the force rows in z (lambda fixed), one stacked call.
+        zs = z[..., None, :] + eps * np.eye(4)
+        ext = _expand(pb, 4)
+        Qp = hand_forces(ext, zs)
+        gp, Gp = constraints(ext.db, zs, ext.theta_c, ext.midline)
+        r1p = Qp + np.einsum("...kij,...i->...kj", Gp, lam)
+        Jz = (r1p - r1[..., None, :]) / eps  # (..., k, j): d r1_j / d z_k
+        shape = z.shape[:-1]
+        C = lam.shape[-1]
+        n = 4 + C
+        A = np.zeros(shape + (n, n))
+        A[..., :4, :4] = np.swapaxes(Jz, -1, -2)
+        A[..., :4, 4:] = np.swapaxes(G, -1, -2)
+        act_m = active[..., :, None]
+        A[..., 4:, :4] = np.where(act_m, G, 0.0)
+        A[..., 4:, 4:] = np.eye(C) * ~act_m
+        rhs = -np.concatenate([r1, r2], axis=-1)
+        try:
+            step = np.linalg.solve(A, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            step = np.stack([np.linalg.lstsq(a, b, rcond=None)[0] for a, b in
+                             zip(A.reshape(-1, n, n), rhs.reshape(-1, n), strict=True)]).reshape(rhs.shape)
+        step = np.where(todo[..., None] & np.isfinite(step), step, 0.0)
+        # Limit joint steps to 0.3 rad (the torque map is far from linear beyond).
+        big = np.abs(step[..., :4]).max(-1, keepdims=True)
+        step = step * np.minimum(1.0, 0.3 / np.maximum(big, 1e-300))
+        alpha = np.ones(shape)
+        for _ls in range(8):
+            zn = z + alpha[..., None] * step[..., :4]
+            ln = lam + alpha[..., None] * step[..., 4:]
+            n1, n2, _, _ = _kkt_residual(pb, zn, ln, active)
+            rn = np.maximum(np.abs(n1).max(-1), np.abs(n2).max(-1))
+            ok = (rn < res) | ~todo | (alpha < 1e-2)
+            if ok.all():
+                break
+            alpha = np.where(ok, alpha, alpha / 2)
+        # A problem whose line search cannot reduce its residual is given up here (flagged
+        # unconverged; the caller's continuation takes it), so it does not hold up the batch.
+        stalled |= todo & (rn >= res)
+        z, lam = zn, ln
+    r1, r2, g, G = _kkt_residual(pb, z, lam, active)
+    res = np.maximum(np.abs(r1).max(-1), np.abs(r2).max(-1))
+    return z, lam, res, g
+
+
+def _expand(pb: HandProblem, k: int) -> HandProblem:
+    """The problem broadcast against one extra axis of length ``k`` before the component axis."""
+    T = np.asarray(pb.T_m, dtype=float)[..., None]
+    tc = np.asarray(pb.theta_c, dtype=float)
+    tc = tc[..., None] if tc.ndim else tc
+    return HandProblem(pb.db, T, pb.crawler, tc, pb.midline)
+
+
+def _sub(pb: HandProblem, idx: tuple, shape: tuple[int, ...]) -> HandProblem:
+    """The single problem at multi-index ``idx`` (first index is the design)."""
+    db = pb.db.take(np.array([idx[0]]))
+    T = np.broadcast_to(np.asarray(pb.T_m, dtype=float), shape)[idx].reshape(1)
+    tc = np.broadcast_to(np.asarray(pb.theta_c, dtype=float), shape)[idx].reshape(1)
+    return HandProblem(db, T, pb.crawler, tc, pb.midline)
+
+
+def _scipy_inner(pb, z, lam, active):
+    from scipy.optimize import root
+
+    shape = z.shape[:-1]
+    zo, lo = z.copy(), lam.copy()
+    for idx in np.ndindex(*shape):
+        sp_ = _sub(pb, idx, shape)
+        a = active[idx][None]
+
+        def fun(x, sp_=sp_, a=a):
+            r1, r2, _, _ = _kkt_residual(sp_, x[None, :4], x[None, 4:], a)
+            return np.concatenate([r1[0], r2[0]])
+
+        sol = root(fun, np.concatenate([z[idx], lam[idx]]), method="hybr", options={"xtol": 1e-13})
+        zo[idx], lo[idx] = sol.x[:4], sol.x[4:]
+    r1, r2, g, _ = _kkt_residual(pb, zo, lo, active)
+    return zo, lo, np.maximum(np.abs(r1).max(-1), np.abs(r2).max(-1)), g
+
+
+@lru_cache(maxsize=4)
+def _casadi_spring(variant: tuple[bool, bool]):
+    import casadi as ca
+
+    qs, ps = ca.SX.sym("q", 5), ca.SX.sym("p", len(symbolic.PARAMS))
+    env = {**{s: qs[i] for i, s in enumerate(symbolic.Q)}, **{s: 0.0 for s in symbolic.DQ},
+           **{s: ps[i] for i, s in enumerate(symbolic.PARAMS)}}
+    exprs = list(symbolic.passive_torque_exprs(symbolic.Variant(*variant), stopper=False))
+    return ca.Function("springs", [qs, ps], [ca.vertcat(*compiled._to_casadi(exprs, env))])
+
+
+def _casadi_inner(pb, z, lam, active):
+    import casadi as ca
+
+    if np.any(active[..., 4:]) or pb.midline:
+        raise CrawlergripError(
+            "solver='casadi' does not model finger-finger contact; use 'newton' or 'scipy'")
+    fns = compiled.casadi_functions(compiled.variant_of(pb.db))
+    spring = _casadi_spring(tuple(compiled.variant_of(pb.db)))
+    shape = z.shape[:-1]
+    zo, lo = z.copy(), lam.copy()
+    x = ca.SX.sym("x", 8)
+    Tm, tc, ps = ca.SX.sym("T_m"), ca.SX.sym("theta_c"), ca.SX.sym("p", len(symbolic.PARAMS))
+    th = ps[symbolic.PARAM_NAMES.index("theta_ofs")]
+    q = ca.vertcat(x[0:4], tc)
+    if pb.crawler == "free":
+        Ts = Tm
+    else:
+        Ts = fns["slider"](q, ps)[3]
+    Qf = fns["actuation_from_tensions"](q, Tm, Ts, ps)[0:4] + spring(q, ps)
+    g = ca.vertcat(x[0], x[0] + x[1] - th, x[2], x[2] + x[3] - th)
+    G = ca.jacobian(g, x[0:4])
+    r1 = Qf + G.T @ x[4:8]
+    a_sym = ca.SX.sym("a", 4)
+    r2 = a_sym * g + (1 - a_sym) * x[4:8]
+    F = ca.Function("kkt", [x, ca.vertcat(Tm, tc, ps, a_sym)], [ca.vertcat(r1, r2)])
+    rf = ca.rootfinder("rf", "newton", F, {"abstol": 1e-12, "max_iter": 100, "error_on_fail": False})
+    Tb = np.broadcast_to(np.asarray(pb.T_m, dtype=float), shape)
+    tcb = np.broadcast_to(np.asarray(pb.theta_c, dtype=float), shape)
+    for idx in np.ndindex(*shape):
+        p = compiled.design_vector(pb.db[idx[0]])
+        par = np.concatenate([[Tb[idx], tcb[idx]], p, active[idx][:4].astype(float)])
+        sol = np.asarray(rf(np.concatenate([z[idx], lam[idx][:4]]), par)).ravel()
+        zo[idx], lo[idx][:4], lo[idx][4:] = sol[:4], sol[4:], 0.0
+    r1, r2, g, _ = _kkt_residual(pb, zo, lo, active)
+    return zo, lo, np.maximum(np.abs(r1).max(-1), np.abs(r2).max(-1)), g
+
+
+_INNER: dict[str, Callable] = {"newton": _newton, "scipy": _scipy_inner, "casadi": _casadi_inner}
+
+
+def solve_equilibrium(pb: HandProblem, z0: np.ndarray, active0: np.ndarray, solver: str = "newton",
+                      lam0: np.ndarray | None = None, max_rounds: int = 12,
+                      allowed: np.ndarray | None = None) -> Equilibrium:
+    """Constrained equilibrium from an initial guess and active set.
+
+    Parameters
+    ----------
+    pb : HandProblem
+        Designs, tension and crawler condition.
+    z0 : numpy.ndarray, shape (N,) + S' + (4,)
+        Initial joint angles, rad.
+    active0 : numpy.ndarray of bool, shape (N,) + S' + (C,)
+        Initial active set (see :data:`CONSTRAINTS`).
+    solver : {"newton", "scipy", "casadi"}
+        Backend of the equality-constrained solve.
+    lam0 : numpy.ndarray, optional
+        Initial multipliers.
+    max_rounds : int
+        Active-set rounds before giving up (``converged=False``).
+    allowed : numpy.ndarray of bool, shape (C,), optional
+        Constraints that may ever become active (default all).
+
+    Returns
+    -------
+    Equilibrium
+    """
+    check_solver(solver)
+    inner = _INNER[solver]
+    z = np.array(z0, dtype=float)
+    active = np.array(active0, dtype=bool)
+    C = pb.n_constraints
+    if active.shape[-1] != C:
+        raise CrawlergripError(f"active set must have {C} entries per problem, got {active.shape[-1]}")
+    allowed = np.ones(C, dtype=bool) if allowed is None else np.asarray(allowed, dtype=bool)
+    active &= allowed
+    lam = np.zeros(z.shape[:-1] + (C,)) if lam0 is None else np.array(lam0, dtype=float)
+    for _ in range(max_rounds):
+        z, lam, res, g = inner(pb, z, lam, active)
+        viol_lam = np.where(active, -lam, -np.inf)
+        viol_g = np.where(~active & allowed, -g, -np.inf)
+        worst_l, worst_g = viol_lam.max(-1), viol_g.max(-1)
+        change_l = worst_l > TOL_LAMBDA
+        change_g = (worst_g > TOL_G) & ~change_l
+        if not (change_l.any() or change_g.any()):
+            break
+        il = np.argmax(viol_lam, axis=-1)
+        ig = np.argmax(viol_g, axis=-1)
+        flip = np.zeros_like(active)
+        np.put_along_axis(flip, il[..., None], change_l[..., None], axis=-1)
+        flipg = np.zeros_like(active)
+        np.put_along_axis(flipg, ig[..., None], change_g[..., None], axis=-1)
+        active = active ^ flip ^ flipg
+        lam = np.where(active, lam, 0.0)
+    r1, r2, g, _ = _kkt_residual(pb, z, lam, active)
+    res = np.maximum(np.abs(r1).max(-1), np.abs(r2).max(-1))
+    comp = np.maximum(np.where(active, -lam, 0.0).max(-1), np.where(allowed, -g, 0.0).max(-1))
+    conv = (res < 1e-7) & (comp < 1e-7) & np.all(np.isfinite(z), axis=-1)
+    return Equilibrium(z, lam, active, res, comp, conv)
+
+
+def initial_active_set(shape: tuple[int, ...], n_constraints: int = 5) -> np.ndarray:
+    """Active set of the initial pose: both MP stops and both stoppers, shape ``shape + (C,)``."""
+    a = np.zeros(shape + (n_constraints,), dtype=bool)
+    a[..., :4] = True
+    return a
+
+
+def continuation(pb: HandProblem, eq: Equilibrium, solver: str = "newton") -> Equilibrium:
+    """Re-solve the problems that did not converge by continuation in the tension.
+
+    Each failed problem ``(design i, tension T)`` is reached from the initial
+    pose (``T = 0``, both stops active, an exact equilibrium) by a ramp of
+    tensions, each step warm-started from the last, halving the step on failure.
+    The state arrays must be ``(N, M)``; ``theta_c`` is held along the ramp.
+
+    Returns
+    -------
+    Equilibrium
+        ``eq`` with the failed entries replaced (still flagged if the ramp failed).
+    """
+    N, M = eq.z.shape[:2]
+    T_all = np.broadcast_to(np.asarray(pb.T_m, dtype=float), (N, M))
+    tc_all = np.broadcast_to(np.asarray(pb.theta_c, dtype=float), (N, M))
+    z, lam, active = eq.z.copy(), eq.lam.copy(), eq.active.copy()
+    res, comp, conv = eq.residual.copy(), eq.complementarity.copy(), eq.converged.copy()
+    for i in np.unique(np.argwhere(~conv)[:, 0]):
+        db1 = pb.db.take(np.array([i]))
+        th = float(db1.theta_ofs[0])
+        zc = np.array([[[0.0, th, 0.0, th]]])
+        C = pb.n_constraints
+        ac = initial_active_set((1, 1), C)
+        lc = np.zeros((1, 1, C))
+        T_cur = 0.0
+        # Walk the failed tensions in increasing order, continuing from the last converged state.
+        order = [j for j in np.argsort(T_all[i]) if not conv[i, j]]
+        for j in order:
+            T_goal, tc = float(T_all[i, j]), float(tc_all[i, j])
+            if T_goal < T_cur:
+                zc, ac, lc, T_cur = np.array([[[0.0, th, 0.0, th]]]), initial_active_set((1, 1), C), \
+                    np.zeros((1, 1, C)), 0.0
+            step = max(T_goal - T_cur, 1e-9)
+            ok = True
+            e = None
+            while T_cur < T_goal:
+                T_try = min(T_cur + step, T_goal)
+                p1 = HandProblem(db1, np.array([[T_try]]), pb.crawler, np.array([[tc]]), pb.midline)
+                e = solve_equilibrium(p1, zc, ac, solver=solver, lam0=lc)
+                if e.converged.all():
+                    zc, ac, lc, T_cur = e.z, e.active, e.lam, T_try
+                    step *= 1.5
+                else:
+                    step /= 2
+                    if step < 1e-7 * max(1.0, T_goal):
+                        ok = False
+                        break
+            if e is None:
+                p1 = HandProblem(db1, np.array([[T_goal]]), pb.crawler, np.array([[tc]]), pb.midline)
+                e = solve_equilibrium(p1, zc, ac, solver=solver, lam0=lc)
+            z[i, j], lam[i, j], active[i, j] = e.z[0, 0], e.lam[0, 0], e.active[0, 0]
+            res[i, j], comp[i, j], conv[i, j] = e.residual[0, 0], e.complementarity[0, 0], \
+                bool(e.converged[0, 0]) and ok
+    return Equilibrium(z, lam, active, res, comp, conv)

@@ -1,0 +1,53 @@
+"""``crawlergrip statics`` through the CLI entry point."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from analysis.cli import main
+from tendon_model.design import GripperDesign, save_design
+from tendon_model.statics import METRICS
+
+
+def test_table_lists_every_metric_with_units(capsys):
+    assert main(["statics"]) == 0
+    out = capsys.readouterr().out
+    for name in METRICS:
+        assert name in out
+    # Hand values from SPEC for the paper design: switches at T_pt = 24 N and T_pt + k_s*x_max = 86 N,
+    # rest aperture l_M + 2*l_P*cos(pi/6) - t = 223.3 mm.
+    assert "T_switch_b                         24 N" in out
+    assert "T_switch_c                         86 N" in out
+    assert "aperture_rest                   223.3 mm" in out
+    assert "width  150.0 mm" in out
+
+
+def test_json_is_si_and_parseable(capsys, tmp_path):
+    assert main(["statics", "--json", "--tension", "50"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["T_max_N"] == 50.0
+    m = data["metrics"]
+    assert set(m) == set(METRICS)
+    rest = 0.080 + 2 * 0.092 * math.cos(math.pi / 6) - 0.016
+    assert m["aperture_rest"]["value"] == pytest.approx(rest)
+    assert m["switch_margin"]["value"] == pytest.approx(50.0 - 86.0)
+    assert m["ip_flexion_onset_tension"]["value"] == "inf"
+    assert len(data["parallel_grasp"]) == 5
+
+
+def test_design_file_and_plot(tmp_path, capsys):
+    f = tmp_path / "d.toml"
+    save_design(GripperDesign.paper_optimum(l_P=0.070), f)
+    png = tmp_path / "statics.png"
+    assert main(["statics", "--design", str(f), "--plot", str(png)]) == 0
+    assert png.exists() and png.stat().st_size > 10_000
+    assert "plot written" in capsys.readouterr().out
+
+
+def test_bad_tension_is_one_line_error(capsys):
+    assert main(["statics", "--tension", "-5"]) == 2
+    err = capsys.readouterr().err
+    assert "tension" in err and err.count("\n") == 1
