@@ -128,6 +128,9 @@ class TrialProtocol:
         The palm feedback cancels the lower tip's speed relative to the palm (from the finger's
         joint rates) besides correcting the height error; False: pure proportional feedback, under
         which a fast-closing tip sags by speed x ``palm_gain_time`` and drags on the ground.
+    placement_offset : float
+        Horizontal offset of the object's start position from the palm centre, m (positive
+        towards finger 1, the right); used by domain randomization of the placement.
     """
 
     dt: float = 1e-3
@@ -172,6 +175,7 @@ class TrialProtocol:
     crawler_blocked: bool = False
     palm_feedback: bool = True
     palm_feedforward: bool = True
+    placement_offset: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -215,6 +219,7 @@ class TrialProtocol:
         need("trace_every", self.trace_every >= 1, "trace_every >= 1")
         need("check_every", self.check_every >= 1, "check_every >= 1")
         need("friction_belt", self.friction_belt <= 10, "friction_belt <= 10")
+        need("placement_offset", abs(self.placement_offset) <= 0.1, "|placement_offset| <= 0.1 m")
 
     def replace(self, **changes: Any) -> TrialProtocol:
         """A copy with some fields changed, validated again; unknown fields raise."""

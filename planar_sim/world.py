@@ -124,7 +124,7 @@ def build_world(design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol)
         else:
             moment = pymunk.moment_for_poly(m, [(x * MM, y * MM) for x, y in obj.outline()])
         body = pymunk.Body(m, moment)
-    body.position = (0.0, obj.rest_height() * MM)
+    body.position = (protocol.placement_offset * MM, obj.rest_height() * MM)
     if obj.kind == "box":
         shape: pymunk.Shape = pymunk.Poly.create_box(body, (obj.width * MM, obj.thickness * MM))
     elif obj.kind == "cyl":
