@@ -8,6 +8,7 @@ result objects' ``plot`` methods.
 from __future__ import annotations
 
 from .batch import BatchError, default_workers, evaluate_batch, map_tasks, read_batch_table, row_key, versions
+from .report import ReportPaths, build_report
 from .scoring import (
     SCORE_KINDS,
     DesignScore,
@@ -51,6 +52,8 @@ from .study import (
 from .study_record import StudyRecord, paper_comparison, parameter_effects
 
 __all__ = [
+    "ReportPaths",
+    "build_report",
     "SAMPLERS",
     "AnalyticObjective",
     "StudyError",
