@@ -8,7 +8,7 @@ thick, centred on the joint line; a DP ends in a semicircle of radius
 ``tip_radius`` ``l_D`` from the IP.
 
 Joints: pivot joints at the MPs (palm-PP) and IPs (PP-DP); rotary limit joints
-for the MP hard stop (``theta_M >= 0``) and for the parallel-link stopper,
+for the MP hard stop (``0 <= theta_M <= MP_FLEX_MAX``) and for the parallel-link stopper,
 written between the DP and the palm (the DP cannot turn outwards past
 vertical, ``theta_M + theta_I >= theta_ofs``): SPEC measured stiff penalty
 torques failing where constraints hold. The belt body of the crawler rides on
@@ -31,7 +31,8 @@ from tendon_model.design import GripperDesign
 from .crawler import BELT_PROUD
 from .protocol import TrialProtocol
 
-__all__ = ["Hand", "build_hand", "LINK_NAMES", "PALM_FILTER", "FINGER1_FILTER", "FINGER2_FILTER"]
+__all__ = ["Hand", "build_hand", "LINK_NAMES", "MP_FLEX_MAX", "PALM_FILTER", "FINGER1_FILTER",
+           "FINGER2_FILTER"]
 
 #: Names of the hand's parts, as used in contact reports.
 LINK_NAMES: tuple[str, ...] = ("palm", "PP1", "DP1", "PP2", "DP2", "belt")
@@ -48,6 +49,12 @@ FINGER2_FILTER = pymunk.ShapeFilter(categories=_CAT_F2, mask=_ALL ^ (_CAT_PALM |
 _MM = 1e3
 _KG = 1e3
 _BIG = 1e3  # rad: an effectively open side of a rotary limit
+#: Largest MP flexion theta_M, rad: theta_ofs + pi/2 = 7 pi/6 for every design, where the PP lies
+#: along the palm's underside (alpha_P1 = -pi), the physical end of its travel. The PP does not
+#: collide with the palm (they overlap at the joint), so without this stop a design with a weak slider
+#: spring wound its fingers round the palm (theta_M = 7.7 rad seen). A stop at pi was too tight: the
+#: paper design folds finger 1 to 3.1 rad round the upright 50x10 box.
+MP_FLEX_MAX: float = 7.0 * math.pi / 6.0
 
 
 @dataclass
@@ -172,13 +179,15 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
         pymunk.PivotJoint(palm, pp2, (-l_M / 2, 0.0), (0.0, 0.0)),
         pymunk.PivotJoint(pp2, dp2, (l_P, 0.0), (0.0, 0.0)),
         # MP hard stops (theta_M >= 0) and parallel-link stoppers (DP not outwards of vertical).
-        pymunk.RotaryLimitJoint(palm, pp1, -_BIG, aP1),
-        pymunk.RotaryLimitJoint(palm, pp2, aP2, _BIG),
+        pymunk.RotaryLimitJoint(palm, pp1, aP1 - MP_FLEX_MAX, aP1),
+        pymunk.RotaryLimitJoint(palm, pp2, aP2, aP2 + MP_FLEX_MAX),
         pymunk.RotaryLimitJoint(palm, dp1, -_BIG, aD1),
         pymunk.RotaryLimitJoint(palm, dp2, aD2, _BIG),
     ]
+    bias = (1.0 - protocol.joint_correction) ** (1.0 / protocol.dt)
     for c in cons:
         c.collide_bodies = False
+        c.error_bias = bias
     space.add(*cons)
 
     # The belt body: origin on the DP axis halfway to the tip centre, turning with the DP.
@@ -210,6 +219,7 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
         bj.append(pymunk.PinJoint(dp2, belt, (0.0, 0.0), (0.0, 0.0)))
     for c in bj:
         c.collide_bodies = False
+        c.error_bias = bias
     space.add(belt, *belt_shapes, *bj)
 
     links = {palm_shape: "palm"}

@@ -42,6 +42,17 @@ class TrialProtocol:
         Time step, s (SPEC: 1 ms usable, 2 ms not).
     iterations : int
         Pymunk solver iterations per step (10-20).
+    joint_correction : float
+        Fraction of a joint's position error (pivot stretch, stop overshoot) the solver removes
+        per step (Pymunk's ``error_bias`` is set to ``(1 - joint_correction)**(1/dt)``). Pymunk's
+        default, 10% per 1/60 s frame, is only 0.63% per 1 ms step: under the tendon's N m torques
+        the joints then drifted apart by millimetres.
+    contact_correction : float
+        The same for contact penetration (``space.collision_bias``). The default, 0.0063, is
+        Pymunk's own at 1 ms: a stiffer correction (0.1) pushed the belt body along its groove where
+        the fingertips meet (the belt's tip arc moves along the DP axis, not tangentially) and
+        pulled the tendon end 1.2 mm off the statics (``tests/integration``), and removed no
+        invalid trial that the joint correction and the MP flexion stop had not removed already.
     tip_clearance : float
         Height of the lower fingertip above the ground at the start and during closing, m.
     palm_clearance : float
@@ -135,6 +146,8 @@ class TrialProtocol:
 
     dt: float = 1e-3
     iterations: int = 20
+    joint_correction: float = 0.1
+    contact_correction: float = 0.0063
     tip_clearance: float = 1e-3
     palm_clearance: float = 1e-3
     ramp_time: float = 1.0
@@ -205,6 +218,8 @@ class TrialProtocol:
 
         need("dt", 1e-5 <= self.dt <= 5e-3, "1e-5 s <= dt <= 5e-3 s")
         need("iterations", 1 <= self.iterations <= 200, "1 <= iterations <= 200")
+        for name in ("joint_correction", "contact_correction"):
+            need(name, 0 < getattr(self, name) < 1, f"0 < {name} < 1")
         for name in ("ramp_time", "lift_speed", "lift_cap", "disturbance_period", "hold_margin",
                      "fall_margin", "finger_density", "finger_depth", "belt_mass", "palm_gain_time",
                      "max_palm_speed", "max_speed", "max_joint_gap", "max_penetration",

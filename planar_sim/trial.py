@@ -49,6 +49,8 @@ from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, World, build_world
 __all__ = ["run_trial", "package_versions"]
 
 _MODE_OF_PIECE = ("a", "a", "b", "c")
+_PIVOT_NAMES = ("MP1", "IP1", "MP2", "IP2")
+_PHASE_NAMES = ("closing", "hold", "lift")
 
 
 def package_versions() -> dict[str, str]:
@@ -354,7 +356,8 @@ def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: in
             bad = _check(ox, oy, vx, vy, max_v, qM1, qI1, qM2, qI2, th, stop_tol, pivots, max_gap,
                          world, max_pen, dqM1, dqI1, dqM2, dqI2)
             if bad:
-                invalid, ended_by, phase = bad, "invalid", 3
+                invalid = f"{bad} ({_PHASE_NAMES[phase]}, t = {k * dt:.3f} s)"
+                ended_by, phase = "invalid", 3
                 break
             if phase == 2:
                 dxr = ox - rel0x
@@ -420,12 +423,13 @@ def _check(ox: float, oy: float, vx: float, vy: float, max_v: float, qM1: float,
     if min(qM1, qM2) < -stop_tol:
         return f"MP stop violated by {-min(qM1, qM2):.3g} rad"
     if min(qM1 + qI1, qM2 + qI2) - th < -stop_tol:
-        return f"parallel-link stopper violated by {th - min(qM1 + qI1, qM2 + qI2):.3g} rad"
-    for parent, anchor, child in pivots:
+        f = 1 if qM1 + qI1 <= qM2 + qI2 else 2
+        return f"parallel-link stopper {f} violated by {th - min(qM1 + qI1, qM2 + qI2):.3g} rad"
+    for name, (parent, anchor, child) in zip(_PIVOT_NAMES, pivots, strict=True):
         px, py = parent.local_to_world(anchor)
         cx, cy = child.position
         if (px - cx) ** 2 + (py - cy) ** 2 > max_gap * max_gap:
-            return f"joint separated by {math.hypot(px - cx, py - cy):.3g} mm"
+            return f"{name} joint separated by {math.hypot(px - cx, py - cy):.3g} mm"
     if world.ground is not None and world.shape.bb.bottom < -max_pen:
         return f"object {-world.shape.bb.bottom:.3g} mm into the ground"
     return ""

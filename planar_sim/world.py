@@ -40,6 +40,9 @@ NEWTON_METRE: float = 1e9
 GRAVITY: float = 9.81
 """m/s^2."""
 
+_GROUND_RADIUS = 50.0  # mm: the ground segment's half thickness
+_GROUND_HALF_WIDTH = 1e5  # mm
+
 
 @dataclass
 class World:
@@ -104,12 +107,17 @@ def build_world(design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol)
     """
     space = pymunk.Space()
     space.iterations = protocol.iterations
+    # Position-error correction per step, not per 1/60 s frame (Pymunk's default): see TrialProtocol.
+    space.collision_bias = (1.0 - protocol.contact_correction) ** (1.0 / protocol.dt)
     space.gravity = (0.0, -GRAVITY * MM if protocol.gravity else 0.0)
 
     ground = None
     if protocol.ground:
-        r = 5.0
-        ground = pymunk.Segment(space.static_body, (-5000.0, -r), (5000.0, -r), r)
+        # Thick and wide: an object pushed deep into it is still pushed back out (a thin segment's
+        # contact normal flips once the object passes its centre line), and an ejected object
+        # flung metres away still lands on ground (the old 5 m half-width let one sink off its end).
+        r = _GROUND_RADIUS
+        ground = pymunk.Segment(space.static_body, (-_GROUND_HALF_WIDTH, -r), (_GROUND_HALF_WIDTH, -r), r)
         ground.friction = protocol.friction_ground
         space.add(ground)
 
