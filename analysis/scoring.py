@@ -36,6 +36,7 @@ import numpy as np
 
 from tendon_model.design import GripperDesign
 from tendon_model.errors import DesignError, UnknownKeyError
+from tendon_model.io import atomic_write_text
 
 from .batch import _check_workers, map_tasks, versions
 
@@ -367,10 +368,10 @@ class DesignScore:
         }
 
     def to_json(self, path: str | Path | None = None, indent: int = 2) -> str:
-        """JSON text of :meth:`to_dict`; also written to ``path`` when given."""
+        """JSON text of :meth:`to_dict`; also written to ``path`` when given (atomically)."""
         text = json.dumps(self.to_dict(), indent=indent, default=str)
         if path is not None:
-            Path(path).write_text(text + "\n")
+            atomic_write_text(path, text + "\n")
         return text
 
     def to_dataframe(self):

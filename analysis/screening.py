@@ -29,8 +29,10 @@ A rule whose metric is NaN fails (nothing unknown passes).
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import math
+import os
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -41,7 +43,8 @@ from typing import Any
 import numpy as np
 
 from tendon_model.design import DESIGN_SPACE, OPTIMIZED, DesignBatch, GripperDesign
-from tendon_model.errors import DesignError, UnknownKeyError
+from tendon_model.errors import CrawlergripError, DesignError, UnknownKeyError
+from tendon_model.io import temp_beside
 
 from .batch import map_tasks, versions
 
@@ -60,6 +63,19 @@ __all__ = [
 
 #: Names of the feasibility rules, in the order they are checked.
 RULE_NAMES: tuple[str, ...] = ("grasp_force", "aperture", "switch_range", "no_ejection", "crawler_band")
+
+
+def _meta_path(table: Path) -> Path:
+    """``<table>.meta.json``: the metadata file beside a screening table."""
+    return Path(str(table) + ".meta.json")
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 def _metrics_dict(res: Any) -> dict[str, np.ndarray]:
@@ -368,29 +384,89 @@ class ScreeningResult:
     def save(self, path: str | Path) -> Path:
         """Write the table (``.csv`` or ``.parquet``) and ``<path>.meta.json`` beside it.
 
+        Both files are written in full to temporary files first (nothing is
+        left behind when that fails, and an existing pair stays as it was),
+        then renamed, the metadata first. The metadata records the table's
+        SHA-256 (``table_sha256``), so :meth:`load` recognizes a table and a
+        metadata file that do not belong together (a save interrupted between
+        the two renames).
+
         Returns the path of the table.
         """
         path = Path(path)
-        df = self.to_dataframe()
-        tmp = path.with_name(path.name + ".tmp")
-        if path.suffix == ".parquet":
-            df.to_parquet(tmp, index=False)
-        elif path.suffix == ".csv":
-            df.to_csv(tmp, index=False)
-        else:
+        if path.suffix not in (".csv", ".parquet"):
             raise UnknownKeyError("screening file suffix", path.suffix, [".csv", ".parquet"])
-        tmp.replace(path)
-        Path(str(path) + ".meta.json").write_text(json.dumps(self.metadata(), indent=2, default=str) + "\n")
+        meta_path = _meta_path(path)
+        df = self.to_dataframe()
+        tmp_table = tmp_meta = None
+        try:
+            tmp_table = temp_beside(path)
+            if path.suffix == ".parquet":
+                df.to_parquet(tmp_table, index=False)
+            else:
+                df.to_csv(tmp_table, index=False)
+            meta = {**self.metadata(), "table_file": path.name, "table_sha256": _sha256(tmp_table)}
+            tmp_meta = temp_beside(meta_path)
+            tmp_meta.write_text(json.dumps(meta, indent=2, default=str) + "\n")
+            for tmp in (tmp_meta, tmp_table):
+                with open(tmp, "rb+") as f:
+                    os.fsync(f.fileno())
+                os.chmod(tmp, 0o644)
+            os.replace(tmp_meta, meta_path)
+            tmp_meta = None
+            os.replace(tmp_table, path)
+            tmp_table = None
+        finally:
+            for tmp in (tmp_table, tmp_meta):
+                if tmp is not None:
+                    tmp.unlink(missing_ok=True)
         return path
 
     @classmethod
     def load(cls, path: str | Path) -> ScreeningResult:
-        """Read a result written by :meth:`save`."""
+        """Read a result written by :meth:`save`.
+
+        Raises
+        ------
+        CrawlergripError
+            The table or its ``.meta.json`` is missing or unreadable, lacks a
+            required column or key, or the two do not belong together (the
+            table's SHA-256 differs from the one the metadata recorded; files
+            saved before that was recorded are not checked).
+        """
         import pandas as pd
 
         path = Path(path)
-        df = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
-        meta = json.loads(Path(str(path) + ".meta.json").read_text())
+        if path.suffix not in (".csv", ".parquet"):
+            raise UnknownKeyError("screening file suffix", path.suffix, [".csv", ".parquet"])
+        if not path.is_file():
+            raise CrawlergripError(f"screening table {path} does not exist (or is not a file)")
+        meta_path = _meta_path(path)
+        if not meta_path.is_file():
+            raise CrawlergripError(f"screening table {path} has no metadata file {meta_path.name} beside it "
+                                   "(ScreeningResult.save writes both)")
+        try:
+            meta = json.loads(meta_path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise CrawlergripError(f"screening metadata {meta_path} is not valid JSON: {e}") from None
+        if not isinstance(meta, dict):
+            raise CrawlergripError(f"screening metadata {meta_path} must hold a JSON object")
+        missing_keys = [k for k in ("rules", "objective", "seed", "method") if k not in meta]
+        if missing_keys:
+            raise CrawlergripError(f"screening metadata {meta_path} lacks the key(s) "
+                                   f"{', '.join(missing_keys)}")
+        want = meta.get("table_sha256")
+        if want is not None and want != _sha256(path):
+            raise CrawlergripError(f"screening table {path} does not match its metadata {meta_path.name} "
+                                   "(a save was interrupted or one file was replaced); screen again")
+        try:
+            df = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+        except (ValueError, OSError, ImportError) as e:
+            raise CrawlergripError(f"cannot read screening table {path}: {type(e).__name__}: {e}") from None
+        missing = [c for c in (*OPTIMIZED, "objective") if c not in df.columns]
+        if missing:
+            raise CrawlergripError(f"screening table {path} lacks the column(s) {', '.join(missing)} "
+                                   "(not written by ScreeningResult.save?)")
         rules = [c[3:] for c in df.columns if c.startswith("ok_")]
         skip = {*OPTIMIZED, "feasible", "failed", "objective", "rank", *(f"ok_{r}" for r in rules)}
         return cls(

@@ -498,7 +498,8 @@ class LocalSensitivity:
     gradient : numpy.ndarray, shape (K, D)
         ``d m / d x`` (SI units of metric per SI unit of parameter).
     elasticity : numpy.ndarray, shape (K, D)
-        ``(x / m) d m / d x``, dimensionless (NaN where m = 0).
+        ``(x / m) d m / d x``, dimensionless (NaN where it is not defined: see
+        :attr:`notes`).
     method : list of str
         Per metric, ``"symbolic"`` or ``"fd"``.
     rel_step : float
@@ -515,18 +516,38 @@ class LocalSensitivity:
     rel_step: float
     versions: dict[str, str] = field(default_factory=dict)
 
+    @property
+    def notes(self) -> dict[str, str]:
+        """Why a metric has no elasticities at this design, by metric name.
+
+        A metric whose value is infinite (e.g. ``ip_flexion_onset_tension``
+        when the IP never flexes), not a number or zero has no logarithmic
+        derivative: ``"not defined (metric is infinite)"`` and so on. Metrics
+        with elasticities are not listed.
+        """
+        out = {}
+        for m, v in zip(self.metrics, np.asarray(self.values, dtype=float), strict=True):
+            if np.isinf(v):
+                out[m] = "not defined (metric is infinite)"
+            elif np.isnan(v):
+                out[m] = "not defined (metric is not a number)"
+            elif v == 0:
+                out[m] = "not defined (metric is zero)"
+        return out
+
     def to_dataframe(self):
-        """Elasticity matrix: metrics as rows, parameters as columns."""
+        """Elasticity matrix: metrics as rows, parameters as columns (NaN where :attr:`notes` says why)."""
         import pandas as pd
 
         return pd.DataFrame(self.elasticity, index=self.metrics, columns=self.parameters)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-able dict."""
+        """JSON-able dict; elasticities (and values) that are not defined are null, ``notes`` says why."""
         return {"method": "local", "design": self.design.to_dict(), "metrics": self.metrics,
                 "parameters": self.parameters, "values": [None if not np.isfinite(v) else float(v)
                                                            for v in self.values],
                 "elasticity": _jl(self.elasticity), "gradient": _jl(self.gradient),
+                "notes": self.notes,
                 "derivative_method": self.method, "rel_step": self.rel_step, "versions": self.versions}
 
     def plot(self, ax=None):

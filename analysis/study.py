@@ -35,6 +35,27 @@ is reached; a trial that starts although the budget is already taken (a race
 between workers) is closed at once as FAIL with the user attribute
 ``surplus`` and never evaluated, so the budget is never exceeded.
 
+Comparable scores
+-----------------
+A study's configuration (user attribute ``crawlergrip_config``) records how
+scores are made: objective, objects, trials per object, scoring seed,
+constants and the simulation protocol (``protocol``: every field of
+:class:`planar_sim.protocol.TrialProtocol`, dt, solver iterations, joint
+correction, validity thresholds, ...). A run that joins the study with any of
+these different is refused with a :class:`StudyError` naming what differs, so
+a study resumed after a simulator change cannot silently mix scores. Studies
+created before the protocol was recorded have no ``protocol`` entry and are
+joined as compatible (their protocol is unknown, not known to differ). Each
+trial also records ``protocol`` = ``{"dt": s, "hash": ...}`` (a short SHA-256
+of the protocol's fields) next to ``versions``. The analytic stand-in
+objective uses no simulator: its studies record ``protocol`` as null.
+
+Study names
+-----------
+Without an explicit storage the study lives in ``sqlite:///<study_name>.db``
+in the working directory, so the name is then a file name: only letters,
+digits and ``_ . -`` are allowed (no path separators).
+
 Lost trials
 -----------
 A worker killed mid-trial leaves its trial RUNNING. With RDB storages
@@ -50,10 +71,12 @@ trials of other hosts on a journal file are failed only when older than
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import math
 import multiprocessing
 import os
+import re
 import socket
 import time
 import traceback
@@ -88,6 +111,8 @@ __all__ = [
     "load_warm_start",
     "optimize",
     "budget_count",
+    "protocol_hash",
+    "check_study_file_name",
 ]
 
 #: Samplers by name.
@@ -106,6 +131,10 @@ _STORAGE_FORMS = ("sqlite:///PATH", "journal:PATH", "postgresql://USER@HOST:PORT
                   ":memory:")
 _ATTR_CONFIG = "crawlergrip_config"
 _COMPARED_CONFIG = ("objective", "objects", "trials_per_object", "eval_seed", "constants_mm")
+#: Config key of the simulation protocol (absent in studies created before it was recorded).
+_PROTOCOL_KEY = "protocol"
+#: Characters a study name may have when it names the default SQLite file.
+_FILE_NAME_RE = re.compile(r"[A-Za-z0-9_.\-]+")
 
 
 class StudyError(CrawlergripError):
@@ -241,9 +270,34 @@ def _redact(url: str) -> str:
     return url
 
 
+def check_study_file_name(study_name: str) -> str:
+    """A study name that can be used as a file name, or a :class:`StudyError` saying why not.
+
+    Parameters
+    ----------
+    study_name : str
+        Only letters, digits, ``_``, ``.`` and ``-`` (no path separators, no
+        spaces), not ``.`` or ``..``.
+
+    Returns
+    -------
+    str
+        ``study_name`` unchanged.
+    """
+    name = str(study_name)
+    if not _FILE_NAME_RE.fullmatch(name) or name in (".", ".."):
+        raise StudyError(f"study name {name!r} cannot name the default storage file sqlite:///<name>.db: "
+                         "use only letters, digits and _ . - (no path separators), or give --storage")
+    return name
+
+
 def default_storage(study_name: str) -> str:
-    """The storage used when none is given: ``sqlite:///<study_name>.db`` in the working directory."""
-    return f"sqlite:///{study_name}.db"
+    """The storage used when none is given: ``sqlite:///<study_name>.db`` in the working directory.
+
+    Raises :class:`StudyError` when the name is not a plain file name (see
+    :func:`check_study_file_name`).
+    """
+    return f"sqlite:///{check_study_file_name(study_name)}.db"
 
 
 def resolve_storage(spec: str | None, study_name: str = "study", *, heartbeat_interval: int | None = 30,
@@ -588,6 +642,8 @@ class _Objective:
     constants: dict[str, Any]
     space: DesignSpace = DESIGN_SPACE
     host: str = field(default_factory=socket.gethostname)
+    #: ``{"dt": s, "hash": ...}`` of the simulation protocol, recorded on every scored trial.
+    protocol_info: dict[str, Any] | None = None
 
     def __call__(self, trial: Any) -> float:
         import optuna
@@ -630,6 +686,8 @@ class _Objective:
             trial.set_user_attr(k, v)
         trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
         trial.set_user_attr("versions", versions())
+        if self.protocol_info is not None:
+            trial.set_user_attr("protocol", dict(self.protocol_info))
         value = fields_["score"]
         if not fields_["valid"] or value is None:
             trial.set_user_attr("pruned_reason", "invalid_simulation")
@@ -897,6 +955,61 @@ class StudySummary:
     study: Any = field(default=None, repr=False, compare=False)
 
 
+def _protocol_config(evaluate: Any, protocol: Any) -> dict[str, Any] | None:
+    """The simulation protocol scores are made with, as a JSON-safe dict; None for the analytic objective."""
+    if isinstance(evaluate, AnalyticObjective):
+        return None
+    if protocol is None:
+        try:
+            from planar_sim.protocol import TrialProtocol
+        except ImportError:  # no simulator here: nothing to record
+            return None
+        protocol = TrialProtocol()
+    d = protocol.to_dict() if hasattr(protocol, "to_dict") else dict(protocol)
+    return _json_safe(d)
+
+
+def protocol_hash(protocol: Mapping[str, Any]) -> str:
+    """A short (12 hex digits) SHA-256 of a protocol's fields, to tell protocols apart in trial records.
+
+    Parameters
+    ----------
+    protocol : mapping
+        ``TrialProtocol.to_dict()`` (SI values).
+    """
+    text = json.dumps(_json_safe(dict(protocol)), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def _protocol_difference(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
+    """``field old -> new`` for every field where two protocol dicts differ (missing: "absent")."""
+    out = []
+    for k in [*new, *(k for k in old if k not in new)]:
+        a, b = old.get(k, "absent"), new.get(k, "absent")
+        if a != b:
+            out.append(f"{k} {a!r} -> {b!r}")
+    return out
+
+
+def _check_protocol(study_name: str, old_config: Mapping[str, Any], protocol: dict[str, Any] | None) -> None:
+    """Refuse to join a study whose recorded protocol differs; a study without a record is compatible."""
+    if _PROTOCOL_KEY not in old_config:
+        return  # created before protocols were recorded: unknown, treated as compatible
+    old = old_config[_PROTOCOL_KEY]
+    if old == protocol:
+        return
+    if old is None or protocol is None:
+        def word(d: Any) -> str:
+            return "none (no simulator)" if d is None else "recorded"
+
+        diff = [f"protocol {word(old)} -> {word(protocol)}"]
+    else:
+        diff = _protocol_difference(old, protocol)
+    shown = ", ".join(diff[:4]) + (f" (+{len(diff) - 4} more)" if len(diff) > 4 else "")
+    raise StudyError(f"study {study_name!r} was scored with another simulation protocol: {shown}; scores "
+                     "would not be comparable (start a new study)")
+
+
 def _check_int(name: str, v: Any, lo: int) -> int:
     if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
         raise DesignError(name, v, f"must be an integer >= {lo}")
@@ -904,10 +1017,10 @@ def _check_int(name: str, v: Any, lo: int) -> int:
 
 
 def _objective_from(objective: Any, objects: Sequence[str] | None, trials_per_object: int,
-                    seed: int) -> tuple[Callable[[GripperDesign], Any], str]:
+                    seed: int, protocol: Any = None) -> tuple[Callable[[GripperDesign], Any], str]:
     if objective is None or objective == "simulation":
         return _SimulationObjective(tuple(objects) if objects is not None else None,
-                                    trials_per_object, seed), "simulation"
+                                    trials_per_object, seed, protocol), "simulation"
     if objective == "analytic":
         return AnalyticObjective(trials=trials_per_object, seed=seed,
                                  objects=tuple(objects) if objects else None), "analytic"
@@ -942,6 +1055,7 @@ def optimize(
     grace_period: int | None = None,
     stale_after: float | None = None,
     space: DesignSpace = DESIGN_SPACE,
+    protocol: Any = None,
 ) -> StudySummary:
     """Create or join a study and run trials until it holds ``n_trials`` budgeted trials.
 
@@ -995,6 +1109,11 @@ def optimize(
         Fail RUNNING trials older than this on start, s (see :func:`fail_stale_trials`).
     space : DesignSpace
         Search box; default Table I.
+    protocol : planar_sim.protocol.TrialProtocol, optional
+        How the simulation objective runs a trial (default ``TrialProtocol()``).
+        Recorded in the study's configuration; joining a study that recorded
+        another protocol raises :class:`StudyError` naming the differing
+        fields (a study that recorded none is joined; see the module notes).
 
     Returns
     -------
@@ -1023,7 +1142,8 @@ def optimize(
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(study_name=study_name, storage=st, direction="maximize", load_if_exists=True)
 
-    evaluate, obj_name = _objective_from(objective, objects, trials_per_object, eval_seed)
+    evaluate, obj_name = _objective_from(objective, objects, trials_per_object, eval_seed, protocol)
+    protocol_cfg = _protocol_config(evaluate, protocol)
     config = {
         "objective": obj_name,
         "objects": list(objects) if objects is not None else None,
@@ -1040,6 +1160,7 @@ def optimize(
                       "upper": space.upper.tolist(), "delta": space.delta},
             "created": datetime.now(UTC).isoformat(timespec="seconds"),
             "versions": versions(),
+            _PROTOCOL_KEY: protocol_cfg,
         }))
     else:
         for k in _COMPARED_CONFIG:
@@ -1048,9 +1169,10 @@ def optimize(
             if _json_safe(config[k]) != old.get(k):
                 raise StudyError(f"study {study_name!r} was created with {k}={old.get(k)!r}; this run asks "
                                  f"{k}={_json_safe(config[k])!r} (scores would not be comparable)")
+        _check_protocol(study_name, old, protocol_cfg)
         if old.get("eval_seed") != eval_seed:
             eval_seed = int(old["eval_seed"])
-            evaluate, obj_name = _objective_from(objective, objects, trials_per_object, eval_seed)
+            evaluate, obj_name = _objective_from(objective, objects, trials_per_object, eval_seed, protocol)
 
     stale = fail_stale_trials(study, stale_after)
     n_enq = 0
@@ -1063,8 +1185,10 @@ def optimize(
 
     if rules is None and prune_infeasible:
         rules = _default_rules()
+    protocol_info = None if protocol_cfg is None else {"dt": protocol_cfg.get("dt"),
+                                                       "hash": protocol_hash(protocol_cfg)}
     obj = _Objective(evaluate=evaluate, rules=rules if prune_infeasible else None, n_trials=n_trials,
-                     constants=constants, space=space)
+                     constants=constants, space=space, protocol_info=protocol_info)
     jobs = [_WorkerJob(study_name, storage, sampler, seed, i, obj, timeout, heartbeat_interval, grace_period)
             for i in range(workers)]
     if workers == 1:

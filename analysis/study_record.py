@@ -63,7 +63,7 @@ EFFECT_FEATURES: dict[str, str] = {
     "l_D/l_P": "ratio of distal to proximal phalanx length",
     "R_M/R_I": "ratio of MP to IP moment arm",
     "l_M/l_P": "ratio of palm width to proximal phalanx length",
-    "R_I-r_I": "effective IP moment arm at full extension, m",
+    "R_I-r_I": "effective IP moment arm at full extension, mm",
 }
 
 
@@ -73,7 +73,7 @@ def _features(si: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     f["l_D/l_P"] = f["l_D"] / f["l_P"]
     f["R_M/R_I"] = f["R_M"] / f["R_I"]
     f["l_M/l_P"] = f["l_M"] / f["l_P"]
-    f["R_I-r_I"] = f["R_I"] - f["r_I"]
+    f["R_I-r_I"] = 1e3 * (f["R_I"] - f["r_I"])  # mm, like every length shown (ranks do not change)
     return f
 
 

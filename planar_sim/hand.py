@@ -8,7 +8,7 @@ thick, centred on the joint line; a DP ends in a semicircle of radius
 ``tip_radius`` ``l_D`` from the IP.
 
 Joints: pivot joints at the MPs (palm-PP) and IPs (PP-DP); rotary limit joints
-for the MP hard stop (``0 <= theta_M <= MP_FLEX_MAX``) and for the parallel-link stopper,
+for the MP hard stop (``0 <= theta_M <= mp_flex_max(design)``) and for the parallel-link stopper,
 written between the DP and the palm (the DP cannot turn outwards past
 vertical, ``theta_M + theta_I >= theta_ofs``): SPEC measured stiff penalty
 torques failing where constraints hold. The belt body of the crawler rides on
@@ -31,8 +31,8 @@ from tendon_model.design import GripperDesign
 from .crawler import BELT_PROUD
 from .protocol import TrialProtocol
 
-__all__ = ["Hand", "build_hand", "LINK_NAMES", "MP_FLEX_MAX", "PALM_FILTER", "FINGER1_FILTER",
-           "FINGER2_FILTER"]
+__all__ = ["Hand", "build_hand", "LINK_NAMES", "MP_FLEX_MAX", "mp_flex_max", "PALM_FILTER",
+           "FINGER1_FILTER", "FINGER2_FILTER"]
 
 #: Names of the hand's parts, as used in contact reports.
 LINK_NAMES: tuple[str, ...] = ("palm", "PP1", "DP1", "PP2", "DP2", "belt")
@@ -49,12 +49,33 @@ FINGER2_FILTER = pymunk.ShapeFilter(categories=_CAT_F2, mask=_ALL ^ (_CAT_PALM |
 _MM = 1e3
 _KG = 1e3
 _BIG = 1e3  # rad: an effectively open side of a rotary limit
-#: Largest MP flexion theta_M, rad: theta_ofs + pi/2 = 7 pi/6 for every design, where the PP lies
-#: along the palm's underside (alpha_P1 = -pi), the physical end of its travel. The PP does not
-#: collide with the palm (they overlap at the joint), so without this stop a design with a weak slider
-#: spring wound its fingers round the palm (theta_M = 7.7 rad seen). A stop at pi was too tight: the
-#: paper design folds finger 1 to 3.1 rad round the upright 50x10 box.
+#: Largest MP flexion of the default ``theta_ofs = 2 pi/3``: ``mp_flex_max`` of such a design, 7 pi/6
+#: rad. The simulator uses :func:`mp_flex_max` of the design it builds; this constant is that value
+#: for every design that keeps the default attach angle (all designs of the paper's Table I).
 MP_FLEX_MAX: float = 7.0 * math.pi / 6.0
+
+
+def mp_flex_max(design: GripperDesign) -> float:
+    """Largest MP flexion theta_M of a design, rad: ``design.theta_ofs + pi/2``.
+
+    At this flexion the PP lies along the palm's underside (``alpha_P1 = -pi``),
+    the physical end of its travel. The PP does not collide with the palm (they
+    overlap at the joint), so without this stop a design with a weak slider
+    spring wound its fingers round the palm (theta_M = 7.7 rad seen). A stop at
+    pi was too tight: the paper design folds finger 1 to 3.1 rad round the
+    upright 50x10 box.
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design (its ``theta_ofs``, rad).
+
+    Returns
+    -------
+    float
+        rad; 7 pi/6 (:data:`MP_FLEX_MAX`) for the default ``theta_ofs = 2 pi/3``.
+    """
+    return float(design.theta_ofs) + math.pi / 2
 
 
 @dataclass
@@ -75,6 +96,10 @@ class Hand:
         Distance of the tip-arc centre from the IP, mm.
     alpha0 : tuple of float
         Body angles (alpha_P1, alpha_D1, alpha_P2, alpha_D2) at the start, rad.
+    belt_joints : list of pymunk.Constraint
+        The belt body's groove and gear joints (and its pin when blocked).
+    mp_flex_max : float
+        Upper end of the MP hard stop of this hand, rad (:func:`mp_flex_max`).
     """
 
     palm: pymunk.Body
@@ -89,6 +114,7 @@ class Hand:
     tip_centre: float = 0.0
     alpha0: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     belt_joints: list = field(default_factory=list)
+    mp_flex_max: float = MP_FLEX_MAX
 
 
 def _link(
@@ -150,6 +176,7 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
     Hand
     """
     th = design.theta_ofs
+    flex_max = mp_flex_max(design)
     l_M, l_P, l_D = design.l_M * _MM, design.l_P * _MM, design.l_D * _MM
     t = design.link_thickness * _MM
     rho = design.tip_radius * _MM
@@ -179,8 +206,8 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
         pymunk.PivotJoint(palm, pp2, (-l_M / 2, 0.0), (0.0, 0.0)),
         pymunk.PivotJoint(pp2, dp2, (l_P, 0.0), (0.0, 0.0)),
         # MP hard stops (theta_M >= 0) and parallel-link stoppers (DP not outwards of vertical).
-        pymunk.RotaryLimitJoint(palm, pp1, aP1 - MP_FLEX_MAX, aP1),
-        pymunk.RotaryLimitJoint(palm, pp2, aP2, aP2 + MP_FLEX_MAX),
+        pymunk.RotaryLimitJoint(palm, pp1, aP1 - flex_max, aP1),
+        pymunk.RotaryLimitJoint(palm, pp2, aP2, aP2 + flex_max),
         pymunk.RotaryLimitJoint(palm, dp1, -_BIG, aD1),
         pymunk.RotaryLimitJoint(palm, dp2, aD2, _BIG),
     ]
@@ -238,4 +265,5 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
         (palm, (-l_M / 2, 0.0), pp2),
         (pp2, (l_P, 0.0), dp2),
     ]
-    return Hand(palm, pp1, dp1, pp2, dp2, belt, links, pivots, s0, c_tip, (aP1, aD1, aP2, aD2), bj)
+    return Hand(palm, pp1, dp1, pp2, dp2, belt, links, pivots, s0, c_tip, (aP1, aD1, aP2, aD2), bj,
+                flex_max)

@@ -7,6 +7,11 @@ asks for an object it accepts a spec string:
 * ``cyl:D`` -- a cylinder (a disc in the plane) of diameter D mm;
 * ``poly:x1,y1;x2,y2;...`` -- a convex polygon, vertices in mm, counter-clockwise.
 
+Every size (box width and thickness, cylinder diameter, polygon x and y
+extent) must lie in [:data:`MIN_SIZE`, :data:`MAX_SIZE`] = [1 mm, 1 m]: smaller
+objects are below the contact resolution of the world (mm units, 1 mm
+clearances), larger ones are far outside any hand of the design space.
+
 All three have the same depth (out of plane, default 100 mm, the paper's) and
 density (default 500 kg/m^3: the paper gives none), so the mass is
 ``area * depth * density``. :data:`PAPER_OBJECTS` are the paper's seven.
@@ -20,7 +25,19 @@ from typing import Any
 
 from tendon_model.errors import CrawlergripError, UnknownKeyError
 
-__all__ = ["ObjectSpec", "parse_object", "PAPER_OBJECTS", "paper_objects", "OBJECT_KINDS"]
+__all__ = ["ObjectSpec", "parse_object", "PAPER_OBJECTS", "paper_objects", "OBJECT_KINDS", "MIN_SIZE",
+           "MAX_SIZE"]
+
+#: Smallest and largest object size (box width/thickness, cylinder diameter, polygon extent), m.
+MIN_SIZE: float = 1e-3
+MAX_SIZE: float = 1.0
+
+#: What ``width`` and ``thickness`` are called for each kind, for error messages.
+_SIZE_NAMES: dict[str, tuple[str, str]] = {
+    "box": ("box width", "box thickness"),
+    "cyl": ("cylinder diameter", "cylinder diameter"),
+    "poly": ("polygon x extent", "polygon y extent"),
+}
 
 #: The kinds of object a spec string can name.
 OBJECT_KINDS: tuple[str, ...] = ("box", "cyl", "poly")
@@ -82,8 +99,11 @@ class ObjectSpec:
                 raise CrawlergripError(f"object {f}={v!r} must be a finite number > 0")
         if not (math.isfinite(self.friction) and self.friction >= 0):
             raise CrawlergripError(f"object friction={self.friction!r} must be >= 0")
-        if self.width > 1.0 or self.thickness > 1.0:
-            raise CrawlergripError(f"object of {self.width} m x {self.thickness} m is larger than 1 m")
+        for f, label in zip(("width", "thickness"), _SIZE_NAMES[self.kind], strict=True):
+            v = getattr(self, f)
+            if not MIN_SIZE <= v <= MAX_SIZE:
+                raise CrawlergripError(f"{label} {v * 1e3:.6g} mm is outside the bounds "
+                                       f"{MIN_SIZE * 1e3:g} mm <= size <= {MAX_SIZE * 1e3:g} mm (1 m)")
         if self.kind == "poly":
             _check_convex_ccw(self.vertices)
         if not self.name:

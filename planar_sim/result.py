@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from tendon_model.io import atomic_write_text
+
 __all__ = ["TrialResult", "OUTCOMES", "TRACE_FIELDS"]
 
 #: How a trial can end. ``power``: held, touching a PP or the palm at lift start;
@@ -125,10 +127,10 @@ class TrialResult:
         return d
 
     def to_json(self, path: str | Path | None = None, traces: bool = False, indent: int | None = 2) -> str:
-        """JSON text of :meth:`to_dict`; also written to ``path`` when given."""
+        """JSON text of :meth:`to_dict`; also written to ``path`` when given (atomically)."""
         text = json.dumps(self.to_dict(traces=traces), indent=indent, sort_keys=True)
         if path is not None:
-            Path(path).write_text(text + "\n")
+            atomic_write_text(path, text + "\n")
         return text
 
     @classmethod

@@ -39,6 +39,7 @@ import pymunk
 
 from tendon_model.compiled import scalar_model
 from tendon_model.design import GripperDesign, named_design
+from tendon_model.errors import CrawlergripError, DesignError
 
 from .crawler import SliderLaw, belt_update
 from .objects import ObjectSpec, parse_object
@@ -46,7 +47,7 @@ from .protocol import TrialProtocol
 from .result import TRACE_FIELDS, TrialResult
 from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, World, build_world
 
-__all__ = ["run_trial", "package_versions"]
+__all__ = ["run_trial", "package_versions", "check_seed"]
 
 _MODE_OF_PIECE = ("a", "a", "b", "c")
 _PIVOT_NAMES = ("MP1", "IP1", "MP2", "IP2")
@@ -61,6 +62,33 @@ def package_versions() -> dict[str, str]:
         cg = "unknown"
     return {"python": platform.python_version(), "pymunk": pymunk.version, "numpy": np.__version__,
             "crawlergrip": cg}
+
+
+def check_seed(seed: Any) -> int:
+    """A trial seed as an int, or a :class:`~tendon_model.errors.DesignError` naming ``seed``.
+
+    Parameters
+    ----------
+    seed : int
+        An integer >= 0 (a float with no fractional part, e.g. ``3.0``, is
+        accepted; bools, NaN, infinities and fractional floats are not).
+
+    Returns
+    -------
+    int
+    """
+    bound = "seed >= 0 (an integer)"
+    if isinstance(seed, (bool, np.bool_)):
+        raise DesignError("seed", seed, bound)
+    if isinstance(seed, (int, np.integer)):
+        value = int(seed)
+    elif isinstance(seed, (float, np.floating)) and math.isfinite(seed) and float(seed).is_integer():
+        value = int(seed)
+    else:
+        raise DesignError("seed", seed, bound)
+    if value < 0:
+        raise DesignError("seed", seed, bound)
+    return value
 
 
 def _as_design(design: GripperDesign | str) -> GripperDesign:
@@ -109,14 +137,29 @@ def run_trial(design: GripperDesign | str, obj: ObjectSpec | str, protocol: Tria
     Returns
     -------
     TrialResult
+
+    Raises
+    ------
+    DesignError
+        ``seed`` is not an integer >= 0 (see :func:`check_seed`).
+    CrawlergripError
+        ``design.literal_stopper`` is True: the simulator enforces the
+        parallel-link stopper as a physical constraint (a rotary limit joint),
+        so the literal reading of eq. 8 (a torque pushing the joint further
+        past the stop) cannot be simulated; it exists in :mod:`tendon_model` only.
     """
     wall0 = time.perf_counter()
+    seed = check_seed(seed)
     design = _as_design(design)
+    if design.literal_stopper:
+        raise CrawlergripError(
+            "literal_stopper=True cannot be simulated: the simulator enforces the parallel-link stopper "
+            "as a physical constraint (a rotary limit joint); the literal reading of eq. 8 exists in "
+            "tendon_model only (tendon_model.symbolic.Variant)")
     obj = parse_object(obj)
     P = protocol if protocol is not None else TrialProtocol()
     if not isinstance(P, TrialProtocol):
         raise TypeError(f"protocol must be a TrialProtocol, got {type(P).__name__}")
-    seed = int(seed)
     model = scalar_model(design)
     law = SliderLaw.from_design(design)
     world = build_world(design, obj, P)

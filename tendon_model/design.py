@@ -341,9 +341,9 @@ def save_design(design: GripperDesign, path: str | Path) -> None:
         text = tomli_w.dumps(body)
     else:
         raise UnknownKeyError("design file suffix", path.suffix, [".toml", ".json"])
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    from .io import atomic_write_text
+
+    atomic_write_text(path, text)
 
 
 def load_design(path: str | Path) -> GripperDesign:

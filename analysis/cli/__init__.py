@@ -2,8 +2,11 @@
 
 Each subcommand lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` (called with
-the parsed arguments, returning an exit code). Errors of bad input print one
-line and exit with status 2.
+the parsed arguments, returning an exit code). Errors of bad input
+(:class:`~tendon_model.errors.CrawlergripError`, ``ValueError``) and of the
+file system (any ``OSError``: a missing file or folder, a folder where a file
+is needed, no permission, a full disk) print one line ``crawlergrip: error:
+...`` and exit with status 2.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import sys
 
 from tendon_model.errors import CrawlergripError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "describe"]
 
 # Order is the order of `crawlergrip --help`.
 COMMAND_MODULES = (
@@ -58,9 +61,47 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("crawlergrip: interrupted; finished work was kept", file=sys.stderr)
         return 130
-    except (CrawlergripError, FileNotFoundError, ValueError) as e:
+    except (CrawlergripError, ValueError) as e:
         print(f"crawlergrip: error: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader of stdout went away (e.g. `| head`): stop quietly
+        _silence_stdout()
+        return 141
+    except OSError as e:
+        print(f"crawlergrip: error: {_os_message(e)}", file=sys.stderr)
+        return 2
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that the flush at exit does not fail on a closed pipe again."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # stdout replaced (tests) or already closed
+        pass
+
+
+def _os_message(e: OSError) -> str:
+    """One line for a file-system error: what went wrong and on which path."""
+    what = e.strerror or str(e) or type(e).__name__
+    if e.filename is not None and e.filename2 is not None:
+        return f"{what}: {e.filename} -> {e.filename2}"
+    if e.filename is not None:
+        return f"{what}: {e.filename}"
+    return what.splitlines()[0] if what.strip() else type(e).__name__
+
+
+def describe(doc: str | None) -> str:
+    """A subcommand's ``--help`` description from its module docstring.
+
+    The first line of ``doc`` with the reST double backquotes removed, so that
+    a docstring starting with the command in literal markup reads
+    ``crawlergrip score: simulate ...`` in ``--help``.
+    """
+    first = (doc or "").strip().splitlines()[0] if (doc or "").strip() else ""
+    return first.replace("``", "")
 
 
 if __name__ == "__main__":

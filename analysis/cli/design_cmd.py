@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis.cli import describe
 from tendon_model.compiled import actuation_from_tensions
 from tendon_model.design import DESIGN_SPACE, GripperDesign, load_design, named_design
 from tendon_model.kinematics import aperture, initial_pose
@@ -145,7 +146,7 @@ def _check(args: argparse.Namespace) -> int:
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``design`` subcommand and its ``show`` and ``check`` actions."""
     p = subparsers.add_parser(
-        "design", help="show or check a gripper design", description=__doc__.splitlines()[0]
+        "design", help="show or check a gripper design", description=describe(__doc__)
     )
     sub = p.add_subparsers(dest="design_command", metavar="ACTION")
     sub.required = True

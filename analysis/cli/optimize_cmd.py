@@ -15,13 +15,15 @@ from __future__ import annotations
 import argparse
 import json
 
+from analysis.cli import describe
+
 __all__ = ["register", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``optimize`` subcommand."""
     p = sub.add_parser("optimize", help="optimize designs with Optuna (one study, many workers/machines)",
-                       description=__doc__.splitlines()[0].strip("`"))
+                       description=describe(__doc__))
     p.add_argument("--study", required=True, help="study name (joined if it exists)")
     p.add_argument("--storage", default=None,
                    help="sqlite:///FILE.db (default sqlite:///STUDY.db), journal:PATH, "

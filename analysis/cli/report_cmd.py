@@ -39,7 +39,9 @@ def run(args: argparse.Namespace) -> int:
     from analysis.report import build_report
     from tendon_model.design import named_design
     from tendon_model.errors import DesignError
+    from tendon_model.io import check_output_dir
 
+    check_output_dir(args.out, "--out")
     if args.design == "best":
         if not args.study:
             raise DesignError("design", "best", "requires --study NAME and --storage URL")

@@ -12,13 +12,15 @@ from __future__ import annotations
 import argparse
 import math
 
+from analysis.cli import describe
+
 __all__ = ["register", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``score`` subcommand."""
     p = sub.add_parser("score", help="simulate grasp trials and score a design (eq. 11)",
-                       description=__doc__.splitlines()[0].strip("`"))
+                       description=describe(__doc__))
     p.add_argument("--design", default="paper", help="'paper' or a design file (.toml/.json); default paper")
     p.add_argument("--objects", default=None,
                    help="comma-separated object specs (box:WxT, cyl:D in mm); default the paper's seven")
@@ -37,7 +39,10 @@ def run(args: argparse.Namespace) -> int:
     from analysis.scoring import score_design
     from tendon_model.design import named_design
     from tendon_model.errors import DesignError
+    from tendon_model.io import check_output_file
 
+    if args.out:
+        check_output_file(args.out, "--out")  # before minutes of simulation, not after
     design = named_design(args.design)
     objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
     if objects is not None and not objects:

@@ -11,13 +11,15 @@ from __future__ import annotations
 import argparse
 import json
 
+from analysis.cli import describe
+
 __all__ = ["register", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``screen`` subcommand."""
     p = sub.add_parser("screen", help="screen sampled designs with the quasi-static model",
-                       description=__doc__.splitlines()[0].strip("`"))
+                       description=describe(__doc__))
     p.add_argument("--samples", type=int, required=True, help="number of designs to sample")
     p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
     p.add_argument("--method", default="sobol", help="sobol (default) or lhs")
@@ -37,12 +39,15 @@ def run(args: argparse.Namespace) -> int:
 
     from analysis.screening import FeasibilityRules, screen
     from tendon_model.errors import DesignError, UnknownKeyError
+    from tendon_model.io import check_output_file
 
     out = Path(args.out)
     if out.suffix not in (".csv", ".parquet"):
         raise UnknownKeyError("--out suffix", out.suffix, [".csv", ".parquet"])
     if args.top < 0:
         raise DesignError("--top", args.top, "must be >= 0")
+    check_output_file(out, "--out")
+    check_output_file(Path(str(out) + ".meta.json"), "--out (metadata file)")
     r = screen(args.samples, seed=args.seed, method=args.method,
                rules=FeasibilityRules(min_grasp_force=args.min_grasp_force), workers=args.workers,
                progress=not args.no_progress)

@@ -14,13 +14,15 @@ from __future__ import annotations
 import argparse
 import json
 
+from analysis.cli import describe
+
 __all__ = ["register", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sensitivity`` subcommand."""
     p = sub.add_parser("sensitivity", help="Sobol, Morris or local sensitivity of metrics or score",
-                       description=__doc__.splitlines()[0].strip("`"))
+                       description=describe(__doc__))
     p.add_argument("--method", default="sobol", help="sobol (default), morris or local")
     p.add_argument("--metric", action="append", default=None,
                    help="statics metric to analyse (repeatable; default all)")
@@ -89,8 +91,14 @@ def _print_table(res, method: str) -> None:
     with pd.option_context("display.width", 160, "display.max_rows", 400, "display.float_format",
                            "{:.3g}".format):
         if method == "local":
+            notes = res.notes
             print("elasticities d ln(metric) / d ln(parameter):")
-            print(df.to_string())
+            defined = df.drop(index=list(notes))
+            if len(defined):
+                print(defined.to_string())
+            w = max((len(m) for m in notes), default=0)
+            for m, why in notes.items():
+                print(f"{m:<{w}}  {why}")
         elif method == "sobol":
             for o, g in df.groupby("output", sort=False):
                 print(f"\n{o}:")

@@ -1,9 +1,20 @@
-"""``crawlergrip simulate``: run one grasp trial and print (or save) its result."""
+"""``crawlergrip simulate``: run one grasp trial and print (or save) its result.
+
+Output files are checked before the trial runs: the folders of ``--out``,
+``--filmstrip`` and ``--gif`` must exist and be writable, and ``--gif`` must
+end in ``.gif`` (Pillow) or ``.mp4`` (only when ``ffmpeg`` is on the PATH):
+the file written is always exactly the one asked for.
+"""
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+from pathlib import Path
+
+from tendon_model.errors import CrawlergripError
+from tendon_model.io import check_output_file
 
 __all__ = ["register", "run"]
 
@@ -21,9 +32,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="object spec: box:WxT, cyl:D or poly:x1,y1;x2,y2;... (mm); default box:50x10")
     p.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the result as JSON (SI units)")
+    p.add_argument("--out", metavar="FILE", help="also write the JSON result (SI units) to this file")
     p.add_argument("--traces", action="store_true", help="include the time series in the JSON")
     p.add_argument("--filmstrip", metavar="FILE", help="write a filmstrip image (PNG/PDF/SVG)")
-    p.add_argument("--gif", metavar="FILE", help="write an animation (GIF; .mp4 needs ffmpeg)")
+    p.add_argument("--gif", metavar="FILE", help="write an animation (.gif; .mp4 needs ffmpeg)")
     p.set_defaults(func=run)
 
 
@@ -33,10 +45,14 @@ def run(args: argparse.Namespace) -> int:
     from planar_sim.trial import run_trial
     from tendon_model.design import named_design
 
+    check_outputs(args)
     design = named_design(args.design)
     obj = parse_object(args.obj)
     want_pictures = bool(args.filmstrip or args.gif)
     result = run_trial(design, obj, seed=args.seed, trace=want_pictures or args.traces)
+    if args.out:
+        result.to_json(args.out, traces=args.traces)
+        print(f"result written to {args.out}", file=sys.stderr)
     if args.json:
         print(result.to_json(traces=args.traces))
     else:
@@ -49,5 +65,42 @@ def run(args: argparse.Namespace) -> int:
         print(f"filmstrip written to {path}", file=sys.stderr)
     if args.gif:
         path = result.animate(args.gif)
+        if Path(path) != Path(args.gif):  # render fell back to another format: never leave that silent
+            raise CrawlergripError(f"--gif: asked for {args.gif} but the animation was written to {path}")
         print(f"animation written to {path}", file=sys.stderr)
     return 0
+
+
+#: Suffixes ``--gif`` accepts and what writes them.
+GIF_SUFFIXES = (".gif", ".mp4")
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Refuse unusable output paths before the trial runs.
+
+    Raises
+    ------
+    CrawlergripError
+        A missing or read-only folder, a folder given as a file, a
+        ``--filmstrip`` suffix matplotlib cannot write, a ``--gif`` suffix
+        other than .gif/.mp4, or .mp4 without ``ffmpeg`` on the PATH.
+    """
+    for flag, value in (("--out", args.out), ("--filmstrip", args.filmstrip), ("--gif", args.gif)):
+        if value:
+            check_output_file(value, flag)
+    if args.filmstrip:
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        kinds = FigureCanvasBase.get_supported_filetypes()
+        suffix = Path(args.filmstrip).suffix
+        if suffix[1:] not in kinds:
+            raise CrawlergripError(f"--filmstrip {args.filmstrip}: unknown image format "
+                                   f"{suffix or '(no suffix)'!r}; use .png, .pdf or .svg")
+    if args.gif:
+        suffix = Path(args.gif).suffix
+        if suffix not in GIF_SUFFIXES:
+            raise CrawlergripError(f"--gif {args.gif}: the animation is written as .gif or .mp4, not "
+                                   f"{suffix or 'a file without suffix'!r}")
+        if suffix == ".mp4" and shutil.which("ffmpeg") is None:
+            raise CrawlergripError(f"--gif {args.gif}: MP4 needs ffmpeg, which is not on the PATH; "
+                                   "install ffmpeg or ask for a .gif")

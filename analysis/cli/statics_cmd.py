@@ -4,7 +4,9 @@
 prints every metric of :data:`tendon_model.statics.METRICS` (lengths in mm,
 forces in N, labelled) and the parallel grasp force over the paper's object
 widths at the given tension. ``--tension`` replaces the design's ``T_max``
-(the metrics are defined at ``T_max``). ``--plot FILE`` draws the free-closing
+(the metrics are defined at ``T_max``); it must lie in
+``(0, TENSION_FACTOR_MAX * T_max]`` = (0 N, 1000 N] for the paper's 100 N: far
+beyond that the quasi-static model of a printed hand means nothing. ``--plot FILE`` draws the free-closing
 path, the force-width curve and the mode diagram (matplotlib, Agg backend).
 """
 
@@ -17,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis.cli import describe
 from tendon_model.design import GripperDesign, named_design
 from tendon_model.errors import CrawlergripError
 from tendon_model.statics import (
@@ -31,6 +34,9 @@ from tendon_model.statics import (
 __all__ = ["register", "statics_report", "plot_statics"]
 
 _MM = {"m"}
+
+#: ``--tension`` may be at most this many times the design's own ``T_max``.
+TENSION_FACTOR_MAX = 10.0
 
 
 def _display(name: str, value: Any) -> tuple[str, str]:
@@ -63,7 +69,7 @@ def statics_report(design: GripperDesign, tension: float | None = None) -> dict[
     design : GripperDesign
         The design.
     tension : float, optional
-        Replaces ``T_max``, N.
+        Replaces ``T_max``, N; ``0 < tension <= TENSION_FACTOR_MAX * design.T_max``.
 
     Returns
     -------
@@ -74,6 +80,10 @@ def statics_report(design: GripperDesign, tension: float | None = None) -> dict[
     if tension is not None:
         if not (tension > 0 and math.isfinite(tension)):
             raise CrawlergripError(f"--tension must be a finite tension > 0 N, got {tension}")
+        cap = TENSION_FACTOR_MAX * design.T_max
+        if tension > cap:
+            raise CrawlergripError(f"--tension {tension:g} N is above the bound {cap:g} N "
+                                   f"({TENSION_FACTOR_MAX:g} x the design's T_max = {design.T_max:g} N)")
         design = design.replace(T_max=float(tension))
     m = design_metrics(design).row(0)
     metrics = {k: {"value": _jsonable(v), "unit": METRICS[k][0], "description": METRICS[k][1]}
@@ -173,10 +183,11 @@ def _run(args: argparse.Namespace) -> int:
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``statics`` subcommand."""
     p = subparsers.add_parser("statics", help="quasi-static metrics of a design (grasp force, modes, ...)",
-                              description=__doc__.splitlines()[0])
+                              description=describe(__doc__))
     p.add_argument("--design", default="paper", help="'paper' or a .toml/.json design file (default: paper)")
     p.add_argument("--tension", type=float, default=None,
-                   help="maximum motor tension T_max in N (default: the design's, 100 N)")
+                   help="maximum motor tension T_max in N, in (0, 10 x the design's T_max] "
+                        "(default: the design's, 100 N)")
     p.add_argument("--json", action="store_true", help="print JSON (SI values) instead of a table")
     p.add_argument("--plot", metavar="FILE", default=None,
                    help="draw closing path, force-width curve and mode diagram to FILE (.png/.pdf/.svg)")

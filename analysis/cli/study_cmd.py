@@ -16,13 +16,15 @@ import argparse
 import json
 import math
 
+from analysis.cli import describe
+
 __all__ = ["register", "run_show"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``study`` subcommand with its ``show`` action."""
     p = sub.add_parser("study", help="inspect Optuna studies (history, importances, parameter effects)",
-                       description=__doc__.splitlines()[0].strip("`"))
+                       description=describe(__doc__))
     actions = p.add_subparsers(dest="action", metavar="ACTION")
     actions.required = True
     s = actions.add_parser("show", help="counts, best design, importances and effects of a study")

@@ -65,12 +65,47 @@ TOL_G = 1e-9
 
 
 def check_solver(solver: str) -> str:
+    """The name of an equilibrium solver, checked against :data:`SOLVERS`.
+
+    Parameters
+    ----------
+    solver : {"newton", "scipy", "casadi"}
+        Solver name.
+
+    Returns
+    -------
+    str
+        ``solver`` unchanged.
+
+    Raises
+    ------
+    UnknownKeyError
+        ``solver`` is not one of :data:`SOLVERS` (the message lists them).
+    """
     if solver not in SOLVERS:
         raise UnknownKeyError("solver", solver, SOLVERS)
     return solver
 
 
 def check_crawler(crawler: str) -> str:
+    """The name of a crawler mode, checked against :data:`CRAWLER_MODES`.
+
+    Parameters
+    ----------
+    crawler : {"free", "blocked"}
+        ``"free"``: massless frictionless belt, ``T_s = T_m``; ``"blocked"``:
+        the belt is held at a given ``theta_c`` and ``T_s`` follows the slider law.
+
+    Returns
+    -------
+    str
+        ``crawler`` unchanged.
+
+    Raises
+    ------
+    UnknownKeyError
+        ``crawler`` is not one of :data:`CRAWLER_MODES` (the message lists them).
+    """
     if crawler not in CRAWLER_MODES:
         raise UnknownKeyError("crawler mode", crawler, CRAWLER_MODES)
     return crawler

@@ -122,7 +122,7 @@ def test_kill_9_then_resume_journal(tmp_path):
 def test_kill_9_then_resume_sqlite_heartbeat(tmp_path):
     st = f"sqlite:///{tmp_path}/h.db"
     before, lost = _kill_mid_trial("h", st, ["--heartbeat", "1"])
-    time.sleep(4.5)  # grace period = 4 heartbeats
+    time.sleep(6.5)  # grace period = 4 heartbeats of 1 s, with margin for a loaded machine
     # resume without our pid check: Optuna's heartbeat alone must fail the lost trial
     import analysis.study as study_mod
 

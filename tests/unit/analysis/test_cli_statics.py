@@ -51,3 +51,15 @@ def test_bad_tension_is_one_line_error(capsys):
     assert main(["statics", "--tension", "-5"]) == 2
     err = capsys.readouterr().err
     assert "tension" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("tension", ["1e9", "1000.5"])
+def test_tension_above_ten_times_t_max_is_refused_naming_the_bound(tension, capsys):
+    assert main(["statics", "--tension", tension]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "above the bound 1000 N" in err and "T_max = 100 N" in err
+
+
+def test_tension_on_the_bound_is_accepted(capsys):
+    assert main(["statics", "--json", "--tension", "1000"]) == 0
+    assert json.loads(capsys.readouterr().out)["T_max_N"] == 1000

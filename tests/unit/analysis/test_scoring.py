@@ -159,3 +159,29 @@ def test_object_specs_are_passed_through():
     s = score_design(GripperDesign.paper_optimum(), [heavy, "cyl:20"], trials=1, trial_fn=density_trial)
     assert [o.object for o in s.objects] == ["box:50x10", "cyl:20"]
     assert s.objects[0].lift_heights == [1.5] and s.objects[1].lift_heights == [0.5]
+
+
+def _half_write(monkeypatch):
+    """Make Path.write_text write half of its text and fail, like a full disk."""
+    from pathlib import Path
+
+    real = Path.write_text
+
+    def half(self, text, *a, **k):
+        real(self, text[: len(text) // 2], *a, **k)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", half)
+
+
+def test_to_json_is_atomic(tmp_path, monkeypatch):
+    """A write that fails half way leaves the previous file whole and no temporary file."""
+    s = score_design(GripperDesign.paper_optimum(), OBJS[:1], trials=1, seed=1, trial_fn=toy_trial)
+    p = tmp_path / "score.json"
+    s.to_json(p)
+    before = p.read_text()
+    _half_write(monkeypatch)
+    with pytest.raises(OSError, match="No space"):
+        s.to_json(p)
+    assert p.read_text() == before and json.loads(before)["seed"] == 1
+    assert [q.name for q in tmp_path.iterdir()] == ["score.json"]

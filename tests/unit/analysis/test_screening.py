@@ -17,6 +17,7 @@ from analysis.screening import (
     smooth_objective,
 )
 from tendon_model.design import DESIGN_SPACE, DesignBatch, GripperDesign
+from tendon_model.errors import CrawlergripError
 
 PAPER = GripperDesign.paper_optimum()
 
@@ -188,3 +189,87 @@ def test_screen_with_the_statics_ranks_the_paper_design_feasible():
     best = r.top(1)[0]
     assert FeasibilityRules().check(best) == []
     assert m.loc[r.order[0], "objective"] == pytest.approx(np.nanmax(m["objective"]))
+
+
+# -- files on disk: atomic pair, clear errors -------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def small_result():
+    return screen(16, seed=2, metrics_fn=toy_metrics)
+
+
+def test_save_leaves_no_temp_and_a_matching_pair(small_result, tmp_path):
+    p = small_result.save(tmp_path / "s.csv")
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["s.csv", "s.csv.meta.json"]
+    back = ScreeningResult.load(p)
+    np.testing.assert_allclose(back.objective, small_result.objective)
+
+
+def test_failed_save_keeps_the_old_pair(small_result, tmp_path, monkeypatch):
+    import pandas as pd
+
+    p = small_result.save(tmp_path / "s.csv")
+    table, meta = p.read_bytes(), (tmp_path / "s.csv.meta.json").read_bytes()
+
+    def broken(self, path, *a, **k):
+        with open(path, "w") as f:
+            f.write("l_D,l_P\n0.05,")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(pd.DataFrame, "to_csv", broken)
+    other = screen(8, seed=5, metrics_fn=toy_metrics)
+    with pytest.raises(OSError, match="No space"):
+        other.save(p)
+    assert p.read_bytes() == table and (tmp_path / "s.csv.meta.json").read_bytes() == meta
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["s.csv", "s.csv.meta.json"]
+
+
+def test_stale_pair_is_recognized(small_result, tmp_path):
+    """A table from one save next to the metadata of another (a save interrupted between renames)."""
+    a = small_result.save(tmp_path / "a.csv")
+    b = screen(8, seed=5, metrics_fn=toy_metrics).save(tmp_path / "b.csv")
+    (tmp_path / "a.csv.meta.json").write_text((tmp_path / "b.csv.meta.json").read_text())
+    with pytest.raises(CrawlergripError, match="does not match its metadata"):
+        ScreeningResult.load(a)
+    assert ScreeningResult.load(b).n == 8
+
+
+def test_load_errors_are_clear(small_result, tmp_path):
+    import json
+
+    p = small_result.save(tmp_path / "s.csv")
+    meta = tmp_path / "s.csv.meta.json"
+    text = meta.read_text()
+    meta.unlink()
+    with pytest.raises(CrawlergripError, match="no metadata file s.csv.meta.json"):
+        ScreeningResult.load(p)
+    d = json.loads(text)
+    del d["rules"], d["table_sha256"]
+    meta.write_text(json.dumps(d))
+    with pytest.raises(CrawlergripError, match="lacks the key.* rules"):
+        ScreeningResult.load(p)
+    meta.write_text("{not json")
+    with pytest.raises(CrawlergripError, match="not valid JSON"):
+        ScreeningResult.load(p)
+    # a table without the design columns, with metadata of the old format (no checksum)
+    d = json.loads(text)
+    del d["table_sha256"]
+    meta.write_text(json.dumps(d))
+    p.write_text("a,b\n1,2\n")
+    with pytest.raises(CrawlergripError, match="lacks the column.*l_D"):
+        ScreeningResult.load(p)
+    with pytest.raises(CrawlergripError, match="does not exist"):
+        ScreeningResult.load(tmp_path / "nope.csv")
+
+
+def test_metadata_without_checksum_still_loads(small_result, tmp_path):
+    """Files saved before the checksum was recorded load as before."""
+    import json
+
+    p = small_result.save(tmp_path / "s.csv")
+    meta = tmp_path / "s.csv.meta.json"
+    d = json.loads(meta.read_text())
+    del d["table_sha256"], d["table_file"]
+    meta.write_text(json.dumps(d))
+    assert ScreeningResult.load(p).n == small_result.n

@@ -254,3 +254,99 @@ def test_real_objective_tiny_budget(tmp_path):
             assert [o["object"] for o in objs] == ["box:50x10", "cyl:20"]
             assert all(len(o["heights"]) == 1 and o["outcomes"][0] != "invalid" for o in objs)
             assert t.value == pytest.approx(math.prod(1 + o["mean_lift_height"] for o in objs))
+
+
+# -- the simulation protocol is part of a study's configuration -------------------------------------------
+
+
+def _cheap(design):
+    """A callable objective (not the analytic stand-in): its study records the simulation protocol."""
+    return AnalyticObjective()(design)
+
+
+def _config(name, storage):
+    return open_study(name, storage).user_attrs["crawlergrip_config"]
+
+
+def test_protocol_recorded_in_config_and_trials(tmp_path):
+    from analysis.study import protocol_hash
+    from planar_sim.protocol import TrialProtocol
+
+    st = f"sqlite:///{tmp_path}/pr.db"
+    optimize("pr", st, n_trials=2, objective=_cheap, prune_infeasible=False)
+    cfg = _config("pr", st)
+    assert cfg["protocol"] == TrialProtocol().to_dict()  # JSON round trip of every field is exact
+    h = protocol_hash(TrialProtocol().to_dict())
+    assert len(h) == 12 and h != protocol_hash(TrialProtocol(dt=5e-4).to_dict())
+    for t in _trials("pr", st):
+        assert t.user_attrs["protocol"] == {"dt": TrialProtocol().dt, "hash": h}
+        assert "versions" in t.user_attrs
+
+
+def test_join_with_another_protocol_is_refused_naming_the_fields(tmp_path):
+    from planar_sim.protocol import TrialProtocol
+
+    st = f"sqlite:///{tmp_path}/pj.db"
+    optimize("pj", st, n_trials=1, objective=_cheap, prune_infeasible=False)
+    want = r"another simulation protocol: dt 0\.001 -> 0\.0005, iterations 20 -> 30"
+    with pytest.raises(StudyError, match=want) as e:
+        optimize("pj", st, n_trials=2, objective=_cheap, prune_infeasible=False,
+                 protocol=TrialProtocol(dt=5e-4, iterations=30))
+    assert "\n" not in str(e.value) and "joint_correction" not in str(e.value)
+    s = optimize("pj", st, n_trials=2, objective=_cheap, prune_infeasible=False, protocol=TrialProtocol())
+    assert s.n_complete == 2  # the same protocol, given explicitly, joins
+
+
+def test_study_without_recorded_protocol_is_joined(tmp_path):
+    """Backward compatibility: studies created before the protocol was recorded stay usable."""
+    from planar_sim.protocol import TrialProtocol
+
+    st = f"sqlite:///{tmp_path}/old.db"
+    optimize("old", st, n_trials=1, objective=_cheap, prune_infeasible=False)
+    study = open_study("old", st)
+    cfg = dict(study.user_attrs["crawlergrip_config"])
+    del cfg["protocol"]
+    study.set_user_attr("crawlergrip_config", cfg)
+    s = optimize("old", st, n_trials=2, objective=_cheap, prune_infeasible=False,
+                 protocol=TrialProtocol(dt=5e-4))
+    assert s.n_complete == 2
+    assert s.record(importance="none", n_boot=0).n_complete == 2  # and it can be summarized
+
+
+def test_analytic_stand_in_records_no_protocol(tmp_path):
+    st = f"sqlite:///{tmp_path}/an.db"
+    optimize("an", st, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
+    assert _config("an", st)["protocol"] is None
+    assert "protocol" not in _trials("an", st)[0].user_attrs
+
+
+# -- study names used as file names --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["../evil", "a/b", "a\\b", "my study", "..", "x;rm", ""])
+def test_unsafe_names_are_refused_for_the_default_storage(name, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises((StudyError, DesignError)):
+        optimize(name, None, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
+    if name:
+        with pytest.raises(StudyError, match="letters, digits and _ . -"):
+            resolve_storage(None, name)
+    assert list(tmp_path.iterdir()) == []  # no database file was created anywhere here
+
+
+def test_safe_name_default_storage_and_explicit_storage_any_name(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    optimize("ok-1.v2_x", None, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
+    assert (tmp_path / "ok-1.v2_x.db").exists()
+    # with an explicit storage the name is only a key in the database: any text works
+    s = optimize("my study/1", f"sqlite:///{tmp_path}/e.db", n_trials=1, objective=AnalyticObjective(),
+                 prune_infeasible=False)
+    assert s.n_complete == 1
+
+
+def test_cli_study_show_refuses_unsafe_name_in_one_line(capsys):
+    from analysis.cli import main
+
+    assert main(["study", "show", "--study", "../x"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no path separators" in err

@@ -130,3 +130,21 @@ def test_cli_show_unknown_study_lists_names(tmp_path, capsys):
     optimize("known", st, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
     assert main(["study", "show", "--study", "other", "--storage", st]) == 2
     assert "known" in capsys.readouterr().err
+
+
+def test_show_prints_lengths_in_mm_only(tmp_path, capsys):
+    """Every length study show prints is in mm, the derived R_I - r_I too (ranks do not change)."""
+    from analysis.study_record import EFFECT_FEATURES, _features
+
+    assert EFFECT_FEATURES["R_I-r_I"].endswith(", mm")
+    paper = GripperDesign.paper_optimum()
+    f = _features({k: np.array([getattr(paper, k)]) for k in ("l_D", "l_P", "l_M", "r_I", "R_I", "R_M",
+                                                              "k_s", "T_pt")})
+    assert f["R_I-r_I"][0] == pytest.approx(1.0)  # Table I: R_I - r_I = 8 mm - 7 mm
+    st = f"sqlite:///{tmp_path}/mm.db"
+    optimize("mm", st, n_trials=5, sampler="random", objective=AnalyticObjective(), prune_infeasible=False)
+    assert main(["study", "show", "--study", "mm", "--storage", st, "--importance", "none",
+                 "--n-boot", "0"]) == 0
+    effects = capsys.readouterr().out.split("effects on the score")[1]
+    assert "R_I-r_I" in effects and "extension, mm" in effects
+    assert not any(ln.rstrip().endswith(", m") for ln in effects.splitlines())

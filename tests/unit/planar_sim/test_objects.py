@@ -69,3 +69,24 @@ def test_spec_round_trip():
     for s in [*PAPER_OBJECTS, "poly:0,0;20,0;10,15"]:
         o = parse_object(s)
         assert parse_object(o.spec()) == ObjectSpec(**{**o.__dict__, "name": o.spec()})
+
+
+@pytest.mark.parametrize("bad, words", [
+    ("box:0.001x0.001", "box width 0.001 mm is outside the bounds 1 mm <= size <= 1000 mm"),
+    ("box:50x0.5", "box thickness 0.5 mm .* 1 mm <= size"),
+    ("box:1500x10", "box width 1500 mm .* size <= 1000 mm"),
+    ("cyl:0.2", "cylinder diameter 0.2 mm .* 1 mm <= size"),
+    ("cyl:1001", "cylinder diameter 1001 mm .* size <= 1000 mm"),
+    ("poly:0,0;2000,0;0,10", "polygon x extent 2000 mm .* size <= 1000 mm"),
+    ("poly:0,0;20,0;0,0.5", "polygon y extent 0.5 mm .* 1 mm <= size"),
+])
+def test_degenerate_sizes_are_refused_naming_the_bound(bad, words):
+    with pytest.raises(CrawlergripError, match=words):
+        parse_object(bad)
+
+
+def test_sizes_on_the_bounds_are_accepted():
+    assert parse_object("cyl:1").width == pytest.approx(1e-3)
+    assert parse_object("box:1000x1").width == pytest.approx(1.0)
+    with pytest.raises(CrawlergripError, match="1 mm <= size"):
+        ObjectSpec("box", 0.0005, 0.01)  # the bound holds for specs built directly, too

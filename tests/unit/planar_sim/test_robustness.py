@@ -50,3 +50,26 @@ def test_sampled_designs_have_no_invalid_trials():
             if not r.valid:
                 bad.append((tuple(x), obj, r.invalid_reason))
     assert not bad
+
+
+@pytest.mark.parametrize("theta_ofs", [1.2, 2 * 3.141592653589793 / 3, 2.6])
+def test_mp_flexion_stop_is_where_the_pp_lies_along_the_palm(theta_ofs):
+    """The upper MP stop follows the design: at it the PP points along the palm (alpha_P1 = -pi)."""
+    import math
+
+    import pymunk
+
+    from planar_sim.hand import build_hand, mp_flex_max
+
+    d = GripperDesign.paper_optimum(theta_ofs=theta_ofs)
+    space = pymunk.Space()
+    hand = build_hand(space, d, TrialProtocol(), 0.2)
+    assert hand.mp_flex_max == pytest.approx(mp_flex_max(d))
+    limits = [c for c in space.constraints if isinstance(c, pymunk.RotaryLimitJoint)
+              and c.a is hand.palm and c.b is hand.pp1]
+    assert len(limits) == 1
+    # finger 1 flexes towards negative body angles; the palm's angle is 0
+    assert limits[0].min == pytest.approx(-math.pi, abs=1e-12)
+    assert limits[0].max == pytest.approx(theta_ofs - math.pi / 2, abs=1e-12)  # theta_M = 0: open
+    if abs(theta_ofs - 2 * math.pi / 3) < 1e-12:
+        assert mp_flex_max(d) == pytest.approx(MP_FLEX_MAX)

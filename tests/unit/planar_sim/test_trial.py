@@ -91,3 +91,47 @@ def test_power_grasp_is_classified_by_proximal_contact():
     expect = "power" if {"PP1", "PP2", "palm"} & set(r.contacts) else "pinch"
     if r.outcome in ("power", "pinch"):
         assert r.outcome == expect
+
+
+def test_to_json_is_atomic(box_result, tmp_path, monkeypatch):
+    """A write that fails half way leaves the previous file whole and no temporary file."""
+    from pathlib import Path
+
+    p = tmp_path / "r.json"
+    box_result.to_json(p)
+    before = p.read_text()
+    real = Path.write_text
+
+    def half(self, text, *a, **k):
+        real(self, text[: len(text) // 2], *a, **k)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", half)
+    with pytest.raises(OSError, match="No space"):
+        box_result.to_json(p)
+    assert p.read_text() == before and json.loads(before)["seed"] == 3
+    assert [q.name for q in tmp_path.iterdir()] == ["r.json"]
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, float("nan"), float("inf"), True, "3", None])
+def test_bad_seed_names_the_field(seed):
+    from tendon_model.errors import DesignError
+
+    with pytest.raises(DesignError, match=r"seed=.* violates seed >= 0 \(an integer\)") as e:
+        run_trial(PAPER, "cyl:20", TrialProtocol(ramp_time=0.01, hold_max=0.0, lift=False), seed=seed)
+    assert e.value.field == "seed"
+
+
+def test_integer_valued_seeds_are_accepted():
+    from planar_sim.trial import check_seed
+
+    assert check_seed(3) == 3 and check_seed(np.int64(7)) == 7 and check_seed(4.0) == 4
+    assert type(check_seed(np.int64(7))) is int
+
+
+def test_literal_stopper_is_refused():
+    """The simulator's stopper is a constraint: the literal eq. 8 reading cannot be simulated."""
+    from tendon_model.errors import CrawlergripError
+
+    with pytest.raises(CrawlergripError, match="literal_stopper=True cannot be simulated.*constraint"):
+        run_trial(PAPER.replace(literal_stopper=True), "cyl:20", seed=0)

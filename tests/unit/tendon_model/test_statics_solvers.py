@@ -39,3 +39,16 @@ def test_blocked_scipy_agrees():
 def test_unknown_solver_raises():
     with pytest.raises(ValueError, match="solver"):
         free_closing(PAPER, [1.0], solver="magic")
+
+
+def test_name_checks_are_documented_and_list_the_valid_names():
+    from tendon_model.errors import UnknownKeyError
+    from tendon_model.statics.solvers import CRAWLER_MODES, SOLVERS, check_crawler, check_solver
+
+    for fn, valid in ((check_solver, SOLVERS), (check_crawler, CRAWLER_MODES)):
+        doc = fn.__doc__ or ""
+        assert "Raises" in doc and "Returns" in doc
+        assert all(v in doc for v in valid)
+        assert fn(valid[0]) == valid[0]
+        with pytest.raises(UnknownKeyError, match=", ".join(valid)):
+            fn("nope")
