@@ -9,7 +9,7 @@ Measures:
 3. screening rate (statics metrics + rules + ranking) in designs per second.
 
 Run with ``python bench/bench_analysis.py [--screen-n 100000] [--trials 4]``.
-The machine is shared while the project is being built: numbers are preliminary.
+Wall times depend on what else the machine runs: run it on an idle machine.
 """
 
 from __future__ import annotations
@@ -136,7 +136,7 @@ def main(argv: list[str] | None = None) -> None:
 
     v = versions()
     lines = [
-        "# Analysis benchmark (preliminary: shared machine while the project was built)",
+        "# Analysis benchmark",
         "",
         f"Command: `python bench/bench_analysis.py --trials {args.trials} --batch-trials {args.batch_trials} "
         f"--screen-n {args.screen_n}`",

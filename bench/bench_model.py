@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> None:
         "",
         f"seed {SEED}; python {platform.python_version()}, numpy {np.__version__}, "
         f"sympy {sympy.__version__}, casadi {casadi.__version__}; {platform.machine()} "
-        f"({platform.processor() or 'cpu'}), shared machine, single process.",
+        f"({platform.processor() or 'cpu'}), single process.",
         "",
         "| what | result |",
         "|---|---|",

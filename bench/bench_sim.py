@@ -75,7 +75,7 @@ def main() -> None:
         "",
         f"protocol: dt = {TrialProtocol().dt * 1e3:g} ms, {TrialProtocol().iterations} iterations, seeds "
         f"{SEEDS[0]}-{SEEDS[-1]}, design K_damp = {GripperDesign.paper_optimum().K_damp:g} N m s/rad. "
-        "Wall times on a shared 2-core machine (other jobs running): read them as upper bounds.",
+        "Wall times depend on the machine's load; run on an idle machine.",
         "",
         "| object | steps (median) | median wall / trial (ms) | steps/s | outcomes (seeds 0-3) "
         "| mean lift (mm) |",

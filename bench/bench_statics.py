@@ -12,6 +12,7 @@ Run with ``python bench/bench_statics.py [--n 100000]``.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 from pathlib import Path
@@ -80,8 +81,8 @@ def main(argv: list[str] | None = None) -> None:
         "",
         f"seed {SEED} (Latin-hypercube sample of DESIGN_SPACE); python {platform.python_version()}, "
         f"numpy {np.__version__}, "
-        f"scipy {scipy.__version__}, casadi {casadi.__version__}; {platform.machine()}, shared machine "
-        "(2 cores, several engineers), single process; best of repeats.",
+        f"scipy {scipy.__version__}, casadi {casadi.__version__}; {platform.machine()}, "
+        f"{os.cpu_count()} cores, single process; best of repeats.",
         "",
         "| what | result |",
         "|---|---|",

@@ -8,7 +8,7 @@ took 72 h on 8 cores). Also the storage overhead per trial with the analytic
 stand-in objective (no simulation).
 
 Run with ``python bench/bench_study.py [--trials 6] [--objects 7] [--trials-per-object 4]``.
-The machine is shared while the project is being built: numbers are preliminary.
+Wall times depend on what else the machine runs: run it on an idle machine.
 """
 
 from __future__ import annotations
@@ -60,8 +60,7 @@ def main() -> None:
     lines = [
         "# Study benchmark (bench/bench_study.py)",
         "",
-        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared while the project is built: "
-        "preliminary numbers). Python " + platform.python_version() + ", "
+        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs. Python " + platform.python_version() + ", "
         + ", ".join(f"{k} {v}" for k, v in versions().items() if k != "python") + ".",
         "",
         f"One Optuna trial = one design scored over {len(objects)} objects x {a.trials_per_object} "
