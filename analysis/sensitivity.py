@@ -222,14 +222,8 @@ class SobolResult:
 
     def to_dataframe(self):
         """Long table: output, parameter, S1, S1_conf, ST, ST_conf."""
-        import pandas as pd
-
-        rows = []
-        for k, o in enumerate(self.outputs):
-            for j, p in enumerate(self.parameters):
-                rows.append({"output": o, "parameter": p, "S1": self.S1[k, j], "S1_conf": self.S1_conf[k, j],
-                             "ST": self.ST[k, j], "ST_conf": self.ST_conf[k, j]})
-        return pd.DataFrame(rows)
+        return _long_table(self.outputs, self.parameters, S1=self.S1, S1_conf=self.S1_conf, ST=self.ST,
+                           ST_conf=self.ST_conf)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict (NaN as None)."""
@@ -279,14 +273,8 @@ class MorrisResult:
 
     def to_dataframe(self):
         """Long table: output, parameter, mu, mu_star, sigma, mu_star_conf."""
-        import pandas as pd
-
-        rows = []
-        for k, o in enumerate(self.outputs):
-            for j, p in enumerate(self.parameters):
-                rows.append({"output": o, "parameter": p, "mu": self.mu[k, j], "mu_star": self.mu_star[k, j],
-                             "sigma": self.sigma[k, j], "mu_star_conf": self.mu_star_conf[k, j]})
-        return pd.DataFrame(rows)
+        return _long_table(self.outputs, self.parameters, mu=self.mu, mu_star=self.mu_star, sigma=self.sigma,
+                           mu_star_conf=self.mu_star_conf)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict (NaN as None)."""
@@ -302,6 +290,15 @@ class MorrisResult:
         from .plotting import plot_morris
 
         return plot_morris(self, output=output, ax=ax)
+
+
+def _long_table(outputs: Sequence[str], parameters: Sequence[str], **arrays: np.ndarray):
+    """One row per (output, parameter) with a column per (K, D) array."""
+    import pandas as pd
+
+    rows = [{"output": o, "parameter": p, **{name: a[k, j] for name, a in arrays.items()}}
+            for k, o in enumerate(outputs) for j, p in enumerate(parameters)]
+    return pd.DataFrame(rows)
 
 
 def _jl(a: np.ndarray) -> list:
