@@ -180,8 +180,15 @@ def map_tasks(
 def _bar(total: int, initial: int, progress: bool, desc: str | None):
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, initial=initial, disable=not progress, desc=desc, file=sys.stderr,
-                dynamic_ncols=True, leave=False)
+    return tqdm(
+        total=total,
+        initial=initial,
+        disable=not progress,
+        desc=desc,
+        file=sys.stderr,
+        dynamic_ncols=True,
+        leave=False,
+    )
 
 
 # --------------------------------------------------------------------------------------
@@ -230,8 +237,7 @@ def read_batch_table(path: str | Path):
     import pandas as pd
 
     header, rows = _read_rows(Path(path))
-    return pd.DataFrame([[float(v) if i > 0 else v for i, v in enumerate(r)] for r in rows],
-                        columns=header)
+    return pd.DataFrame([[float(v) if i > 0 else v for i, v in enumerate(r)] for r in rows], columns=header)
 
 
 def _read_rows(path: Path) -> tuple[list[str], list[list[str]]]:
@@ -282,9 +288,12 @@ def _load_done(path: Path, d: int) -> tuple[list[str] | None, dict[str, np.ndarr
         return None, {}
     header, rows = _read_rows(path)
     if len(header) < 2 + d + 1 or header[0] != _KEY_COL or header[1] != _ROW_COL:
-        raise DesignError("out", str(path), f"must be a results table written by evaluate_batch "
-                          f"(columns key, row, {d} inputs, outputs)")
-    done = {r[0]: np.array([float(v) for v in r[2 + d:]]) for r in rows}
+        raise DesignError(
+            "out",
+            str(path),
+            f"must be a results table written by evaluate_batch (columns key, row, {d} inputs, outputs)",
+        )
+    done = {r[0]: np.array([float(v) for v in r[2 + d :]]) for r in rows}
     return header, done
 
 
@@ -380,8 +389,12 @@ def evaluate_batch(
         if path is not None:
             if table is None:
                 if header is None:
-                    header = [_KEY_COL, _ROW_COL, *_names(fn, "input_names", d, "x"),
-                              *_names(fn, "output_names", k_out, "y")]
+                    header = [
+                        _KEY_COL,
+                        _ROW_COL,
+                        *_names(fn, "input_names", d, "x"),
+                        *_names(fn, "output_names", k_out, "y"),
+                    ]
                 table = _Table(path, header)
             table.append(keys[i], i, X[i], y)
 

@@ -36,13 +36,24 @@ def _pick(names: list[str], output: str | None, what: str) -> int:
 def plot_design_score(score: Any, ax: Any = None) -> Any:
     """Per-object mean lift height (bars, mm) and each trial (dots), coloured by outcome."""
     ax = _axes(ax)
-    colours = {"power": "tab:green", "pinch": "tab:blue", "ejected": "tab:orange", "dropped": "tab:red",
-               "invalid": "black"}
+    colours = {
+        "power": "tab:green",
+        "pinch": "tab:blue",
+        "ejected": "tab:orange",
+        "dropped": "tab:red",
+        "invalid": "black",
+    }
     for i, o in enumerate(score.objects):
         ax.bar(i, 1e3 * o.mean_valid_lift_height, color="0.85", edgecolor="0.5")
         for h, out in zip(o.lift_heights, o.outcomes, strict=True):
-            ax.plot(i, 0.0 if not np.isfinite(h) else 1e3 * h, "o", color=colours.get(out, "tab:gray"),
-                    ms=4, label=out)
+            ax.plot(
+                i,
+                0.0 if not np.isfinite(h) else 1e3 * h,
+                "o",
+                color=colours.get(out, "tab:gray"),
+                ms=4,
+                label=out,
+            )
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles, strict=True))
     ax.legend(uniq.values(), uniq.keys(), fontsize="small")
@@ -68,8 +79,9 @@ def _scaled(name: str, v: np.ndarray) -> tuple[np.ndarray, str]:
     return v, f"{name} ({unit})" if unit and unit != "1" else name
 
 
-def plot_screening(result: Any, x: str = "grasp_force_min", y: str = "draw_in_band_width",
-                   ax: Any = None) -> Any:
+def plot_screening(
+    result: Any, x: str = "grasp_force_min", y: str = "draw_in_band_width", ax: Any = None
+) -> Any:
     """Scatter of two columns of a screening table: infeasible grey, feasible coloured by objective.
 
     With ``y="objective"`` only feasible designs are drawn (the objective of the others is undefined).
@@ -83,10 +95,16 @@ def plot_screening(result: Any, x: str = "grasp_force_min", y: str = "draw_in_ba
     xv, xl = _scaled(x, df[x].to_numpy(dtype=float))
     yv, yl = _scaled(y, df[y].to_numpy(dtype=float))
     if y != "objective" and x != "objective":
-        ax.scatter(xv[~feas], yv[~feas], s=3, c="0.8", label=f"infeasible ({(~feas).sum()})",
-                   rasterized=True)
-    sc = ax.scatter(xv[feas], yv[feas], s=4, c=df["objective"].to_numpy()[feas], cmap="viridis",
-                    label=f"feasible ({feas.sum()})", rasterized=True)
+        ax.scatter(xv[~feas], yv[~feas], s=3, c="0.8", label=f"infeasible ({(~feas).sum()})", rasterized=True)
+    sc = ax.scatter(
+        xv[feas],
+        yv[feas],
+        s=4,
+        c=df["objective"].to_numpy()[feas],
+        cmap="viridis",
+        label=f"feasible ({feas.sum()})",
+        rasterized=True,
+    )
     if feas.any():
         ax.figure.colorbar(sc, ax=ax, label="objective J")
     ax.set_xlabel(xl)

@@ -183,8 +183,11 @@ def _apply_randomization(protocol: Any, obj: Any, drawn: Mapping[str, float]) ->
         elif m is not None:
             obj_changes[m] = drawn["placement_offset"]
         else:
-            raise UnknownKeyError("placement field of protocol or object (the simulator has no "
-                                  "placement offset yet)", "placement_offset", sorted(pnames | onames))
+            raise UnknownKeyError(
+                "placement field of protocol or object (the simulator has no placement offset yet)",
+                "placement_offset",
+                sorted(pnames | onames),
+            )
     if changes:
         protocol = dataclasses.replace(protocol, **changes)
     if obj_changes:
@@ -382,8 +385,16 @@ class DesignScore:
         for o in self.objects:
             cols = zip(o.lift_heights, o.outcomes, o.invalid_reasons, o.seeds, strict=True)
             for j, (h, out, why, s) in enumerate(cols):
-                rows.append({"object": o.object, "trial": j, "lift_height": h, "outcome": out,
-                             "invalid_reason": why, "seed": s})
+                rows.append(
+                    {
+                        "object": o.object,
+                        "trial": j,
+                        "lift_height": h,
+                        "outcome": out,
+                        "invalid_reason": why,
+                        "seed": s,
+                    }
+                )
         return pd.DataFrame(rows)
 
     def plot(self, ax=None):
@@ -411,8 +422,15 @@ def _default_trial_fn() -> Callable[..., Any]:
     return run_trial
 
 
-def _run_one(trial_fn: Callable | None, design: GripperDesign, obj: str, protocol: Any, sim_seed: int,
-             randomization: Randomization | None, rand_seq: np.random.SeedSequence) -> dict[str, Any]:
+def _run_one(
+    trial_fn: Callable | None,
+    design: GripperDesign,
+    obj: str,
+    protocol: Any,
+    sim_seed: int,
+    randomization: Randomization | None,
+    rand_seq: np.random.SeedSequence,
+) -> dict[str, Any]:
     """One trial, run wherever the executor puts it; returns a small picklable dict."""
     fn = trial_fn or _default_trial_fn()
     drawn = randomization.draw(rand_seq) if randomization is not None else {}
@@ -425,8 +443,12 @@ def _run_one(trial_fn: Callable | None, design: GripperDesign, obj: str, protoco
         outcome, why = "invalid", f"non-finite lift height {h}"
     else:
         why = getattr(r, "invalid_reason", None)
-    return {"lift_height": h if outcome != "invalid" else math.nan, "outcome": outcome,
-            "invalid_reason": why if outcome == "invalid" else None, "drawn": drawn}
+    return {
+        "lift_height": h if outcome != "invalid" else math.nan,
+        "outcome": outcome,
+        "invalid_reason": why if outcome == "invalid" else None,
+        "drawn": drawn,
+    }
 
 
 def _resolve_objects(objects: Sequence[Any] | None) -> list[Any]:
@@ -515,25 +537,32 @@ def score_design(
             tasks.append((trial_fn, design, o, protocol, sim_seed, randomize, rand_seq))
             where.append((i, j, sim_seed))
     res: list[dict[str, Any] | None] = [None] * len(tasks)
-    for k, r in map_tasks(_run_one, tasks, executor, workers if executor is None else None,
-                          progress=progress, desc="trials"):
+    for k, r in map_tasks(
+        _run_one, tasks, executor, workers if executor is None else None, progress=progress, desc="trials"
+    ):
         res[k] = r
     per_obj = []
     for i, o in enumerate(objs):
         rows = [(res[k], where[k][2]) for k in range(len(tasks)) if where[k][0] == i]
-        per_obj.append(ObjectScore(
-            object=_object_name(o),
-            lift_heights=[r["lift_height"] for r, _ in rows],
-            outcomes=[r["outcome"] for r, _ in rows],
-            invalid_reasons=[r["invalid_reason"] for r, _ in rows],
-            seeds=[s for _, s in rows],
-            randomized=[r["drawn"] for r, _ in rows],
-        ))
+        per_obj.append(
+            ObjectScore(
+                object=_object_name(o),
+                lift_heights=[r["lift_height"] for r, _ in rows],
+                outcomes=[r["outcome"] for r, _ in rows],
+                invalid_reasons=[r["invalid_reason"] for r, _ in rows],
+                seeds=[s for _, s in rows],
+                randomized=[r["drawn"] for r, _ in rows],
+            )
+        )
     return DesignScore(
-        design=design, objects=per_obj, trials=int(trials), seed=int(seed),
+        design=design,
+        objects=per_obj,
+        trials=int(trials),
+        seed=int(seed),
         protocol=_protocol_dict(protocol),
         randomization=randomize.to_dict() if randomize is not None else None,
-        versions=versions(), wall_time=time.perf_counter() - t0,
+        versions=versions(),
+        wall_time=time.perf_counter() - t0,
     )
 
 
@@ -592,18 +621,28 @@ class ScoreFunction:
     def config(self) -> dict[str, Any]:
         """The evaluation settings that enter batch row keys."""
         return {
-            "kind": "score", "objects": [o if isinstance(o, str) else repr(o) for o in self.objects],
-            "trials": self.trials, "seed": self.seed,
+            "kind": "score",
+            "objects": [o if isinstance(o, str) else repr(o) for o in self.objects],
+            "trials": self.trials,
+            "seed": self.seed,
             "protocol": _protocol_dict(self.protocol),
             "randomize": self.randomize.to_dict() if self.randomize else None,
-            "invalid": self.invalid, "constants": [list(c) for c in self.constants],
+            "invalid": self.invalid,
+            "constants": [list(c) for c in self.constants],
             "trial_fn": getattr(self.trial_fn, "__qualname__", None),
         }
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         design = GripperDesign.from_vector(x, **dict(self.constants))
-        s = score_design(design, self.objects, self.trials, self.seed, self.protocol,
-                         randomize=self.randomize, trial_fn=self.trial_fn)
+        s = score_design(
+            design,
+            self.objects,
+            self.trials,
+            self.seed,
+            self.protocol,
+            randomize=self.randomize,
+            trial_fn=self.trial_fn,
+        )
         if s.valid or self.invalid == "nan":
             c = s._combined()
             hs = [o.mean_lift_height for o in s.objects]

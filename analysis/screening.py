@@ -100,9 +100,14 @@ def _default_metrics_fn() -> Callable[[DesignBatch], Any]:
     return design_metrics
 
 
-def compute_metrics(X: np.ndarray, metrics_fn: Callable | None = None,
-                    constants: Mapping[str, Any] | None = None, chunk: int = 20000, workers: int = 1,
-                    progress: bool = False) -> dict[str, np.ndarray]:
+def compute_metrics(
+    X: np.ndarray,
+    metrics_fn: Callable | None = None,
+    constants: Mapping[str, Any] | None = None,
+    chunk: int = 20000,
+    workers: int = 1,
+    progress: bool = False,
+) -> dict[str, np.ndarray]:
     """Statics design metrics of many design vectors.
 
     Parameters
@@ -128,7 +133,7 @@ def compute_metrics(X: np.ndarray, metrics_fn: Callable | None = None,
     X = np.asarray(X, dtype=float)
     if X.ndim != 2 or X.shape[1] != 8:
         raise DesignError("X", X.shape, "must have shape (N, 8)")
-    parts = [(metrics_fn, X[i:i + chunk], dict(constants or {})) for i in range(0, len(X), chunk)]
+    parts = [(metrics_fn, X[i : i + chunk], dict(constants or {})) for i in range(0, len(X), chunk)]
     out: list[dict[str, np.ndarray] | None] = [None] * len(parts)
     for i, r in map_tasks(_metrics_chunk, parts, workers=workers, progress=progress, desc="metrics"):
         out[i] = r
@@ -138,8 +143,9 @@ def compute_metrics(X: np.ndarray, metrics_fn: Callable | None = None,
     return {k: np.concatenate([o[k] for o in out]) for k in keys}
 
 
-def _metrics_chunk(metrics_fn: Callable | None, X: np.ndarray,
-                   constants: dict[str, Any]) -> dict[str, np.ndarray]:
+def _metrics_chunk(
+    metrics_fn: Callable | None, X: np.ndarray, constants: dict[str, Any]
+) -> dict[str, np.ndarray]:
     fn = metrics_fn or _default_metrics_fn()
     return _metrics_dict(fn(DesignBatch.from_vectors(X, **constants)))
 
@@ -177,8 +183,11 @@ class FeasibilityRules:
             if getattr(self, name) < 0:
                 raise DesignError(name, getattr(self, name), f"{name} >= 0")
         if not 0 <= self.min_ejection_free_fraction <= 1:
-            raise DesignError("min_ejection_free_fraction", self.min_ejection_free_fraction,
-                              "0 <= min_ejection_free_fraction <= 1")
+            raise DesignError(
+                "min_ejection_free_fraction",
+                self.min_ejection_free_fraction,
+                "0 <= min_ejection_free_fraction <= 1",
+            )
 
     def evaluate(self, metrics: Mapping[str, np.ndarray], T_max: np.ndarray | float) -> dict[str, np.ndarray]:
         """Which designs pass each rule.
@@ -196,8 +205,14 @@ class FeasibilityRules:
             ``True`` where the design passes the rule, keyed by :data:`RULE_NAMES`.
         """
         m = {k: np.asarray(v, dtype=float) for k, v in metrics.items()}
-        need = ("grasp_force_min", "aperture_rest", "T_switch_b", "T_switch_c", "ejection_free_fraction",
-                "draw_in_band_width")
+        need = (
+            "grasp_force_min",
+            "aperture_rest",
+            "T_switch_b",
+            "T_switch_c",
+            "ejection_free_fraction",
+            "draw_in_band_width",
+        )
         for k in need:
             if k not in m:
                 raise UnknownKeyError("metric", k, sorted(m))
@@ -205,7 +220,8 @@ class FeasibilityRules:
             return {
                 "grasp_force": m["grasp_force_min"] >= self.min_grasp_force,
                 "aperture": m["aperture_rest"] > self.max_object_width + self.aperture_clearance,
-                "switch_range": (m["T_switch_b"] > 0) & (m["T_switch_b"] < m["T_switch_c"])
+                "switch_range": (m["T_switch_b"] > 0)
+                & (m["T_switch_b"] < m["T_switch_c"])
                 & (m["T_switch_c"] < T_max),
                 "no_ejection": m["ejection_free_fraction"] >= self.min_ejection_free_fraction,
                 "crawler_band": m["draw_in_band_width"] > self.min_band_width,
@@ -265,10 +281,12 @@ class QuasiStaticObjective:
 
     def __call__(self, metrics: Mapping[str, Any], T_max: Any) -> Any:
         """J of metrics given as arrays (NumPy) or symbols (CasADi); same formula for both."""
-        return (self.w_force * metrics["grasp_force_min"] / self.F_ref
-                + self.w_flat * metrics["grasp_force_flatness"]
-                + self.w_band * metrics["draw_in_band_width"] / T_max
-                + self.w_eject * metrics["ejection_free_fraction"])
+        return (
+            self.w_force * metrics["grasp_force_min"] / self.F_ref
+            + self.w_flat * metrics["grasp_force_flatness"]
+            + self.w_band * metrics["draw_in_band_width"] / T_max
+            + self.w_eject * metrics["ejection_free_fraction"]
+        )
 
     def to_dict(self) -> dict[str, float]:
         """Scale and weights as a dict."""
@@ -377,9 +395,16 @@ class ScreeningResult:
 
     def metadata(self) -> dict[str, Any]:
         """Seed, method, rules, objective, constants, versions and summary, JSON-able."""
-        return {"seed": self.seed, "method": self.method, "rules": self.rules,
-                "objective": self.objective_spec, "constants": self.constants,
-                "versions": self.versions, "wall_time_s": self.wall_time, "summary": self.summary()}
+        return {
+            "seed": self.seed,
+            "method": self.method,
+            "rules": self.rules,
+            "objective": self.objective_spec,
+            "constants": self.constants,
+            "versions": self.versions,
+            "wall_time_s": self.wall_time,
+            "summary": self.summary(),
+        }
 
     def save(self, path: str | Path) -> Path:
         """Write the table (``.csv`` or ``.parquet``) and ``<path>.meta.json`` beside it.
@@ -443,8 +468,10 @@ class ScreeningResult:
             raise CrawlergripError(f"screening table {path} does not exist (or is not a file)")
         meta_path = _meta_path(path)
         if not meta_path.is_file():
-            raise CrawlergripError(f"screening table {path} has no metadata file {meta_path.name} beside it "
-                                   "(ScreeningResult.save writes both)")
+            raise CrawlergripError(
+                f"screening table {path} has no metadata file {meta_path.name} beside it "
+                "(ScreeningResult.save writes both)"
+            )
         try:
             meta = json.loads(meta_path.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError) as e:
@@ -453,20 +480,25 @@ class ScreeningResult:
             raise CrawlergripError(f"screening metadata {meta_path} must hold a JSON object")
         missing_keys = [k for k in ("rules", "objective", "seed", "method") if k not in meta]
         if missing_keys:
-            raise CrawlergripError(f"screening metadata {meta_path} lacks the key(s) "
-                                   f"{', '.join(missing_keys)}")
+            raise CrawlergripError(
+                f"screening metadata {meta_path} lacks the key(s) {', '.join(missing_keys)}"
+            )
         want = meta.get("table_sha256")
         if want is not None and want != _sha256(path):
-            raise CrawlergripError(f"screening table {path} does not match its metadata {meta_path.name} "
-                                   "(a save was interrupted or one file was replaced); screen again")
+            raise CrawlergripError(
+                f"screening table {path} does not match its metadata {meta_path.name} "
+                "(a save was interrupted or one file was replaced); screen again"
+            )
         try:
             df = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
         except (ValueError, OSError, ImportError) as e:
             raise CrawlergripError(f"cannot read screening table {path}: {type(e).__name__}: {e}") from None
         missing = [c for c in (*OPTIMIZED, "objective") if c not in df.columns]
         if missing:
-            raise CrawlergripError(f"screening table {path} lacks the column(s) {', '.join(missing)} "
-                                   "(not written by ScreeningResult.save?)")
+            raise CrawlergripError(
+                f"screening table {path} lacks the column(s) {', '.join(missing)} "
+                "(not written by ScreeningResult.save?)"
+            )
         rules = [c[3:] for c in df.columns if c.startswith("ok_")]
         skip = {*OPTIMIZED, "feasible", "failed", "objective", "rank", *(f"ok_{r}" for r in rules)}
         return cls(
@@ -474,8 +506,12 @@ class ScreeningResult:
             metrics={c: df[c].to_numpy(dtype=float) for c in df.columns if c not in skip},
             passed={r: df[f"ok_{r}"].to_numpy(dtype=bool) for r in rules},
             objective=df["objective"].to_numpy(dtype=float),
-            rules=meta["rules"], objective_spec=meta["objective"], seed=meta["seed"],
-            method=meta["method"], constants=meta.get("constants", {}), versions=meta.get("versions", {}),
+            rules=meta["rules"],
+            objective_spec=meta["objective"],
+            seed=meta["seed"],
+            method=meta["method"],
+            constants=meta.get("constants", {}),
+            versions=meta.get("versions", {}),
             wall_time=meta.get("wall_time_s", math.nan),
         )
 
@@ -545,9 +581,19 @@ def screen(
     with np.errstate(invalid="ignore", divide="ignore"):
         J = np.asarray(objective(m, T_max), dtype=float)
     J = np.where(feas & np.isfinite(J), J, np.nan)
-    return ScreeningResult(X=X, metrics=m, passed=passed, objective=J, rules=rules.to_dict(),
-                           objective_spec=objective.to_dict(), seed=int(seed), method=method,
-                           constants=constants, versions=versions(), wall_time=time.perf_counter() - t0)
+    return ScreeningResult(
+        X=X,
+        metrics=m,
+        passed=passed,
+        objective=J,
+        rules=rules.to_dict(),
+        objective_spec=objective.to_dict(),
+        seed=int(seed),
+        method=method,
+        constants=constants,
+        versions=versions(),
+        wall_time=time.perf_counter() - t0,
+    )
 
 
 @lru_cache(maxsize=8)
@@ -581,8 +627,14 @@ def _casadi_statics_cached(constants: tuple[tuple[str, Any], ...], widths: tuple
     aperture = v["l_M"] + 2 * v["l_P"] * ca.cos(v["theta_ofs"] - math.pi / 2) - v["link_thickness"]
     t_b = v["T_pt"]
     t_c = v["T_pt"] + v["k_s"] * v["x_max"]
-    outs = {"grasp_forces": ca.vertcat(*forces), "branch_c": ca.vertcat(*cs), "aperture_rest": aperture,
-            "T_switch_b": t_b, "T_switch_c": t_c, "switch_margin": T - t_c}
+    outs = {
+        "grasp_forces": ca.vertcat(*forces),
+        "branch_c": ca.vertcat(*cs),
+        "aperture_rest": aperture,
+        "T_switch_b": t_b,
+        "T_switch_c": t_c,
+        "switch_margin": T - t_c,
+    }
     return ca.Function("statics_smooth", [x], list(outs.values()), ["x"], list(outs))
 
 
@@ -668,8 +720,9 @@ class RefinementResult:
         return df
 
 
-def smooth_objective(objective: QuasiStaticObjective | None = None,
-                     constants: Mapping[str, Any] | None = None) -> Any:
+def smooth_objective(
+    objective: QuasiStaticObjective | None = None, constants: Mapping[str, Any] | None = None
+) -> Any:
     """CasADi Function ``x (8, SI) -> J_s``: the force and flatness terms of the objective.
 
     ``J_s = w_force * min_w f_w / F_ref + w_flat * min_w f_w / max_w f_w`` over
@@ -744,9 +797,14 @@ def refine(
     o = F(x=x)
     f = o["grasp_forces"]
     base = GripperDesign.paper_optimum(**constants)
-    g = ca.vertcat(f - t, s - f, t - rules.min_grasp_force,
-                   o["aperture_rest"] - rules.max_object_width - rules.aperture_clearance,
-                   o["switch_margin"] - 1e-3, x[4] - base.delta - x[3])
+    g = ca.vertcat(
+        f - t,
+        s - f,
+        t - rules.min_grasp_force,
+        o["aperture_rest"] - rules.max_object_width - rules.aperture_clearance,
+        o["switch_margin"] - 1e-3,
+        x[4] - base.delta - x[3],
+    )
     lbg = np.zeros(g.shape[0])
     ubg = np.full(g.shape[0], np.inf)
     J = obj.w_force * t / obj.F_ref + obj.w_flat * t / s
@@ -759,8 +817,9 @@ def refine(
         f0 = np.asarray(F(x=x0)["grasp_forces"]).ravel()
         z0 = np.concatenate([DESIGN_SPACE.to_unit(x0[None, :])[0], [f0.min(), f0.max()]])
         z0[3] = (x0[3] - lo[3]) / (hi[3] - lo[3])  # the NLP uses r_I's static range
-        sol = solver(x0=z0, lbx=np.r_[np.zeros(8), 0.0, 1e-6], ubx=np.r_[np.ones(8), np.inf, np.inf],
-                     lbg=lbg, ubg=ubg)
+        sol = solver(
+            x0=z0, lbx=np.r_[np.zeros(8), 0.0, 1e-6], ubx=np.r_[np.ones(8), np.inf, np.inf], lbg=lbg, ubg=ubg
+        )
         uz = np.clip(np.asarray(sol["x"]).ravel()[:8], 0.0, 1.0)
         xr = lo + uz * (hi - lo)
         xr[3] = min(xr[3], xr[4] - base.delta)
@@ -779,11 +838,25 @@ def refine(
     n0 = len(starts)
     failed = [[r for r in RULE_NAMES if not ok[r][n0 + i]] for i in range(n0)]
     J0, J1 = Jfull[:n0], Jfull[n0:]
-    accepted = np.array([not failed[i] and np.isfinite(J1[i]) and (not np.isfinite(J0[i]) or J1[i] > J0[i])
-                         for i in range(n0)], dtype=bool)
-    return RefinementResult(start=starts, X=X, J_smooth_start=np.array(Js0), J_smooth=np.array(Js1),
-                            J_start=J0, J=J1, failed=failed, status=st, accepted=accepted,
-                            constants=constants)
+    accepted = np.array(
+        [
+            not failed[i] and np.isfinite(J1[i]) and (not np.isfinite(J0[i]) or J1[i] > J0[i])
+            for i in range(n0)
+        ],
+        dtype=bool,
+    )
+    return RefinementResult(
+        start=starts,
+        X=X,
+        J_smooth_start=np.array(Js0),
+        J_smooth=np.array(Js1),
+        J_start=J0,
+        J=J1,
+        failed=failed,
+        status=st,
+        accepted=accepted,
+        constants=constants,
+    )
 
 
 def _check_names(names: Sequence[str], valid: Sequence[str], what: str) -> None:

@@ -167,8 +167,15 @@ def _problem(space: Any) -> dict[str, Any]:
     return {"num_vars": space.dim, "names": list(space.names), "bounds": [[0.0, 1.0]] * space.dim}
 
 
-def _evaluate(fn: Callable, X: np.ndarray, vectorized: bool, executor: cf.Executor | None,
-              workers: int | None, out: str | Path | None, progress: bool) -> np.ndarray:
+def _evaluate(
+    fn: Callable,
+    X: np.ndarray,
+    vectorized: bool,
+    executor: cf.Executor | None,
+    workers: int | None,
+    out: str | Path | None,
+    progress: bool,
+) -> np.ndarray:
     if vectorized:
         Y = np.asarray(fn(X), dtype=float)
         return Y[:, None] if Y.ndim == 1 else Y
@@ -222,17 +229,28 @@ class SobolResult:
 
     def to_dataframe(self):
         """Long table: output, parameter, S1, S1_conf, ST, ST_conf."""
-        return _long_table(self.outputs, self.parameters, S1=self.S1, S1_conf=self.S1_conf, ST=self.ST,
-                           ST_conf=self.ST_conf)
+        return _long_table(
+            self.outputs, self.parameters, S1=self.S1, S1_conf=self.S1_conf, ST=self.ST, ST_conf=self.ST_conf
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict (NaN as None)."""
-        return {"method": "sobol", "parameters": self.parameters, "outputs": self.outputs,
-                "S1": _jl(self.S1), "S1_conf": _jl(self.S1_conf), "ST": _jl(self.ST),
-                "ST_conf": _jl(self.ST_conf), "n_base": self.n_base,
-                "n_evaluations": self.n_base * (len(self.parameters) + 2),
-                "n_nonfinite": self.n_nonfinite.tolist(), "seed": self.seed, "conf_level": self.conf_level,
-                "versions": self.versions, "wall_time_s": self.wall_time}
+        return {
+            "method": "sobol",
+            "parameters": self.parameters,
+            "outputs": self.outputs,
+            "S1": _jl(self.S1),
+            "S1_conf": _jl(self.S1_conf),
+            "ST": _jl(self.ST),
+            "ST_conf": _jl(self.ST_conf),
+            "n_base": self.n_base,
+            "n_evaluations": self.n_base * (len(self.parameters) + 2),
+            "n_nonfinite": self.n_nonfinite.tolist(),
+            "seed": self.seed,
+            "conf_level": self.conf_level,
+            "versions": self.versions,
+            "wall_time_s": self.wall_time,
+        }
 
     def plot(self, output: str | None = None, ax=None):
         """Bars of S1 and ST with their intervals for one output (default the first); returns the Axes."""
@@ -273,17 +291,34 @@ class MorrisResult:
 
     def to_dataframe(self):
         """Long table: output, parameter, mu, mu_star, sigma, mu_star_conf."""
-        return _long_table(self.outputs, self.parameters, mu=self.mu, mu_star=self.mu_star, sigma=self.sigma,
-                           mu_star_conf=self.mu_star_conf)
+        return _long_table(
+            self.outputs,
+            self.parameters,
+            mu=self.mu,
+            mu_star=self.mu_star,
+            sigma=self.sigma,
+            mu_star_conf=self.mu_star_conf,
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict (NaN as None)."""
-        return {"method": "morris", "parameters": self.parameters, "outputs": self.outputs,
-                "mu": _jl(self.mu), "mu_star": _jl(self.mu_star), "sigma": _jl(self.sigma),
-                "mu_star_conf": _jl(self.mu_star_conf), "trajectories": self.trajectories,
-                "n_evaluations": self.trajectories * (len(self.parameters) + 1),
-                "num_levels": self.num_levels, "n_nonfinite": self.n_nonfinite.tolist(), "seed": self.seed,
-                "conf_level": self.conf_level, "versions": self.versions, "wall_time_s": self.wall_time}
+        return {
+            "method": "morris",
+            "parameters": self.parameters,
+            "outputs": self.outputs,
+            "mu": _jl(self.mu),
+            "mu_star": _jl(self.mu_star),
+            "sigma": _jl(self.sigma),
+            "mu_star_conf": _jl(self.mu_star_conf),
+            "trajectories": self.trajectories,
+            "n_evaluations": self.trajectories * (len(self.parameters) + 1),
+            "num_levels": self.num_levels,
+            "n_nonfinite": self.n_nonfinite.tolist(),
+            "seed": self.seed,
+            "conf_level": self.conf_level,
+            "versions": self.versions,
+            "wall_time_s": self.wall_time,
+        }
 
     def plot(self, output: str | None = None, ax=None):
         """mu* against sigma for one output (default the first), with labels; returns the Axes."""
@@ -296,8 +331,11 @@ def _long_table(outputs: Sequence[str], parameters: Sequence[str], **arrays: np.
     """One row per (output, parameter) with a column per (K, D) array."""
     import pandas as pd
 
-    rows = [{"output": o, "parameter": p, **{name: a[k, j] for name, a in arrays.items()}}
-            for k, o in enumerate(outputs) for j, p in enumerate(parameters)]
+    rows = [
+        {"output": o, "parameter": p, **{name: a[k, j] for name, a in arrays.items()}}
+        for k, o in enumerate(outputs)
+        for j, p in enumerate(parameters)
+    ]
     return pd.DataFrame(rows)
 
 
@@ -367,13 +405,28 @@ def sobol_indices(
     for i in range(k):
         if bad[i]:
             continue
-        si = sobol_analyze.analyze(problem, Y[:, i], calc_second_order=False, num_resamples=num_resamples,
-                                   conf_level=conf_level, print_to_console=False, seed=seed)
+        si = sobol_analyze.analyze(
+            problem,
+            Y[:, i],
+            calc_second_order=False,
+            num_resamples=num_resamples,
+            conf_level=conf_level,
+            print_to_console=False,
+            seed=seed,
+        )
         for key in res:
             res[key][i] = si[key]
-    return SobolResult(parameters=list(space.names), outputs=_output_names(fn, k, output_names),
-                       n_base=n, n_nonfinite=bad, seed=seed, conf_level=conf_level, versions=versions(),
-                       wall_time=time.perf_counter() - t0, **res)
+    return SobolResult(
+        parameters=list(space.names),
+        outputs=_output_names(fn, k, output_names),
+        n_base=n,
+        n_nonfinite=bad,
+        seed=seed,
+        conf_level=conf_level,
+        versions=versions(),
+        wall_time=time.perf_counter() - t0,
+        **res,
+    )
 
 
 def morris(
@@ -426,13 +479,30 @@ def morris(
     for i in range(k):
         if bad[i]:
             continue
-        si = morris_analyze.analyze(problem, U, Y[:, i], num_resamples=num_resamples, conf_level=conf_level,
-                                    num_levels=num_levels, print_to_console=False, seed=seed)
+        si = morris_analyze.analyze(
+            problem,
+            U,
+            Y[:, i],
+            num_resamples=num_resamples,
+            conf_level=conf_level,
+            num_levels=num_levels,
+            print_to_console=False,
+            seed=seed,
+        )
         for key in res:
             res[key][i] = np.asarray(si[key], dtype=float)
-    return MorrisResult(parameters=list(space.names), outputs=_output_names(fn, k, output_names),
-                        trajectories=trajectories, num_levels=num_levels, n_nonfinite=bad, seed=seed,
-                        conf_level=conf_level, versions=versions(), wall_time=time.perf_counter() - t0, **res)
+    return MorrisResult(
+        parameters=list(space.names),
+        outputs=_output_names(fn, k, output_names),
+        trajectories=trajectories,
+        num_levels=num_levels,
+        n_nonfinite=bad,
+        seed=seed,
+        conf_level=conf_level,
+        versions=versions(),
+        wall_time=time.perf_counter() - t0,
+        **res,
+    )
 
 
 def score_morris(
@@ -475,10 +545,26 @@ def score_morris(
     """
     from .scoring import ScoreFunction
 
-    f = ScoreFunction(objects=tuple(objects) if objects is not None else None, trials=trials, seed=seed,
-                      protocol=protocol, invalid="valid_trials", trial_fn=trial_fn)
-    return morris(f, DESIGN_SPACE, trajectories=trajectories, seed=seed, num_levels=num_levels,
-                  vectorized=False, executor=executor, workers=workers, out=out, progress=progress)
+    f = ScoreFunction(
+        objects=tuple(objects) if objects is not None else None,
+        trials=trials,
+        seed=seed,
+        protocol=protocol,
+        invalid="valid_trials",
+        trial_fn=trial_fn,
+    )
+    return morris(
+        f,
+        DESIGN_SPACE,
+        trajectories=trajectories,
+        seed=seed,
+        num_levels=num_levels,
+        vectorized=False,
+        executor=executor,
+        workers=workers,
+        out=out,
+        progress=progress,
+    )
 
 
 @dataclass
@@ -540,12 +626,19 @@ class LocalSensitivity:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict; elasticities (and values) that are not defined are null, ``notes`` says why."""
-        return {"method": "local", "design": self.design.to_dict(), "metrics": self.metrics,
-                "parameters": self.parameters, "values": [None if not np.isfinite(v) else float(v)
-                                                           for v in self.values],
-                "elasticity": _jl(self.elasticity), "gradient": _jl(self.gradient),
-                "notes": self.notes,
-                "derivative_method": self.method, "rel_step": self.rel_step, "versions": self.versions}
+        return {
+            "method": "local",
+            "design": self.design.to_dict(),
+            "metrics": self.metrics,
+            "parameters": self.parameters,
+            "values": [None if not np.isfinite(v) else float(v) for v in self.values],
+            "elasticity": _jl(self.elasticity),
+            "gradient": _jl(self.gradient),
+            "notes": self.notes,
+            "derivative_method": self.method,
+            "rel_step": self.rel_step,
+            "versions": self.versions,
+        }
 
     def plot(self, ax=None):
         """Heat map of the elasticities; returns the Axes."""
@@ -554,8 +647,9 @@ class LocalSensitivity:
         return plot_local(self, ax=ax)
 
 
-def _fd_gradient(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, rel_step: float,
-                 valid: Callable[[np.ndarray], bool]) -> np.ndarray:
+def _fd_gradient(
+    f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, rel_step: float, valid: Callable[[np.ndarray], bool]
+) -> np.ndarray:
     """Central differences of a vector function; second-order one-sided next to a bound."""
     f0 = f(x[None, :])[0]
     G = np.full((len(f0), len(x)), np.nan)
@@ -576,8 +670,9 @@ def _fd_gradient(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, rel_step:
     return G
 
 
-def _symbolic_gradients(design: GripperDesign, metrics: Sequence[str],
-                        values: Mapping[str, float]) -> dict[str, np.ndarray]:
+def _symbolic_gradients(
+    design: GripperDesign, metrics: Sequence[str], values: Mapping[str, float]
+) -> dict[str, np.ndarray]:
     """Exact gradients d m / d x (8,) of the metrics that have a CasADi form.
 
     The CasADi forms are those of :func:`analysis.screening.casadi_statics`
@@ -594,10 +689,15 @@ def _symbolic_gradients(design: GripperDesign, metrics: Sequence[str],
     x = ca.SX.sym("x", 8)
     o = F(x=x)
     f = o["grasp_forces"]
-    exprs = {"grasp_force_min": ca.mmin(f), "grasp_force_max": ca.mmax(f),
-             "grasp_force_flatness": ca.mmin(f) / ca.mmax(f), "aperture_rest": o["aperture_rest"],
-             "T_switch_b": o["T_switch_b"], "T_switch_c": o["T_switch_c"],
-             "switch_margin": o["switch_margin"]}
+    exprs = {
+        "grasp_force_min": ca.mmin(f),
+        "grasp_force_max": ca.mmax(f),
+        "grasp_force_flatness": ca.mmin(f) / ca.mmax(f),
+        "aperture_rest": o["aperture_rest"],
+        "T_switch_b": o["T_switch_b"],
+        "T_switch_c": o["T_switch_c"],
+        "switch_margin": o["switch_margin"],
+    }
     x0 = design.to_vector()
     c = np.asarray(F(x=x0)["branch_c"]).ravel()
     out = {}
@@ -646,8 +746,9 @@ def local_sensitivity(
         raise UnknownKeyError("derivative method", method, ["auto", "symbolic", "fd"])
     if not 0 < rel_step < 0.1:
         raise DesignError("rel_step", rel_step, "0 < rel_step < 0.1")
-    f = MetricFunction(tuple(metrics) if metrics is not None else None,
-                       tuple(_constants(design).items()), metrics_fn)
+    f = MetricFunction(
+        tuple(metrics) if metrics is not None else None, tuple(_constants(design).items()), metrics_fn
+    )
     names = list(f.metrics)
     x = design.to_vector()
 
@@ -678,8 +779,17 @@ def local_sensitivity(
     with np.errstate(divide="ignore", invalid="ignore"):
         E = G * x[None, :] / values[:, None]
     E[~np.isfinite(E)] = np.nan
-    return LocalSensitivity(design=design, metrics=names, parameters=list(OPTIMIZED), values=values,
-                            gradient=G, elasticity=E, method=how, rel_step=rel_step, versions=versions())
+    return LocalSensitivity(
+        design=design,
+        metrics=names,
+        parameters=list(OPTIMIZED),
+        values=values,
+        gradient=G,
+        elasticity=E,
+        method=how,
+        rel_step=rel_step,
+        versions=versions(),
+    )
 
 
 def _constants(design: GripperDesign) -> dict[str, Any]:

@@ -123,12 +123,22 @@ STUDY_PARAMS: tuple[str, ...] = ("l_D", "l_P", "l_M", "R_I", "r_I_frac", "R_M", 
 
 #: Unit of each Optuna parameter.
 PARAM_UNITS: dict[str, str] = {
-    "l_D": "m", "l_P": "m", "l_M": "m", "R_I": "m", "r_I_frac": "1 (fraction of [4 mm, R_I - delta])",
-    "R_M": "m", "k_s": "N/m", "T_pt": "N",
+    "l_D": "m",
+    "l_P": "m",
+    "l_M": "m",
+    "R_I": "m",
+    "r_I_frac": "1 (fraction of [4 mm, R_I - delta])",
+    "R_M": "m",
+    "k_s": "N/m",
+    "T_pt": "N",
 }
 
-_STORAGE_FORMS = ("sqlite:///PATH", "journal:PATH", "postgresql://USER@HOST:PORT/DB (any SQLAlchemy URL)",
-                  ":memory:")
+_STORAGE_FORMS = (
+    "sqlite:///PATH",
+    "journal:PATH",
+    "postgresql://USER@HOST:PORT/DB (any SQLAlchemy URL)",
+    ":memory:",
+)
 _ATTR_CONFIG = "crawlergrip_config"
 _COMPARED_CONFIG = ("objective", "objects", "trials_per_object", "eval_seed", "constants_mm")
 #: Config key of the simulation protocol (absent in studies created before it was recorded).
@@ -145,8 +155,9 @@ class StudyError(CrawlergripError):
 # search space
 
 
-def suggest_design(trial: Any, space: DesignSpace = DESIGN_SPACE,
-                   constants: Mapping[str, Any] | None = None) -> GripperDesign:
+def suggest_design(
+    trial: Any, space: DesignSpace = DESIGN_SPACE, constants: Mapping[str, Any] | None = None
+) -> GripperDesign:
     """Ask an Optuna trial for one design (define-by-run); always feasible.
 
     Parameters
@@ -174,8 +185,9 @@ def suggest_design(trial: Any, space: DesignSpace = DESIGN_SPACE,
     return design_from_params(v, space, constants)
 
 
-def design_from_params(params: Mapping[str, float], space: DesignSpace = DESIGN_SPACE,
-                       constants: Mapping[str, Any] | None = None) -> GripperDesign:
+def design_from_params(
+    params: Mapping[str, float], space: DesignSpace = DESIGN_SPACE, constants: Mapping[str, Any] | None = None
+) -> GripperDesign:
     """The design of a set of study parameters (:data:`STUDY_PARAMS`, SI).
 
     Parameters
@@ -253,8 +265,9 @@ def make_sampler(name: str = "tpe", seed: int | None = 0, n_startup_trials: int 
             import cmaes  # noqa: F401
         except ImportError:
             raise StudyError("sampler 'cmaes' needs the package 'cmaes' (pip install cmaes)") from None
-        return optuna.samplers.CmaEsSampler(seed=seed, n_startup_trials=n_startup_trials,
-                                            warn_independent_sampling=False)
+        return optuna.samplers.CmaEsSampler(
+            seed=seed, n_startup_trials=n_startup_trials, warn_independent_sampling=False
+        )
     if name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     raise UnknownKeyError("sampler", name, SAMPLERS)
@@ -286,8 +299,10 @@ def check_study_file_name(study_name: str) -> str:
     """
     name = str(study_name)
     if not _FILE_NAME_RE.fullmatch(name) or name in (".", ".."):
-        raise StudyError(f"study name {name!r} cannot name the default storage file sqlite:///<name>.db: "
-                         "use only letters, digits and _ . - (no path separators), or give --storage")
+        raise StudyError(
+            f"study name {name!r} cannot name the default storage file sqlite:///<name>.db: "
+            "use only letters, digits and _ . - (no path separators), or give --storage"
+        )
     return name
 
 
@@ -300,8 +315,14 @@ def default_storage(study_name: str) -> str:
     return f"sqlite:///{check_study_file_name(study_name)}.db"
 
 
-def resolve_storage(spec: str | None, study_name: str = "study", *, heartbeat_interval: int | None = 30,
-                    grace_period: int | None = None, create: bool = True) -> Any:
+def resolve_storage(
+    spec: str | None,
+    study_name: str = "study",
+    *,
+    heartbeat_interval: int | None = 30,
+    grace_period: int | None = None,
+    create: bool = True,
+) -> Any:
     """An Optuna storage from a short text form.
 
     Parameters
@@ -332,7 +353,7 @@ def resolve_storage(spec: str | None, study_name: str = "study", *, heartbeat_in
     if spec in (":memory:", "memory"):
         return optuna.storages.InMemoryStorage()
     if spec.startswith("journal:"):
-        path = spec[len("journal:"):]
+        path = spec[len("journal:") :]
         if path.startswith("//"):
             path = path[2:]
         if not path:
@@ -346,7 +367,7 @@ def resolve_storage(spec: str | None, study_name: str = "study", *, heartbeat_in
     if "://" not in spec:
         raise StudyError(f"storage {spec!r} is not understood; use one of: {', '.join(_STORAGE_FORMS)}")
     if spec.startswith("sqlite:///") and not create:
-        p = Path(spec[len("sqlite:///"):])
+        p = Path(spec[len("sqlite:///") :])
         if not p.exists():
             raise StudyError(f"storage {spec}: database file {p} does not exist")
     spec = _postgres_driver(spec)
@@ -395,8 +416,14 @@ def _is_rdb(storage: Any) -> bool:
     return isinstance(storage, optuna.storages.RDBStorage) or isinstance(inner, optuna.storages.RDBStorage)
 
 
-def open_study(study_name: str, storage: str | None = None, *, sampler: Any = None, create: bool = False,
-               **storage_kwargs: Any) -> Any:
+def open_study(
+    study_name: str,
+    storage: str | None = None,
+    *,
+    sampler: Any = None,
+    create: bool = False,
+    **storage_kwargs: Any,
+) -> Any:
     """Load an existing study (or create it with ``create=True``).
 
     Parameters
@@ -418,8 +445,9 @@ def open_study(study_name: str, storage: str | None = None, *, sampler: Any = No
 
     st = resolve_storage(storage, study_name, create=create, **storage_kwargs)
     if create:
-        return optuna.create_study(study_name=study_name, storage=st, sampler=sampler,
-                                   direction="maximize", load_if_exists=True)
+        return optuna.create_study(
+            study_name=study_name, storage=st, sampler=sampler, direction="maximize", load_if_exists=True
+        )
     try:
         return optuna.load_study(study_name=study_name, storage=st, sampler=sampler)
     except KeyError:
@@ -465,9 +493,16 @@ class AnalyticScore:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict with the keys of ``DesignScore.to_dict``."""
-        return {"score": self.score, "mean": self.mean, "minimum": self.minimum, "valid": True,
-                "n_invalid": 0, "objects": self.objects, "seed": self.seed,
-                "wall_time_s": self.wall_time}
+        return {
+            "score": self.score,
+            "mean": self.mean,
+            "minimum": self.minimum,
+            "valid": True,
+            "n_invalid": 0,
+            "objects": self.objects,
+            "seed": self.seed,
+            "wall_time_s": self.wall_time,
+        }
 
 
 #: Object names used by :class:`AnalyticObjective` (the paper's seven).
@@ -515,9 +550,15 @@ class AnalyticObjective:
             width = 0.15 + 0.05 * i
             h0 = 3.0 * math.exp(-float(np.sum((u - target) ** 2)) / (2 * width**2))
             heights = [max(0.0, h0 + self.noise * float(rng.standard_normal())) for _ in range(self.trials)]
-            out.append({"object": name, "mean_lift_height": float(np.mean(heights)),
-                        "lift_heights": heights, "outcomes": ["analytic"] * self.trials,
-                        "seeds": [self.seed] * self.trials})
+            out.append(
+                {
+                    "object": name,
+                    "mean_lift_height": float(np.mean(heights)),
+                    "lift_heights": heights,
+                    "outcomes": ["analytic"] * self.trials,
+                    "seeds": [self.seed] * self.trials,
+                }
+            )
         return AnalyticScore(design=design, objects=out, seed=self.seed, wall_time=time.perf_counter() - t0)
 
 
@@ -533,8 +574,9 @@ class _SimulationObjective:
     def __call__(self, design: GripperDesign) -> Any:
         from .scoring import score_design
 
-        return score_design(design, objects=self.objects, trials=self.trials, seed=self.seed,
-                            protocol=self.protocol)
+        return score_design(
+            design, objects=self.objects, trials=self.trials, seed=self.seed, protocol=self.protocol
+        )
 
 
 def _default_rules() -> Callable[[GripperDesign], list[str]] | None:
@@ -616,17 +658,23 @@ def _score_fields(res: Any) -> dict[str, Any]:
     objs = []
     for o in d.get("objects", getattr(res, "objects", [])):
         o = o.to_dict() if hasattr(o, "to_dict") else dict(o)
-        objs.append({"object": o.get("object"),
-                     "mean_lift_height": o.get("mean_lift_height"),
-                     "heights": o.get("lift_heights", o.get("heights")),
-                     "outcomes": o.get("outcomes"),
-                     "seeds": o.get("seeds"),
-                     "invalid_reasons": o.get("invalid_reasons")})
-    out = {"score": getattr(res, "score", d.get("score")),
-           "mean": getattr(res, "mean", d.get("mean")),
-           "minimum": getattr(res, "minimum", d.get("minimum")),
-           "valid": bool(getattr(res, "valid", d.get("valid", True))),
-           "objects": objs}
+        objs.append(
+            {
+                "object": o.get("object"),
+                "mean_lift_height": o.get("mean_lift_height"),
+                "heights": o.get("lift_heights", o.get("heights")),
+                "outcomes": o.get("outcomes"),
+                "seeds": o.get("seeds"),
+                "invalid_reasons": o.get("invalid_reasons"),
+            }
+        )
+    out = {
+        "score": getattr(res, "score", d.get("score")),
+        "mean": getattr(res, "mean", d.get("mean")),
+        "minimum": getattr(res, "minimum", d.get("minimum")),
+        "valid": bool(getattr(res, "valid", d.get("valid", True))),
+        "objects": objs,
+    }
     if "score_valid_trials" in d:
         out["score_valid_trials"] = d["score_valid_trials"]
     return _json_safe(out)
@@ -788,8 +836,9 @@ def load_warm_start(source: Any, k: int = 10) -> list[GripperDesign]:
                 for d in items[:k] if k else items:
                     d = d.get("design", d) if isinstance(d, dict) else d
                     if not isinstance(d, dict):
-                        raise DesignError("warm-start", type(d).__name__,
-                                          "each entry must be a table of fields")
+                        raise DesignError(
+                            "warm-start", type(d).__name__, "each entry must be a table of fields"
+                        )
                     out.append(GripperDesign.from_mm(**{x: y for x, y in d.items() if x != "units"}))
                 return out
         return [load_design(p)]
@@ -839,8 +888,16 @@ def _run_worker(job: _WorkerJob, storage_obj: Any = None) -> int:
 
     if job.quiet:
         optuna.logging.set_verbosity(optuna.logging.WARNING)
-    st = storage_obj if storage_obj is not None else resolve_storage(
-        job.storage, job.study_name, heartbeat_interval=job.heartbeat_interval, grace_period=job.grace_period)
+    st = (
+        storage_obj
+        if storage_obj is not None
+        else resolve_storage(
+            job.storage,
+            job.study_name,
+            heartbeat_interval=job.heartbeat_interval,
+            grace_period=job.grace_period,
+        )
+    )
     probe = optuna.load_study(study_name=job.study_name, storage=st)
     n_existing = len(probe.get_trials(deepcopy=False))
     sampler = make_sampler(job.sampler, _worker_seed(job.seed, job.worker_index, n_existing))
@@ -869,11 +926,14 @@ def _run_worker(job: _WorkerJob, storage_obj: Any = None) -> int:
             break
         # Errors of one design are recorded on its trial (attribute "error") and the worker goes
         # on; several in a row mean a broken setup, and the worker stops.
-        study.optimize(job.objective, n_trials=None, timeout=remaining, catch=(Exception,),
-                       callbacks=[after_trial])
+        study.optimize(
+            job.objective, n_trials=None, timeout=remaining, catch=(Exception,), callbacks=[after_trial]
+        )
         if consecutive_errors >= job.max_consecutive_errors:
-            raise StudyError(f"worker {job.worker_index} stopped after {consecutive_errors} failed trials "
-                             f"in a row; last error: {last_error}")
+            raise StudyError(
+                f"worker {job.worker_index} stopped after {consecutive_errors} failed trials "
+                f"in a row; last error: {last_error}"
+            )
     return ran
 
 
@@ -941,8 +1001,11 @@ class StudySummary:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict."""
-        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-             if f.name not in ("_storage_spec", "study")}
+        d = {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if f.name not in ("_storage_spec", "study")
+        }
         return _json_safe(d)
 
     def record(self, **kwargs: Any) -> Any:
@@ -999,6 +1062,7 @@ def _check_protocol(study_name: str, old_config: Mapping[str, Any], protocol: di
     if old == protocol:
         return
     if old is None or protocol is None:
+
         def word(d: Any) -> str:
             return "none (no simulator)" if d is None else "recorded"
 
@@ -1006,8 +1070,10 @@ def _check_protocol(study_name: str, old_config: Mapping[str, Any], protocol: di
     else:
         diff = _protocol_difference(old, protocol)
     shown = ", ".join(diff[:4]) + (f" (+{len(diff) - 4} more)" if len(diff) > 4 else "")
-    raise StudyError(f"study {study_name!r} was scored with another simulation protocol: {shown}; scores "
-                     "would not be comparable (start a new study)")
+    raise StudyError(
+        f"study {study_name!r} was scored with another simulation protocol: {shown}; scores "
+        "would not be comparable (start a new study)"
+    )
 
 
 def _check_int(name: str, v: Any, lo: int) -> int:
@@ -1016,14 +1082,17 @@ def _check_int(name: str, v: Any, lo: int) -> int:
     return int(v)
 
 
-def _objective_from(objective: Any, objects: Sequence[str] | None, trials_per_object: int,
-                    seed: int, protocol: Any = None) -> tuple[Callable[[GripperDesign], Any], str]:
+def _objective_from(
+    objective: Any, objects: Sequence[str] | None, trials_per_object: int, seed: int, protocol: Any = None
+) -> tuple[Callable[[GripperDesign], Any], str]:
     if objective is None or objective == "simulation":
-        return _SimulationObjective(tuple(objects) if objects is not None else None,
-                                    trials_per_object, seed, protocol), "simulation"
+        return _SimulationObjective(
+            tuple(objects) if objects is not None else None, trials_per_object, seed, protocol
+        ), "simulation"
     if objective == "analytic":
-        return AnalyticObjective(trials=trials_per_object, seed=seed,
-                                 objects=tuple(objects) if objects else None), "analytic"
+        return AnalyticObjective(
+            trials=trials_per_object, seed=seed, objects=tuple(objects) if objects else None
+        ), "analytic"
     if isinstance(objective, str):
         raise UnknownKeyError("objective", objective, ["simulation", "analytic", "(a callable)"])
     if not callable(objective):
@@ -1137,8 +1206,9 @@ def optimize(
     make_sampler(sampler, seed)  # fails early when the sampler cannot be built
     eval_seed = seed if eval_seed is None else _check_int("eval_seed", eval_seed, 0)
     constants = dict(constants or {})
-    st = resolve_storage(storage, study_name, heartbeat_interval=heartbeat_interval,
-                         grace_period=grace_period)
+    st = resolve_storage(
+        storage, study_name, heartbeat_interval=heartbeat_interval, grace_period=grace_period
+    )
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(study_name=study_name, storage=st, direction="maximize", load_if_exists=True)
 
@@ -1149,26 +1219,41 @@ def optimize(
         "objects": list(objects) if objects is not None else None,
         "trials_per_object": trials_per_object,
         "eval_seed": eval_seed,
-        "constants_mm": _json_safe({k: v for k, v in GripperDesign.paper_optimum(**constants).to_mm().items()
-                                    if k in constants}),
+        "constants_mm": _json_safe(
+            {k: v for k, v in GripperDesign.paper_optimum(**constants).to_mm().items() if k in constants}
+        ),
     }
     old = study.user_attrs.get(_ATTR_CONFIG)
     if old is None:
-        study.set_user_attr(_ATTR_CONFIG, _json_safe({
-            **config, "sampler": sampler, "seed": seed, "param_units": PARAM_UNITS,
-            "space": {"names": list(space.names), "lower": space.lower.tolist(),
-                      "upper": space.upper.tolist(), "delta": space.delta},
-            "created": datetime.now(UTC).isoformat(timespec="seconds"),
-            "versions": versions(),
-            _PROTOCOL_KEY: protocol_cfg,
-        }))
+        study.set_user_attr(
+            _ATTR_CONFIG,
+            _json_safe(
+                {
+                    **config,
+                    "sampler": sampler,
+                    "seed": seed,
+                    "param_units": PARAM_UNITS,
+                    "space": {
+                        "names": list(space.names),
+                        "lower": space.lower.tolist(),
+                        "upper": space.upper.tolist(),
+                        "delta": space.delta,
+                    },
+                    "created": datetime.now(UTC).isoformat(timespec="seconds"),
+                    "versions": versions(),
+                    _PROTOCOL_KEY: protocol_cfg,
+                }
+            ),
+        )
     else:
         for k in _COMPARED_CONFIG:
             if k == "eval_seed":
                 continue
             if _json_safe(config[k]) != old.get(k):
-                raise StudyError(f"study {study_name!r} was created with {k}={old.get(k)!r}; this run asks "
-                                 f"{k}={_json_safe(config[k])!r} (scores would not be comparable)")
+                raise StudyError(
+                    f"study {study_name!r} was created with {k}={old.get(k)!r}; this run asks "
+                    f"{k}={_json_safe(config[k])!r} (scores would not be comparable)"
+                )
         _check_protocol(study_name, old, protocol_cfg)
         if old.get("eval_seed") != eval_seed:
             eval_seed = int(old["eval_seed"])
@@ -1185,18 +1270,29 @@ def optimize(
 
     if rules is None and prune_infeasible:
         rules = _default_rules()
-    protocol_info = None if protocol_cfg is None else {"dt": protocol_cfg.get("dt"),
-                                                       "hash": protocol_hash(protocol_cfg)}
-    obj = _Objective(evaluate=evaluate, rules=rules if prune_infeasible else None, n_trials=n_trials,
-                     constants=constants, space=space, protocol_info=protocol_info)
-    jobs = [_WorkerJob(study_name, storage, sampler, seed, i, obj, timeout, heartbeat_interval, grace_period)
-            for i in range(workers)]
+    protocol_info = (
+        None if protocol_cfg is None else {"dt": protocol_cfg.get("dt"), "hash": protocol_hash(protocol_cfg)}
+    )
+    obj = _Objective(
+        evaluate=evaluate,
+        rules=rules if prune_infeasible else None,
+        n_trials=n_trials,
+        constants=constants,
+        space=space,
+        protocol_info=protocol_info,
+    )
+    jobs = [
+        _WorkerJob(study_name, storage, sampler, seed, i, obj, timeout, heartbeat_interval, grace_period)
+        for i in range(workers)
+    ]
     if workers == 1:
         _run_worker(jobs[0], storage_obj=st)
     else:
         ctx = multiprocessing.get_context("spawn")
-        procs = [ctx.Process(target=_worker_main, args=(j,), name=f"crawlergrip-study-{j.worker_index}")
-                 for j in jobs]
+        procs = [
+            ctx.Process(target=_worker_main, args=(j,), name=f"crawlergrip-study-{j.worker_index}")
+            for j in jobs
+        ]
         for p in procs:
             p.start()
         try:
@@ -1209,14 +1305,26 @@ def optimize(
         bad = [p.exitcode for p in procs if p.exitcode not in (0, None)]
         if bad:
             fail_stale_trials(study)
-            raise StudyError(f"{len(bad)} of {workers} workers failed (exit codes {bad}); finished trials "
-                             "are kept; see the trials' 'error' attribute")
-    return _summary(study, storage, n_trials, n_enq, len(stale), time.perf_counter() - t0, workers,
-                    sampler, seed)
+            raise StudyError(
+                f"{len(bad)} of {workers} workers failed (exit codes {bad}); finished trials "
+                "are kept; see the trials' 'error' attribute"
+            )
+    return _summary(
+        study, storage, n_trials, n_enq, len(stale), time.perf_counter() - t0, workers, sampler, seed
+    )
 
 
-def _summary(study: Any, storage: str | None, n_trials: int, n_enq: int, n_stale: int, wall: float,
-             workers: int, sampler: str, seed: int) -> StudySummary:
+def _summary(
+    study: Any,
+    storage: str | None,
+    n_trials: int,
+    n_enq: int,
+    n_stale: int,
+    wall: float,
+    workers: int,
+    sampler: str,
+    seed: int,
+) -> StudySummary:
     from optuna.trial import TrialState
 
     trials = study.get_trials(deepcopy=False)
@@ -1226,11 +1334,22 @@ def _summary(study: Any, storage: str | None, n_trials: int, n_enq: int, n_stale
     best = max(complete, key=lambda t: t.value) if complete else None
     spec = storage if storage is not None else default_storage(study.study_name)
     return StudySummary(
-        study_name=study.study_name, storage=_redact(spec), n_trials=n_trials,
-        n_complete=count(TrialState.COMPLETE), n_pruned=count(TrialState.PRUNED), n_failed=n_failed,
-        n_running=count(TrialState.RUNNING), n_enqueued=n_enq, n_stale_failed=n_stale,
+        study_name=study.study_name,
+        storage=_redact(spec),
+        n_trials=n_trials,
+        n_complete=count(TrialState.COMPLETE),
+        n_pruned=count(TrialState.PRUNED),
+        n_failed=n_failed,
+        n_running=count(TrialState.RUNNING),
+        n_enqueued=n_enq,
+        n_stale_failed=n_stale,
         best_value=None if best is None else float(best.value),
         best_trial=None if best is None else best.number,
         best_params_mm=dict(best.user_attrs.get("design_mm", {})) if best else {},
-        wall_time_s=wall, workers=workers, sampler=sampler, seed=seed, _storage_spec=spec, study=study,
+        wall_time_s=wall,
+        workers=workers,
+        sampler=sampler,
+        seed=seed,
+        _storage_spec=spec,
+        study=study,
     )

@@ -52,8 +52,14 @@ IMPORTANCE_METHODS: tuple[str, ...] = ("fanova", "mdi", "ped-anova", "none")
 
 #: Column names (mm convention) of the 8 parameters in the trial table.
 PARAM_COLUMNS: dict[str, str] = {
-    "l_D": "l_D_mm", "l_P": "l_P_mm", "l_M": "l_M_mm", "r_I": "r_I_mm", "R_I": "R_I_mm",
-    "R_M": "R_M_mm", "k_s": "k_s_N_per_mm", "T_pt": "T_pt_N",
+    "l_D": "l_D_mm",
+    "l_P": "l_P_mm",
+    "l_M": "l_M_mm",
+    "r_I": "r_I_mm",
+    "R_I": "R_I_mm",
+    "R_M": "R_M_mm",
+    "k_s": "k_s_N_per_mm",
+    "T_pt": "T_pt_N",
 }
 
 #: Features whose effect on the score is estimated: the 8 parameters, ratios and the effective IP arm.
@@ -91,8 +97,9 @@ def _corr_rows(rx: np.ndarray, ry: np.ndarray) -> np.ndarray:
         return np.where(den > 0, (rx * ry).sum(axis=-1) / den, np.nan)
 
 
-def parameter_effects(features: Mapping[str, np.ndarray], y: np.ndarray, n_boot: int = 1000,
-                      seed: int = 0, level: float = 0.95) -> list[dict[str, Any]]:
+def parameter_effects(
+    features: Mapping[str, np.ndarray], y: np.ndarray, n_boot: int = 1000, seed: int = 0, level: float = 0.95
+) -> list[dict[str, Any]]:
     """Spearman rank correlation of ``y`` with each feature, with bootstrap intervals.
 
     Parameters
@@ -133,8 +140,16 @@ def parameter_effects(features: Mapping[str, np.ndarray], y: np.ndarray, n_boot:
                 boot = boot[np.isfinite(boot)]
                 if boot.size:
                     lo, hi = (float(v) for v in np.quantile(boot, [alpha, 1.0 - alpha]))
-        out.append({"feature": name, "rho": rho, "ci_low": lo, "ci_high": hi, "n": int(n),
-                    "description": EFFECT_FEATURES.get(name, name)})
+        out.append(
+            {
+                "feature": name,
+                "rho": rho,
+                "ci_low": lo,
+                "ci_high": hi,
+                "n": int(n),
+                "description": EFFECT_FEATURES.get(name, name),
+            }
+        )
     out.sort(key=lambda r: -abs(r["rho"]) if math.isfinite(r["rho"]) else 0.0)
     return out
 
@@ -167,7 +182,8 @@ def _row(t: Any) -> dict[str, Any]:
         "worker_pid": w.get("pid"),
         "datetime_start": t.datetime_start.isoformat() if t.datetime_start else None,
         "duration_s": (t.datetime_complete - t.datetime_start).total_seconds()
-        if t.datetime_complete and t.datetime_start else math.nan,
+        if t.datetime_complete and t.datetime_start
+        else math.nan,
     }
     mm = ua.get("design_mm") or {}
     for k, col in PARAM_COLUMNS.items():
@@ -253,8 +269,14 @@ class StudyRecord:
     n_boot: int = 1000
 
     @classmethod
-    def from_study(cls, study: Any, storage: str | None = None, importance: str = "fanova",
-                   n_boot: int = 1000, seed: int = 0) -> StudyRecord:
+    def from_study(
+        cls,
+        study: Any,
+        storage: str | None = None,
+        importance: str = "fanova",
+        n_boot: int = 1000,
+        seed: int = 0,
+    ) -> StudyRecord:
         """Read a live :class:`optuna.Study`.
 
         Parameters
@@ -277,9 +299,17 @@ class StudyRecord:
         trials = sorted(study.get_trials(deepcopy=False), key=lambda t: t.number)
         rows = [_row(t) for t in trials]
         imps, note = _importances(study, importance, seed)
-        rec = cls(study_name=study.study_name, storage=_redact(storage) if storage else None,
-                  config=dict(study.user_attrs.get(_ATTR_CONFIG, {})), rows=rows, importances=imps,
-                  importance_method=importance, importance_note=note, seed=seed, n_boot=n_boot)
+        rec = cls(
+            study_name=study.study_name,
+            storage=_redact(storage) if storage else None,
+            config=dict(study.user_attrs.get(_ATTR_CONFIG, {})),
+            rows=rows,
+            importances=imps,
+            importance_method=importance,
+            importance_note=note,
+            seed=seed,
+            n_boot=n_boot,
+        )
         done = rec.complete_rows()
         if done:
             y = np.array([r["value"] for r in done])
@@ -320,8 +350,11 @@ class StudyRecord:
 
     def complete_rows(self) -> list[dict[str, Any]]:
         """Rows of complete trials with a finite score and a design."""
-        return [r for r in self.rows if r["state"] == "COMPLETE" and math.isfinite(r["value"])
-                and math.isfinite(r["l_D_mm"])]
+        return [
+            r
+            for r in self.rows
+            if r["state"] == "COMPLETE" and math.isfinite(r["value"]) and math.isfinite(r["l_D_mm"])
+        ]
 
     @property
     def best(self) -> dict[str, Any] | None:
@@ -382,31 +415,36 @@ class StudyRecord:
         best_objects = None
         if b is not None:
             best_objects = {o: b.get(f"h_{o}_m") for o in self.objects() if f"h_{o}_m" in b}
-        return _json_safe({
-            "study_name": self.study_name,
-            "storage": self.storage,
-            "n_trials": len(self.rows),
-            "n_complete": self.n_complete,
-            "n_pruned": self.n_pruned,
-            "n_failed": self.n_failed,
-            "n_running": self._count("RUNNING"),
-            "n_waiting": self._count("WAITING"),
-            "n_surplus": self.n_surplus,
-            "pruned_reasons": _tally(r["pruned_reason"] for r in self.rows if r["state"] == "PRUNED"),
-            "best_value": None if b is None else b["value"],
-            "best_trial": None if b is None else b["number"],
-            "best_params": self.best_params_mm(),
-            "best_objects_mean_lift_height_m": best_objects,
-            "importance_method": self.importance_method,
-            "importances": self.importances,
-            "importance_note": self.importance_note,
-            "effects": self.effects,
-            "effects_method": f"Spearman rank correlation with the score, {self.n_boot} bootstrap "
-                              f"resamples, 95% percentile interval, seed {self.seed}",
-            "config": self.config,
-            "units": {"best_params": "mm convention: lengths mm, k_s N/mm, T_pt N",
-                      "best_value": "1 (paper eq. 11)", "lift heights": "m"},
-        })
+        return _json_safe(
+            {
+                "study_name": self.study_name,
+                "storage": self.storage,
+                "n_trials": len(self.rows),
+                "n_complete": self.n_complete,
+                "n_pruned": self.n_pruned,
+                "n_failed": self.n_failed,
+                "n_running": self._count("RUNNING"),
+                "n_waiting": self._count("WAITING"),
+                "n_surplus": self.n_surplus,
+                "pruned_reasons": _tally(r["pruned_reason"] for r in self.rows if r["state"] == "PRUNED"),
+                "best_value": None if b is None else b["value"],
+                "best_trial": None if b is None else b["number"],
+                "best_params": self.best_params_mm(),
+                "best_objects_mean_lift_height_m": best_objects,
+                "importance_method": self.importance_method,
+                "importances": self.importances,
+                "importance_note": self.importance_note,
+                "effects": self.effects,
+                "effects_method": f"Spearman rank correlation with the score, {self.n_boot} bootstrap "
+                f"resamples, 95% percentile interval, seed {self.seed}",
+                "config": self.config,
+                "units": {
+                    "best_params": "mm convention: lengths mm, k_s N/mm, T_pt N",
+                    "best_value": "1 (paper eq. 11)",
+                    "lift heights": "m",
+                },
+            }
+        )
 
     def plot(self, directory: str | Path) -> list[Path]:
         """Write ``history.png``, ``importances.png`` (when computed) and ``effects.png`` to a folder.
@@ -454,8 +492,16 @@ def paper_comparison(design: GripperDesign, tol: float = 0.05) -> dict[str, Any]
     for name, lo, hi, unit in DESIGN_SPACE.bounds_mm():
         if name == "r_I":
             hi = (design.R_I - DESIGN_SPACE.delta) * 1e3
-        rows.append({"parameter": name, "unit": unit, "design": design.to_mm()[name],
-                     "paper": paper.to_mm()[name], "lower": lo, "upper": hi})
+        rows.append(
+            {
+                "parameter": name,
+                "unit": unit,
+                "design": design.to_mm()[name],
+                "paper": paper.to_mm()[name],
+                "lower": lo,
+                "upper": hi,
+            }
+        )
     lo = dict(zip(DESIGN_SPACE.names, DESIGN_SPACE.lower, strict=True))
     hi = dict(zip(DESIGN_SPACE.names, DESIGN_SPACE.upper, strict=True))
 
@@ -473,8 +519,7 @@ def paper_comparison(design: GripperDesign, tol: float = 0.05) -> dict[str, Any]
         "effective_IP_arm_mm": {
             "design": {"theta_0": arm(design, 0.0), "theta_90deg": arm(design, math.pi / 2)},
             "paper": {"theta_0": arm(paper, 0.0), "theta_90deg": arm(paper, math.pi / 2)},
-            "range_in_box_theta_0": [DESIGN_SPACE.delta * 1e3,
-                                     (hi["R_I"] - lo["r_I"]) * 1e3],
+            "range_in_box_theta_0": [DESIGN_SPACE.delta * 1e3, (hi["R_I"] - lo["r_I"]) * 1e3],
         },
         "tolerance": f"at a bound = within {tol:.0%} of the parameter's range",
     }

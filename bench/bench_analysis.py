@@ -49,10 +49,15 @@ def _stub_metrics(batch):
     """Constant metrics: isolates the cost of sampling, rules and ranking from the statics."""
     n = len(batch)
     one = np.ones(n)
-    return {"grasp_force_min": 25 * one + batch.R_M, "grasp_force_flatness": 0.8 * one,
-            "aperture_rest": 0.2 * one,
-            "T_switch_b": batch.T_pt, "T_switch_c": batch.T_pt + batch.k_s * batch.x_max,
-            "ejection_free_fraction": 0.9 * one, "draw_in_band_width": 10 * one}
+    return {
+        "grasp_force_min": 25 * one + batch.R_M,
+        "grasp_force_flatness": 0.8 * one,
+        "aperture_rest": 0.2 * one,
+        "T_switch_b": batch.T_pt,
+        "T_switch_c": batch.T_pt + batch.k_s * batch.x_max,
+        "ejection_free_fraction": 0.9 * one,
+        "draw_in_band_width": 10 * one,
+    }
 
 
 def _trials_per_second(workers: int, n_trials: int) -> float:
@@ -92,45 +97,66 @@ def main(argv: list[str] | None = None) -> None:
     s = score_design(d, trials=args.trials, seed=SEED, workers=2)
     cold = time.perf_counter() - t0
     n_tr = len(s.objects) * s.trials
-    rows.append((f"paper design scored, 7 objects x {args.trials} trials, 2 workers, fresh pool",
-                 f"{cold:.2f} s"))
+    rows.append(
+        (f"paper design scored, 7 objects x {args.trials} trials, 2 workers, fresh pool", f"{cold:.2f} s")
+    )
     with cf.ProcessPoolExecutor(2, initializer=_ignore_sigint) as ex:
         _warm(ex, 2)
         t0 = time.perf_counter()
         s2 = score_design(d, trials=args.trials, seed=SEED, executor=ex)
         warm = time.perf_counter() - t0
-    rows.append((f"paper design scored, 7 objects x {args.trials} trials, 2 workers, running pool",
-                 f"{warm:.2f} s"))
+    rows.append(
+        (f"paper design scored, 7 objects x {args.trials} trials, 2 workers, running pool", f"{warm:.2f} s")
+    )
     same = s.to_dataframe().equals(s2.to_dataframe())
     rows.append(("same trial results on both pools", "yes" if same else "NO"))
     sv = s.score_valid_trials["score"]
-    rows.append(("paper design: score (eq. 11) / invalid trials",
-                 f"{s.score:.4f} / {s.n_invalid} of {n_tr} (valid-trials score {sv:.4f})"))
+    rows.append(
+        (
+            "paper design: score (eq. 11) / invalid trials",
+            f"{s.score:.4f} / {s.n_invalid} of {n_tr} (valid-trials score {sv:.4f})",
+        )
+    )
 
     for w in (1, 2):
         tps = _trials_per_second(w, args.batch_trials)
-        rows.append((f"batch throughput, {args.batch_trials} paper-design trials, {w} worker(s)",
-                     f"{tps:.1f} trials/s"))
+        rows.append(
+            (
+                f"batch throughput, {args.batch_trials} paper-design trials, {w} worker(s)",
+                f"{tps:.1f} trials/s",
+            )
+        )
 
     t0 = time.perf_counter()
     screen(args.screen_n, seed=SEED, metrics_fn=_stub_metrics)
     dt = time.perf_counter() - t0
-    rows.append((f"screening {args.screen_n} designs, sampling + rules + ranking only (stub metrics)",
-                 f"{dt:.2f} s = {args.screen_n / dt:,.0f} designs/s"))
+    rows.append(
+        (
+            f"screening {args.screen_n} designs, sampling + rules + ranking only (stub metrics)",
+            f"{dt:.2f} s = {args.screen_n / dt:,.0f} designs/s",
+        )
+    )
     try:
         screen(64, seed=SEED)  # compile and import outside the timing
         t0 = time.perf_counter()
         r = screen(args.screen_n, seed=SEED)
         dt = time.perf_counter() - t0
-        rows.append((f"screening {args.screen_n} designs (metrics + rules + ranking), 1 process",
-                     f"{dt:.2f} s = {args.screen_n / dt:,.0f} designs/s; feasible {int(r.feasible.sum())}"))
+        rows.append(
+            (
+                f"screening {args.screen_n} designs (metrics + rules + ranking), 1 process",
+                f"{dt:.2f} s = {args.screen_n / dt:,.0f} designs/s; feasible {int(r.feasible.sum())}",
+            )
+        )
         t0 = time.perf_counter()
         r2 = screen(args.screen_n, seed=SEED, workers=2)
         dt = time.perf_counter() - t0
         same = np.array_equal(r2.order, r.order)
-        rows.append((f"screening {args.screen_n} designs, 2 processes (chunks of 20,000)",
-                     f"{dt:.2f} s = {args.screen_n / dt:,.0f} designs/s; "
-                     f"same ranking: {'yes' if same else 'NO'}"))
+        rows.append(
+            (
+                f"screening {args.screen_n} designs, 2 processes (chunks of 20,000)",
+                f"{dt:.2f} s = {args.screen_n / dt:,.0f} designs/s; same ranking: {'yes' if same else 'NO'}",
+            )
+        )
     except ImportError as e:
         rows.append(("screening", f"not run: {e}"))
 

@@ -55,8 +55,13 @@ def _parse_set(items: list[str]) -> dict:
     for it in items:
         k, v = it.split("=", 1)
         cur = getattr(TrialProtocol(), k)
-        out[k] = (v.lower() == "true") if isinstance(cur, bool) else type(cur)(float(v)) if cur is not None \
+        out[k] = (
+            (v.lower() == "true")
+            if isinstance(cur, bool)
+            else type(cur)(float(v))
+            if cur is not None
             else float(v)
+        )
     return out
 
 
@@ -73,8 +78,12 @@ def main() -> None:
     overrides = _parse_set(args.set)
 
     X = DESIGN_SPACE.sample(args.designs, seed=args.sample_seed)
-    jobs = [(i, tuple(map(float, x)), o, s) for i, x in enumerate(X) for o in PAPER_OBJECTS
-            for s in range(args.seeds)]
+    jobs = [
+        (i, tuple(map(float, x)), o, s)
+        for i, x in enumerate(X)
+        for o in PAPER_OBJECTS
+        for s in range(args.seeds)
+    ]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.jobs, initializer=_init, initargs=(overrides, args.nice)) as ex:
         res = list(ex.map(_one, jobs, chunksize=4))
@@ -121,8 +130,12 @@ def main() -> None:
     if bad_designs:
         mask = np.zeros(len(X), bool)
         mask[bad_designs] = True
-        lines += ["Design features (median, SI) of designs with an invalid trial vs the rest:", "",
-                  "| parameter | with invalid | all valid |", "|---|---|---|"]
+        lines += [
+            "Design features (median, SI) of designs with an invalid trial vs the rest:",
+            "",
+            "| parameter | with invalid | all valid |",
+            "|---|---|---|",
+        ]
         for j, name in enumerate(DESIGN_SPACE.names):
             rest = np.median(X[~mask, j]) if (~mask).any() else float("nan")
             lines.append(f"| {name} | {np.median(X[mask, j]):.4g} | {rest:.4g} |")

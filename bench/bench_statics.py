@@ -59,9 +59,12 @@ def main(argv: list[str] | None = None) -> None:
 
     t = _best(lambda: design_metrics(batch), max(1, args.repeat - 1))
     m = design_metrics(batch)
-    rows.append((f"design_metrics, {args.n:,} designs ({len(m.columns)} metrics)",
-                 f"{_fmt(t, 's')} ({args.n / t[1]:,.0f} designs per CPU s); "
-                 f"converged {m['converged'].mean():.4f}"))
+    rows.append(
+        (
+            f"design_metrics, {args.n:,} designs ({len(m.columns)} metrics)",
+            f"{_fmt(t, 's')} ({args.n / t[1]:,.0f} designs per CPU s); converged {m['converged'].mean():.4f}",
+        )
+    )
     t = _best(lambda: free_closing(paper, T), args.repeat)
     rows.append(("free_closing, paper design, 100 tensions", _fmt(t)))
     t = _best(lambda: free_closing(curling, T), args.repeat)
@@ -100,13 +103,19 @@ def main(argv: list[str] | None = None) -> None:
     for i, wi in enumerate(w):
         bal = f"{blk.force[i]:.1f}" if blk.converged[i] else "no balance"
         off = f"{blk.offset[i] * 1e3:.1f}" if blk.converged[i] else "-"
-        lines.append(f"| {wi * 1e3:.0f} | {free.force[i]:.2f} | {bool(free.stopper_holds[i])} | "
-                     f"{free.s_min1[i] * 1e3:.1f} | "
-                     f"{blk.force_finger1[i]:.1f} / {blk.force_finger2[i]:.1f} | "
-                     f"{bal} | {off} | {blk.T_s[i]:.1f} |")
-    lines += ["", f"Free crawler: min {free.force.min():.2f} N, max {free.force.max():.2f} N, "
-              f"flatness {free.force.min() / free.force.max():.3f}. The prototype measured a flat force "
-              "above 20 N (paper Fig. 7), with transmission friction this model does not have.", ""]
+        lines.append(
+            f"| {wi * 1e3:.0f} | {free.force[i]:.2f} | {bool(free.stopper_holds[i])} | "
+            f"{free.s_min1[i] * 1e3:.1f} | "
+            f"{blk.force_finger1[i]:.1f} / {blk.force_finger2[i]:.1f} | "
+            f"{bal} | {off} | {blk.T_s[i]:.1f} |"
+        )
+    lines += [
+        "",
+        f"Free crawler: min {free.force.min():.2f} N, max {free.force.max():.2f} N, "
+        f"flatness {free.force.min() / free.force.max():.3f}. The prototype measured a flat force "
+        "above 20 N (paper Fig. 7), with transmission friction this model does not have.",
+        "",
+    ]
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines))
     print("\n".join(lines))

@@ -47,21 +47,34 @@ def main() -> None:
     rows = []
     for workers in (1, 2):
         n = a.trials * workers
-        wall, s = _run(f"b{workers}", f"journal:{tmp}/b{workers}.log", n, workers,
-                       objects=objects, trials_per_object=a.trials_per_object)
+        wall, s = _run(
+            f"b{workers}",
+            f"journal:{tmp}/b{workers}.log",
+            n,
+            workers,
+            objects=objects,
+            trials_per_object=a.trials_per_object,
+        )
         per_h = n / wall * 3600
         rows.append((workers, n, wall, per_h, s.n_complete, s.n_pruned))
-        print(f"{workers} worker(s): {n} trials in {wall:.1f} s -> {per_h:.0f} trials/h "
-              f"({s.n_complete} complete, {s.n_pruned} pruned)")
-    wall_a, _ = _run("ovh", f"journal:{tmp}/ovh.log", 50, 1, objective=AnalyticObjective(),
-                     prune_infeasible=False)
-    wall_s, _ = _run("ovh", f"sqlite:///{tmp}/ovh.db", 50, 1, objective=AnalyticObjective(),
-                     prune_infeasible=False)
+        print(
+            f"{workers} worker(s): {n} trials in {wall:.1f} s -> {per_h:.0f} trials/h "
+            f"({s.n_complete} complete, {s.n_pruned} pruned)"
+        )
+    wall_a, _ = _run(
+        "ovh", f"journal:{tmp}/ovh.log", 50, 1, objective=AnalyticObjective(), prune_infeasible=False
+    )
+    wall_s, _ = _run(
+        "ovh", f"sqlite:///{tmp}/ovh.db", 50, 1, objective=AnalyticObjective(), prune_infeasible=False
+    )
     lines = [
         "# Study benchmark (bench/bench_study.py)",
         "",
-        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs. Python " + platform.python_version() + ", "
-        + ", ".join(f"{k} {v}" for k, v in versions().items() if k != "python") + ".",
+        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs. Python "
+        + platform.python_version()
+        + ", "
+        + ", ".join(f"{k} {v}" for k, v in versions().items() if k != "python")
+        + ".",
         "",
         f"One Optuna trial = one design scored over {len(objects)} objects x {a.trials_per_object} "
         f"simulated trials = {sims} simulations; TPE sampler, seed 0, journal storage, quasi-static "

@@ -108,8 +108,9 @@ class SliderLaw:
         return (self.K * x_t - self.T_pt) / (self.K + self.k_s)
 
 
-def belt_update(law: SliderLaw, x_t: float, v: float, w: float, T_m: float, mass: float, drag: float,
-                dt: float) -> tuple[float, float, int]:
+def belt_update(
+    law: SliderLaw, x_t: float, v: float, w: float, T_m: float, mass: float, drag: float, dt: float
+) -> tuple[float, float, int]:
     """One implicit Euler step of the belt against the slider (no object forces).
 
     Parameters

@@ -31,8 +31,16 @@ from tendon_model.design import GripperDesign
 from .crawler import BELT_PROUD
 from .protocol import TrialProtocol
 
-__all__ = ["Hand", "build_hand", "LINK_NAMES", "MP_FLEX_MAX", "mp_flex_max", "PALM_FILTER",
-           "FINGER1_FILTER", "FINGER2_FILTER"]
+__all__ = [
+    "Hand",
+    "build_hand",
+    "LINK_NAMES",
+    "MP_FLEX_MAX",
+    "mp_flex_max",
+    "PALM_FILTER",
+    "FINGER1_FILTER",
+    "FINGER2_FILTER",
+]
 
 #: Names of the hand's parts, as used in contact reports.
 LINK_NAMES: tuple[str, ...] = ("palm", "PP1", "DP1", "PP2", "DP2", "belt")
@@ -265,5 +273,4 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
         (palm, (-l_M / 2, 0.0), pp2),
         (pp2, (l_P, 0.0), dp2),
     ]
-    return Hand(palm, pp1, dp1, pp2, dp2, belt, links, pivots, s0, c_tip, (aP1, aD1, aP2, aD2), bj,
-                flex_max)
+    return Hand(palm, pp1, dp1, pp2, dp2, belt, links, pivots, s0, c_tip, (aP1, aD1, aP2, aD2), bj, flex_max)

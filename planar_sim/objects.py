@@ -25,8 +25,15 @@ from typing import Any
 
 from tendon_model.errors import CrawlergripError, UnknownKeyError
 
-__all__ = ["ObjectSpec", "parse_object", "PAPER_OBJECTS", "paper_objects", "OBJECT_KINDS", "MIN_SIZE",
-           "MAX_SIZE"]
+__all__ = [
+    "ObjectSpec",
+    "parse_object",
+    "PAPER_OBJECTS",
+    "paper_objects",
+    "OBJECT_KINDS",
+    "MIN_SIZE",
+    "MAX_SIZE",
+]
 
 #: Smallest and largest object size (box width/thickness, cylinder diameter, polygon extent), m.
 MIN_SIZE: float = 1e-3
@@ -102,8 +109,10 @@ class ObjectSpec:
         for f, label in zip(("width", "thickness"), _SIZE_NAMES[self.kind], strict=True):
             v = getattr(self, f)
             if not MIN_SIZE <= v <= MAX_SIZE:
-                raise CrawlergripError(f"{label} {v * 1e3:.6g} mm is outside the bounds "
-                                       f"{MIN_SIZE * 1e3:g} mm <= size <= {MAX_SIZE * 1e3:g} mm (1 m)")
+                raise CrawlergripError(
+                    f"{label} {v * 1e3:.6g} mm is outside the bounds "
+                    f"{MIN_SIZE * 1e3:g} mm <= size <= {MAX_SIZE * 1e3:g} mm (1 m)"
+                )
         if self.kind == "poly":
             _check_convex_ccw(self.vertices)
         if not self.name:

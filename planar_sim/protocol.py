@@ -27,8 +27,9 @@ __all__ = ["TrialProtocol", "DISTURBANCE_KINDS"]
 #: ``"inertial"`` (force ``m*c_a*h``, torque ``I*c_alpha*h``).
 DISTURBANCE_KINDS: tuple[str, ...] = ("proportional", "inertial")
 
-_BOOLS = frozenset({"gravity", "lift", "static_object", "ground", "crawler_blocked", "palm_feedback",
-                    "palm_feedforward"})
+_BOOLS = frozenset(
+    {"gravity", "lift", "static_object", "ground", "crawler_blocked", "palm_feedback", "palm_feedforward"}
+)
 _INTS = frozenset({"iterations", "trace_every", "check_every"})
 
 
@@ -220,14 +221,40 @@ class TrialProtocol:
         need("iterations", 1 <= self.iterations <= 200, "1 <= iterations <= 200")
         for name in ("joint_correction", "contact_correction"):
             need(name, 0 < getattr(self, name) < 1, f"0 < {name} < 1")
-        for name in ("ramp_time", "lift_speed", "lift_cap", "disturbance_period", "hold_margin",
-                     "fall_margin", "finger_density", "finger_depth", "belt_mass", "palm_gain_time",
-                     "max_palm_speed", "max_speed", "max_joint_gap", "max_penetration",
-                     "max_stop_violation", "settle_speed"):
+        for name in (
+            "ramp_time",
+            "lift_speed",
+            "lift_cap",
+            "disturbance_period",
+            "hold_margin",
+            "fall_margin",
+            "finger_density",
+            "finger_depth",
+            "belt_mass",
+            "palm_gain_time",
+            "max_palm_speed",
+            "max_speed",
+            "max_joint_gap",
+            "max_penetration",
+            "max_stop_violation",
+            "settle_speed",
+        ):
             need(name, getattr(self, name) > 0, f"{name} > 0")
-        for name in ("tip_clearance", "palm_clearance", "hold_max", "settle_time", "c_F", "c_tau", "c_a",
-                     "c_alpha", "min_hold_height", "belt_drag", "friction_belt", "friction_finger",
-                     "friction_ground"):
+        for name in (
+            "tip_clearance",
+            "palm_clearance",
+            "hold_max",
+            "settle_time",
+            "c_F",
+            "c_tau",
+            "c_a",
+            "c_alpha",
+            "min_hold_height",
+            "belt_drag",
+            "friction_belt",
+            "friction_finger",
+            "friction_ground",
+        ):
             need(name, getattr(self, name) >= 0, f"{name} >= 0")
         need("fall_margin", self.fall_margin >= self.hold_margin, "fall_margin >= hold_margin")
         need("palm_gain_time", self.palm_gain_time >= self.dt, "palm_gain_time >= dt")

@@ -28,8 +28,20 @@ OUTCOMES: tuple[str, ...] = ("power", "pinch", "ejected", "dropped", "invalid")
 
 #: Columns of the traces, in order (SI: s, rad, m, N).
 TRACE_FIELDS: tuple[str, ...] = (
-    "t", "theta_M1", "theta_I1", "theta_M2", "theta_I2", "theta_c", "x_s", "T_m", "T_s",
-    "y_palm", "obj_x", "obj_y", "obj_angle", "mode",
+    "t",
+    "theta_M1",
+    "theta_I1",
+    "theta_M2",
+    "theta_I2",
+    "theta_c",
+    "x_s",
+    "T_m",
+    "T_s",
+    "y_palm",
+    "obj_x",
+    "obj_y",
+    "obj_angle",
+    "mode",
 )
 
 
@@ -153,9 +165,11 @@ class TrialResult:
 
     def summary(self) -> str:
         """One readable line (mm)."""
-        s = (f"{self.object.get('spec', '?')}: {self.outcome}, lift {self.lift_height * 1e3:.0f} mm "
-             f"({self.ended_by}); slider {self.slider_travel * 1e3:.1f} mm, crawler "
-             f"{self.crawler_travel * 1e3:.1f} mm; contacts {','.join(self.contacts) or '-'}")
+        s = (
+            f"{self.object.get('spec', '?')}: {self.outcome}, lift {self.lift_height * 1e3:.0f} mm "
+            f"({self.ended_by}); slider {self.slider_travel * 1e3:.1f} mm, crawler "
+            f"{self.crawler_travel * 1e3:.1f} mm; contacts {','.join(self.contacts) or '-'}"
+        )
         if self.invalid_reason:
             s += f"; invalid: {self.invalid_reason}"
         return s

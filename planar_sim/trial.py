@@ -60,8 +60,12 @@ def package_versions() -> dict[str, str]:
         cg = importlib.metadata.version("crawlergrip")
     except importlib.metadata.PackageNotFoundError:  # pragma: no cover - not installed
         cg = "unknown"
-    return {"python": platform.python_version(), "pymunk": pymunk.version, "numpy": np.__version__,
-            "crawlergrip": cg}
+    return {
+        "python": platform.python_version(),
+        "pymunk": pymunk.version,
+        "numpy": np.__version__,
+        "crawlergrip": cg,
+    }
 
 
 def check_seed(seed: Any) -> int:
@@ -117,8 +121,13 @@ def _contacts(world: World) -> tuple[list[str], dict[str, float]]:
     return names, {k: forces[k] for k in names}
 
 
-def run_trial(design: GripperDesign | str, obj: ObjectSpec | str, protocol: TrialProtocol | None = None,
-              seed: int = 0, trace: bool = False) -> TrialResult:
+def run_trial(
+    design: GripperDesign | str,
+    obj: ObjectSpec | str,
+    protocol: TrialProtocol | None = None,
+    seed: int = 0,
+    trace: bool = False,
+) -> TrialResult:
     """Simulate one grasp trial.
 
     Parameters
@@ -155,7 +164,8 @@ def run_trial(design: GripperDesign | str, obj: ObjectSpec | str, protocol: Tria
         raise CrawlergripError(
             "literal_stopper=True cannot be simulated: the simulator enforces the parallel-link stopper "
             "as a physical constraint (a rotary limit joint); the literal reading of eq. 8 exists in "
-            "tendon_model only (tendon_model.symbolic.Variant)")
+            "tendon_model only (tendon_model.symbolic.Variant)"
+        )
     obj = parse_object(obj)
     P = protocol if protocol is not None else TrialProtocol()
     if not isinstance(P, TrialProtocol):
@@ -168,8 +178,16 @@ def run_trial(design: GripperDesign | str, obj: ObjectSpec | str, protocol: Tria
     return out
 
 
-def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: int, trace: bool,
-              model: Any, law: SliderLaw, world: World) -> TrialResult:
+def _simulate(
+    design: GripperDesign,
+    obj: ObjectSpec,
+    P: TrialProtocol,
+    seed: int,
+    trace: bool,
+    model: Any,
+    law: SliderLaw,
+    world: World,
+) -> TrialResult:
     hand = world.hand
     space = world.space
     step = space.step
@@ -188,9 +206,9 @@ def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: in
     T_max = design.T_max
     fixed = P.fixed_tension
     th = design.theta_ofs
-    c1 = th - math.pi / 2          # alpha_P1 = c1 - theta_M1
-    c2 = 1.5 * math.pi - th        # alpha_P2 = c2 + theta_M2
-    ctip = hand.tip_centre         # mm from the IP
+    c1 = th - math.pi / 2  # alpha_P1 = c1 - theta_M1
+    c2 = 1.5 * math.pi - th  # alpha_P2 = c2 + theta_M2
+    ctip = hand.tip_centre  # mm from the IP
     rho = design.tip_radius * MM
     s0 = hand.belt_offset
     blocked = P.crawler_blocked
@@ -228,7 +246,7 @@ def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: in
     switches: list[tuple[float, str, str]] = []
     x_s_max = 0.0
     y_palm = world.y_palm0 * MM
-    phase = 0          # 0 closing, 1 hold, 2 lift, 3 done
+    phase = 0  # 0 closing, 1 hold, 2 lift, 3 done
     n_quiet = 0
     k = 0
     k_phase = 0
@@ -364,7 +382,7 @@ def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: in
         k += 1
 
         if phase == 1:
-            if (abs(dqM1) < settle and abs(dqI1) < settle and abs(dqM2) < settle and abs(dqI2) < settle):
+            if abs(dqM1) < settle and abs(dqI1) < settle and abs(dqM2) < settle and abs(dqI2) < settle:
                 n_quiet += 1
             else:
                 n_quiet = 0
@@ -394,10 +412,45 @@ def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: in
             if x_s > x_s_max:
                 x_s_max = x_s
             if trace and k % trace_every == 0:
-                rows.append((k * dt, qM1, qI1, qM2, qI2, theta_c, x_s, T_m, T_s, y_palm * 1e-3,
-                             ox * 1e-3, oy * 1e-3, ob.angle, mode))
-            bad = _check(ox, oy, vx, vy, max_v, qM1, qI1, qM2, qI2, th, stop_tol, pivots, max_gap,
-                         world, max_pen, dqM1, dqI1, dqM2, dqI2)
+                rows.append(
+                    (
+                        k * dt,
+                        qM1,
+                        qI1,
+                        qM2,
+                        qI2,
+                        theta_c,
+                        x_s,
+                        T_m,
+                        T_s,
+                        y_palm * 1e-3,
+                        ox * 1e-3,
+                        oy * 1e-3,
+                        ob.angle,
+                        mode,
+                    )
+                )
+            bad = _check(
+                ox,
+                oy,
+                vx,
+                vy,
+                max_v,
+                qM1,
+                qI1,
+                qM2,
+                qI2,
+                th,
+                stop_tol,
+                pivots,
+                max_gap,
+                world,
+                max_pen,
+                dqM1,
+                dqI1,
+                dqM2,
+                dqI2,
+            )
             if bad:
                 invalid = f"{bad} ({_PHASE_NAMES[phase]}, t = {k * dt:.3f} s)"
                 ended_by, phase = "invalid", 3
@@ -440,21 +493,52 @@ def _simulate(design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: in
     traces = None
     if trace:
         cols = list(zip(*rows, strict=False)) if rows else [[] for _ in TRACE_FIELDS]
-        traces = {name: np.asarray(col, dtype=str if name == "mode" else float)
-                  for name, col in zip(TRACE_FIELDS, cols, strict=False)}
+        traces = {
+            name: np.asarray(col, dtype=str if name == "mode" else float)
+            for name, col in zip(TRACE_FIELDS, cols, strict=False)
+        }
     return TrialResult(
-        lift_height=float(score_m), outcome=outcome, invalid_reason=invalid, ended_by=ended_by,
-        mode_times=mode_times, mode_switches=switches, slider_travel=float(x_s_max),
-        crawler_travel=float(theta_c), contacts=contacts, contact_forces=forces,
-        closing_time=float(closing_time), steps=k, seed=seed, dt=dt, iterations=P.iterations,
-        versions=package_versions(), design=design.to_dict(), object=obj.to_dict(),
-        protocol=P.to_dict(), traces=traces,
+        lift_height=float(score_m),
+        outcome=outcome,
+        invalid_reason=invalid,
+        ended_by=ended_by,
+        mode_times=mode_times,
+        mode_switches=switches,
+        slider_travel=float(x_s_max),
+        crawler_travel=float(theta_c),
+        contacts=contacts,
+        contact_forces=forces,
+        closing_time=float(closing_time),
+        steps=k,
+        seed=seed,
+        dt=dt,
+        iterations=P.iterations,
+        versions=package_versions(),
+        design=design.to_dict(),
+        object=obj.to_dict(),
+        protocol=P.to_dict(),
+        traces=traces,
     )
 
 
-def _check(ox: float, oy: float, vx: float, vy: float, max_v: float, qM1: float, qI1: float, qM2: float,
-           qI2: float, th: float, stop_tol: float, pivots: list, max_gap: float, world: World,
-           max_pen: float, *dq: float) -> str:
+def _check(
+    ox: float,
+    oy: float,
+    vx: float,
+    vy: float,
+    max_v: float,
+    qM1: float,
+    qI1: float,
+    qM2: float,
+    qI2: float,
+    th: float,
+    stop_tol: float,
+    pivots: list,
+    max_gap: float,
+    world: World,
+    max_pen: float,
+    *dq: float,
+) -> str:
     """Why the state is unphysical, or "" (Pymunk units)."""
     vals = (ox, oy, vx, vy, qM1, qI1, qM2, qI2, *dq)
     if not all(math.isfinite(v) for v in vals):

@@ -36,8 +36,9 @@ def summarize(study: str, storage: str, out_dir: Path, plot_dir: Path | None = N
     if rec.best is not None:
         first_best = rec.best["number"]
     d["best_reached_at_trial"] = first_best
-    d["wall_time_s"] = {"sum_of_trial_wall_times": sum(r["wall_time_s"] for r in rec.rows
-                                                       if math.isfinite(r["wall_time_s"]))}
+    d["wall_time_s"] = {
+        "sum_of_trial_wall_times": sum(r["wall_time_s"] for r in rec.rows if math.isfinite(r["wall_time_s"]))
+    }
     starts = sorted(r["datetime_start"] for r in rec.rows if r["datetime_start"])
     d["first_trial_start"], d["last_trial_start"] = (starts[0], starts[-1]) if starts else (None, None)
     if plot_dir is not None:
@@ -47,49 +48,70 @@ def summarize(study: str, storage: str, out_dir: Path, plot_dir: Path | None = N
     jp.write_text(json.dumps(d, indent=2) + "\n")
 
     cfg = d["config"]
-    lines = [f"# Study `{study}`", "",
-             f"Trials: {d['n_trials']} ({d['n_complete']} complete, {d['n_pruned']} pruned "
-             f"{d['pruned_reasons']}, {d['n_failed']} failed, {d['n_running']} running). "
-             f"Objective: {cfg.get('objective')}, objects {cfg.get('objects') or 'paper seven'}, "
-             f"{cfg.get('trials_per_object')} trials per object, sampler {cfg.get('sampler')}, "
-             f"seed {cfg.get('seed')}. Trials started {d['first_trial_start']} .. {d['last_trial_start']}.",
-             ""]
+    lines = [
+        f"# Study `{study}`",
+        "",
+        f"Trials: {d['n_trials']} ({d['n_complete']} complete, {d['n_pruned']} pruned "
+        f"{d['pruned_reasons']}, {d['n_failed']} failed, {d['n_running']} running). "
+        f"Objective: {cfg.get('objective')}, objects {cfg.get('objects') or 'paper seven'}, "
+        f"{cfg.get('trials_per_object')} trials per object, sampler {cfg.get('sampler')}, "
+        f"seed {cfg.get('seed')}. Trials started {d['first_trial_start']} .. {d['last_trial_start']}.",
+        "",
+    ]
     if best is not None:
         pc = d["paper_comparison"]
-        lines += [f"Best score {_f(d['best_value'], '.4g')} at trial {d['best_trial']} "
-                  "(paper: best at trial 976 of 2000; scores are not comparable across simulators).", "",
-                  "| parameter | this study | paper (Table I) | lower | upper | unit |",
-                  "|---|---|---|---|---|---|"]
+        lines += [
+            f"Best score {_f(d['best_value'], '.4g')} at trial {d['best_trial']} "
+            "(paper: best at trial 976 of 2000; scores are not comparable across simulators).",
+            "",
+            "| parameter | this study | paper (Table I) | lower | upper | unit |",
+            "|---|---|---|---|---|---|",
+        ]
         for r in pc["table"]:
-            lines.append(f"| {r['parameter']} | {_f(r['design'])} | {_f(r['paper'])} | "
-                         f"{_f(r['lower'])} | {_f(r['upper'])} | {r['unit']} |")
+            lines.append(
+                f"| {r['parameter']} | {_f(r['design'])} | {_f(r['paper'])} | "
+                f"{_f(r['lower'])} | {_f(r['upper'])} | {r['unit']} |"
+            )
         f = pc["findings"]
         arm = f["effective_IP_arm_mm"]
         lo_arm, hi_arm = arm["range_in_box_theta_0"]
         heights = d["best_objects_mean_lift_height_m"] or {}
-        lines += ["", "Paper's findings, checked on this study's best design "
-                  f"({f['tolerance']}):", "",
-                  f"- R_M at its upper bound: {f['R_M_at_upper_bound']['design']} (paper: yes)",
-                  f"- l_M at its upper bound: {f['l_M_at_upper_bound']['design']} (paper: yes)",
-                  f"- R_I at its lower bound: {f['R_I_at_lower_bound']['design']} (paper: yes)",
-                  f"- effective IP moment arm R_I*sqrt(1+sin theta_I) - r_I: "
-                  f"{_f(arm['design']['theta_0'])} mm at theta_I = 0, {_f(arm['design']['theta_90deg'])} mm "
-                  f"at 90 deg (paper: {_f(arm['paper']['theta_0'])} and "
-                  f"{_f(arm['paper']['theta_90deg'])} mm; "
-                  f"possible range at theta_I = 0: {lo_arm:.0f}..{hi_arm:.0f} mm)",
-                  "", "Per-object mean lift height of the best design (m): "
-                  + ", ".join(f"{k} {_f(v)}" for k, v in heights.items()),
-                  ""]
+        lines += [
+            "",
+            f"Paper's findings, checked on this study's best design ({f['tolerance']}):",
+            "",
+            f"- R_M at its upper bound: {f['R_M_at_upper_bound']['design']} (paper: yes)",
+            f"- l_M at its upper bound: {f['l_M_at_upper_bound']['design']} (paper: yes)",
+            f"- R_I at its lower bound: {f['R_I_at_lower_bound']['design']} (paper: yes)",
+            f"- effective IP moment arm R_I*sqrt(1+sin theta_I) - r_I: "
+            f"{_f(arm['design']['theta_0'])} mm at theta_I = 0, {_f(arm['design']['theta_90deg'])} mm "
+            f"at 90 deg (paper: {_f(arm['paper']['theta_0'])} and "
+            f"{_f(arm['paper']['theta_90deg'])} mm; "
+            f"possible range at theta_I = 0: {lo_arm:.0f}..{hi_arm:.0f} mm)",
+            "",
+            "Per-object mean lift height of the best design (m): "
+            + ", ".join(f"{k} {_f(v)}" for k, v in heights.items()),
+            "",
+        ]
     if d["importances"]:
-        lines += [f"Importances ({d['importance_method']}): "
-                  + ", ".join(f"{k} {v:.3f}" for k, v in d["importances"].items()), ""]
+        lines += [
+            f"Importances ({d['importance_method']}): "
+            + ", ".join(f"{k} {v:.3f}" for k, v in d["importances"].items()),
+            "",
+        ]
     if d["effects"]:
-        lines += ["Effects on the score over the complete trials (Spearman rho, 95% bootstrap interval; "
-                  "TPE samples good regions more, so these describe the sampled region):", "",
-                  "| feature | rho | interval | meaning |", "|---|---|---|---|"]
+        lines += [
+            "Effects on the score over the complete trials (Spearman rho, 95% bootstrap interval; "
+            "TPE samples good regions more, so these describe the sampled region):",
+            "",
+            "| feature | rho | interval | meaning |",
+            "|---|---|---|---|",
+        ]
         for e in d["effects"]:
-            lines.append(f"| {e['feature']} | {_f(e['rho'], '+.2f')} | [{_f(e['ci_low'], '+.2f')}, "
-                         f"{_f(e['ci_high'], '+.2f')}] | {e['description']} |")
+            lines.append(
+                f"| {e['feature']} | {_f(e['rho'], '+.2f')} | [{_f(e['ci_low'], '+.2f')}, "
+                f"{_f(e['ci_high'], '+.2f')}] | {e['description']} |"
+            )
     mp = out_dir / f"{study}_summary.md"
     mp.write_text("\n".join(lines) + "\n")
     return jp, mp

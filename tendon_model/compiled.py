@@ -141,9 +141,11 @@ def _key(name: str, variant: Variant) -> tuple[str, Variant]:
 def _numpy_function(name: str, variant: Variant) -> Callable[..., list[Any]]:
     args, outs = _exprs(name, variant)
     f = sp.lambdify(args, list(outs), modules="numpy", cse=True)
-    f.__doc__ = (f"Compiled '{name}' (variant {tuple(variant)}). Arguments, in order: "
-                 f"{', '.join(map(str, args))}. Returns a list of {len(outs)} values: "
-                 f"{', '.join(FUNCTION_SIGNATURES.get(name, ((), ('d(joint)/d(param), param-major',)))[1])}.")
+    f.__doc__ = (
+        f"Compiled '{name}' (variant {tuple(variant)}). Arguments, in order: "
+        f"{', '.join(map(str, args))}. Returns a list of {len(outs)} values: "
+        f"{', '.join(FUNCTION_SIGNATURES.get(name, ((), ('d(joint)/d(param), param-major',)))[1])}."
+    )
     return f
 
 
@@ -561,7 +563,8 @@ def scalar_model(design: GripperDesign) -> ScalarModel:
         raise CrawlergripError(f"scalar_model needs one GripperDesign, got {type(design).__name__}")
     values = {str(s): float(getattr(design, n)) for n, s in zip(PARAM_NAMES, PARAMS, strict=True)}
     variant = variant_of(design)
-    act, pas, x_t, slider = (_bind(_math_template(n, variant), values)
-                             for n in ("actuation", "passive", "x_t", "slider"))
+    act, pas, x_t, slider = (
+        _bind(_math_template(n, variant), values) for n in ("actuation", "passive", "x_t", "slider")
+    )
     x_ofs = float(sym.x_offset().xreplace({s: values[str(s)] for s in PARAMS}))
     return ScalarModel(design, x_ofs, design.r_M, act, pas, x_t, slider)

@@ -168,9 +168,7 @@ class GripperDesign:
 
         Keyword overrides (SI) replace fields, e.g. ``x_max=0.015``.
         """
-        base = dict(
-            l_D=0.074, l_P=0.092, l_M=0.080, r_I=0.007, R_I=0.008, R_M=0.020, k_s=3100.0, T_pt=24.0
-        )
+        base = dict(l_D=0.074, l_P=0.092, l_M=0.080, r_I=0.007, R_I=0.008, R_M=0.020, k_s=3100.0, T_pt=24.0)
         return cls.from_dict({**base, **overrides})
 
     @classmethod
@@ -240,23 +238,43 @@ class GripperDesign:
 def _physical_rules(p: Mapping[str, Any]) -> Iterator[tuple[str, Any, Any, str]]:
     """Yield (field, value array, ok mask, bound text) for every physical rule."""
     pos = lambda name: (name, p[name], p[name] > 0, f"{name} > 0")  # noqa: E731
-    for name in ("l_D", "l_P", "l_M", "r_I", "R_I", "R_M", "k_s", "delta", "T_max", "x_max",
-                 "link_thickness", "tip_radius", "K"):
+    for name in (
+        "l_D",
+        "l_P",
+        "l_M",
+        "r_I",
+        "R_I",
+        "R_M",
+        "k_s",
+        "delta",
+        "T_max",
+        "x_max",
+        "link_thickness",
+        "tip_radius",
+        "K",
+    ):
         yield pos(name)
     for name in ("T_pt", "k_e", "theta_e_ofs", "K_stop", "K_damp"):
         yield name, p[name], p[name] >= 0, f"{name} >= 0"
     for name in ("l_D", "l_P", "l_M"):
         yield name, p[name], p[name] <= 1.0, f"{name} <= 1 m (a hand, not a crane)"
-    yield ("theta_ofs", p["theta_ofs"], (p["theta_ofs"] > 0) & (p["theta_ofs"] < np.pi),
-           "0 < theta_ofs < pi rad")
+    yield (
+        "theta_ofs",
+        p["theta_ofs"],
+        (p["theta_ofs"] > 0) & (p["theta_ofs"] < np.pi),
+        "0 < theta_ofs < pi rad",
+    )
     # The paper's own optimum sits at R_I - r_I = delta and r_M = R_M - delta by
     # definition, so the margin is inclusive (a small tolerance absorbs rounding).
     tol = 1e-12
-    yield ("r_I", p["r_I"], p["r_I"] <= p["R_I"] - p["delta"] + tol,
-           "r_I <= R_I - delta (pulley must clear the direct run)")
+    yield (
+        "r_I",
+        p["r_I"],
+        p["r_I"] <= p["R_I"] - p["delta"] + tol,
+        "r_I <= R_I - delta (pulley must clear the direct run)",
+    )
     yield ("R_M", p["R_M"], p["R_M"] - p["delta"] > 0, "R_M > delta (so r_M = R_M - delta > 0)")
-    yield ("tip_radius", p["tip_radius"], p["tip_radius"] <= p["l_D"] / 2,
-           "tip_radius <= l_D / 2")
+    yield ("tip_radius", p["tip_radius"], p["tip_radius"] <= p["l_D"] / 2, "tip_radius <= l_D / 2")
 
 
 def _validate(p: Mapping[str, Any], index: np.ndarray | None) -> None:
@@ -278,7 +296,7 @@ def _with_numbers(bound: str, p: Mapping[str, Any], bad: np.ndarray) -> str:
         R = np.asarray(p["R_I"], dtype=float)
         d = np.asarray(p["delta"], dtype=float)
         i = np.flatnonzero(np.atleast_1d(bad))[0] if np.ndim(bad) else None
-        lim = (np.atleast_1d(R - d)[i] if i is not None else float(R - d))
+        lim = np.atleast_1d(R - d)[i] if i is not None else float(R - d)
         return f"{bound} = {float(lim):.6g} m"
     return bound
 
@@ -603,9 +621,7 @@ class DesignBatch:
     def __getitem__(self, i: int) -> GripperDesign:
         if not -self._n <= i < self._n:
             raise IndexError(f"design index {i} out of range for a batch of {self._n}")
-        return GripperDesign(
-            **{k: (v if k in _BOOL_FIELDS else float(v[i])) for k, v in self._data.items()}
-        )
+        return GripperDesign(**{k: (v if k in _BOOL_FIELDS else float(v[i])) for k, v in self._data.items()})
 
     def __iter__(self) -> Iterator[GripperDesign]:
         return (self[i] for i in range(self._n))

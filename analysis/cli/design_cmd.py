@@ -145,9 +145,7 @@ def _check(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``design`` subcommand and its ``show`` and ``check`` actions."""
-    p = subparsers.add_parser(
-        "design", help="show or check a gripper design", description=describe(__doc__)
-    )
+    p = subparsers.add_parser("design", help="show or check a gripper design", description=describe(__doc__))
     sub = p.add_subparsers(dest="design_command", metavar="ACTION")
     sub.required = True
     show = sub.add_parser("show", help="print a design, its design-space status and derived quantities")

@@ -22,36 +22,64 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``optimize`` subcommand."""
-    p = sub.add_parser("optimize", help="optimize designs with Optuna (one study, many workers/machines)",
-                       description=describe(__doc__))
+    p = sub.add_parser(
+        "optimize",
+        help="optimize designs with Optuna (one study, many workers/machines)",
+        description=describe(__doc__),
+    )
     p.add_argument("--study", required=True, help="study name (joined if it exists)")
-    p.add_argument("--storage", default=None,
-                   help="sqlite:///FILE.db (default sqlite:///STUDY.db), journal:PATH, "
-                        "postgresql://..., :memory:")
+    p.add_argument(
+        "--storage",
+        default=None,
+        help="sqlite:///FILE.db (default sqlite:///STUDY.db), journal:PATH, postgresql://..., :memory:",
+    )
     p.add_argument("--trials", type=int, required=True, help="total budgeted trials in the study (>= 1)")
     p.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
     p.add_argument("--sampler", default="tpe", help="tpe (default), cmaes or random")
-    p.add_argument("--seed", type=int, default=0,
-                   help="sampler seed and scoring seed of a new study (default 0)")
-    p.add_argument("--objects", default=None,
-                   help="comma-separated object specs (box:WxT, cyl:D in mm); default the paper's seven")
+    p.add_argument(
+        "--seed", type=int, default=0, help="sampler seed and scoring seed of a new study (default 0)"
+    )
+    p.add_argument(
+        "--objects",
+        default=None,
+        help="comma-separated object specs (box:WxT, cyl:D in mm); default the paper's seven",
+    )
     p.add_argument("--trials-per-object", type=int, default=4, help="simulated trials per object (default 4)")
-    p.add_argument("--warm-start", default=None,
-                   help="enqueue designs first: a screening table (.csv/.parquet), a design file, "
-                        "or a JSON list of designs (mm)")
+    p.add_argument(
+        "--warm-start",
+        default=None,
+        help="enqueue designs first: a screening table (.csv/.parquet), a design file, "
+        "or a JSON list of designs (mm)",
+    )
     p.add_argument("--warm-start-k", type=int, default=10, help="best designs taken from a screening table")
     p.add_argument("--enqueue-paper", action="store_true", help="enqueue the paper's optimum (Table I)")
-    p.add_argument("--no-prune", action="store_true",
-                   help="simulate designs that fail the quasi-static rules")
+    p.add_argument(
+        "--no-prune", action="store_true", help="simulate designs that fail the quasi-static rules"
+    )
     p.add_argument("--timeout", type=float, default=None, help="stop starting trials after S seconds")
-    p.add_argument("--objective", default="simulation",
-                   help="simulation (default) or analytic (a cheap stand-in to check a storage/worker setup)")
-    p.add_argument("--analytic-delay", type=float, default=0.0,
-                   help="seconds each analytic evaluation sleeps (to mimic a simulation)")
-    p.add_argument("--heartbeat", type=int, default=30,
-                   help="heartbeat interval of database storages, s (0: off; default 30)")
-    p.add_argument("--stale-after", type=float, default=None,
-                   help="on start, fail RUNNING trials older than this many seconds (journal, other hosts)")
+    p.add_argument(
+        "--objective",
+        default="simulation",
+        help="simulation (default) or analytic (a cheap stand-in to check a storage/worker setup)",
+    )
+    p.add_argument(
+        "--analytic-delay",
+        type=float,
+        default=0.0,
+        help="seconds each analytic evaluation sleeps (to mimic a simulation)",
+    )
+    p.add_argument(
+        "--heartbeat",
+        type=int,
+        default=30,
+        help="heartbeat interval of database storages, s (0: off; default 30)",
+    )
+    p.add_argument(
+        "--stale-after",
+        type=float,
+        default=None,
+        help="on start, fail RUNNING trials older than this many seconds (journal, other hosts)",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -65,8 +93,12 @@ def run(args: argparse.Namespace) -> int:
     if objects is not None and not objects:
         raise DesignError("--objects", args.objects, "must name at least one object")
     if args.objective == "analytic":
-        objective = AnalyticObjective(delay_s=max(0.0, args.analytic_delay), trials=args.trials_per_object,
-                                      seed=args.seed, objects=tuple(objects) if objects else None)
+        objective = AnalyticObjective(
+            delay_s=max(0.0, args.analytic_delay),
+            trials=args.trials_per_object,
+            seed=args.seed,
+            objects=tuple(objects) if objects else None,
+        )
         objective_name = "analytic"
     elif args.objective == "simulation":
         objective, objective_name = None, "simulation"
@@ -76,21 +108,35 @@ def run(args: argparse.Namespace) -> int:
     if objective is not None:
         kw["objective"] = objective
     s = optimize(
-        args.study, storage=args.storage, n_trials=args.trials, workers=args.workers, sampler=args.sampler,
-        seed=args.seed, objects=objects, trials_per_object=args.trials_per_object,
-        warm_start=args.warm_start, warm_start_k=args.warm_start_k, enqueue_paper=args.enqueue_paper,
-        prune_infeasible=not args.no_prune, timeout=args.timeout,
-        heartbeat_interval=args.heartbeat if args.heartbeat > 0 else None, stale_after=args.stale_after,
+        args.study,
+        storage=args.storage,
+        n_trials=args.trials,
+        workers=args.workers,
+        sampler=args.sampler,
+        seed=args.seed,
+        objects=objects,
+        trials_per_object=args.trials_per_object,
+        warm_start=args.warm_start,
+        warm_start_k=args.warm_start_k,
+        enqueue_paper=args.enqueue_paper,
+        prune_infeasible=not args.no_prune,
+        timeout=args.timeout,
+        heartbeat_interval=args.heartbeat if args.heartbeat > 0 else None,
+        stale_after=args.stale_after,
         **kw,
     )
     if args.json:
         print(json.dumps(s.to_dict(), indent=2))
         return 0
-    print(f"study {s.study_name} ({s.storage}), objective {objective_name}, sampler {s.sampler}, "
-          f"{s.workers} worker(s), {s.wall_time_s:.1f} s")
-    print(f"trials: {s.n_complete} complete, {s.n_pruned} pruned, {s.n_failed} failed, "
-          f"{s.n_running} running (budget {s.n_trials}); enqueued now {s.n_enqueued}; "
-          f"lost trials failed on start {s.n_stale_failed}")
+    print(
+        f"study {s.study_name} ({s.storage}), objective {objective_name}, sampler {s.sampler}, "
+        f"{s.workers} worker(s), {s.wall_time_s:.1f} s"
+    )
+    print(
+        f"trials: {s.n_complete} complete, {s.n_pruned} pruned, {s.n_failed} failed, "
+        f"{s.n_running} running (budget {s.n_trials}); enqueued now {s.n_enqueued}; "
+        f"lost trials failed on start {s.n_stale_failed}"
+    )
     if s.best_value is not None:
         p = s.best_params_mm
         print(f"best: trial {s.best_trial}, score {s.best_value:.4g}")

@@ -20,14 +20,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "an optimization study."
         ),
     )
-    p.add_argument("--design", required=True, metavar="paper|best|FILE",
-                   help="a named design ('paper'), 'best' (the best design of --study) or a design file "
-                        "(.toml/.json, mm convention)")
+    p.add_argument(
+        "--design",
+        required=True,
+        metavar="paper|best|FILE",
+        help="a named design ('paper'), 'best' (the best design of --study) or a design file "
+        "(.toml/.json, mm convention)",
+    )
     p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory")
     p.add_argument("--study", metavar="NAME", help="Optuna study to include (needs --storage)")
     p.add_argument("--storage", metavar="URL", help="Optuna storage URL, e.g. sqlite:///studies.db")
-    p.add_argument("--trials", type=int, default=4, metavar="M",
-                   help="simulated trials per object (default 4)")
+    p.add_argument(
+        "--trials", type=int, default=4, metavar="M", help="simulated trials per object (default 4)"
+    )
     p.add_argument("--seed", type=int, default=0, help="base seed of trials and samples (default 0)")
     p.add_argument("--workers", type=int, default=None, help="processes for the trials (default 2)")
     p.add_argument("--quick", action="store_true", help="small samples and one trial per object")
@@ -54,8 +59,17 @@ def run(args: argparse.Namespace) -> int:
     else:
         design = named_design(args.design)
         label = args.design if args.design == "paper" else Path(args.design).name
-    paths = build_report(design, args.out, study=args.study, storage=args.storage, trials=args.trials,
-                         seed=args.seed, quick=args.quick, label=label, workers=args.workers)
+    paths = build_report(
+        design,
+        args.out,
+        study=args.study,
+        storage=args.storage,
+        trials=args.trials,
+        seed=args.seed,
+        quick=args.quick,
+        label=label,
+        workers=args.workers,
+    )
     print(f"wrote {paths.html}")
     print(f"wrote {paths.pdf}")
     print(f"built in {paths.seconds:.1f} s")

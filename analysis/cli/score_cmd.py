@@ -19,11 +19,15 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``score`` subcommand."""
-    p = sub.add_parser("score", help="simulate grasp trials and score a design (eq. 11)",
-                       description=describe(__doc__))
+    p = sub.add_parser(
+        "score", help="simulate grasp trials and score a design (eq. 11)", description=describe(__doc__)
+    )
     p.add_argument("--design", default="paper", help="'paper' or a design file (.toml/.json); default paper")
-    p.add_argument("--objects", default=None,
-                   help="comma-separated object specs (box:WxT, cyl:D in mm); default the paper's seven")
+    p.add_argument(
+        "--objects",
+        default=None,
+        help="comma-separated object specs (box:WxT, cyl:D in mm); default the paper's seven",
+    )
     p.add_argument("--trials", type=int, default=4, help="trials per object (default 4)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
@@ -48,15 +52,23 @@ def run(args: argparse.Namespace) -> int:
     if objects is not None and not objects:
         raise DesignError("--objects", args.objects, "must name at least one object")
     workers = default_workers() if args.workers is None else args.workers
-    s = score_design(design, objects=objects, trials=args.trials, seed=args.seed, workers=workers,
-                     progress=not args.no_progress)
+    s = score_design(
+        design,
+        objects=objects,
+        trials=args.trials,
+        seed=args.seed,
+        workers=workers,
+        progress=not args.no_progress,
+    )
     if args.out:
         s.to_json(args.out)
     if args.json:
         print(s.to_json())
         return 0
-    print(f"design: {args.design}   trials per object: {s.trials}   seed: {s.seed}   "
-          f"wall time: {s.wall_time:.2f} s")
+    print(
+        f"design: {args.design}   trials per object: {s.trials}   seed: {s.seed}   "
+        f"wall time: {s.wall_time:.2f} s"
+    )
     w = max(len(o.object) for o in s.objects)
     print(f"{'object':<{w}}  {'mean h (mm)':>11}  outcomes")
     for o in s.objects:
@@ -64,8 +76,10 @@ def run(args: argparse.Namespace) -> int:
         hs = f"{1e3 * h:11.1f}" if math.isfinite(h) else f"{'invalid':>11}"
         print(f"{o.object:<{w}}  {hs}  {', '.join(o.outcomes)}")
     if s.valid:
-        print(f"score (eq. 11, prod(1 + h)): {s.score:.4f}   mean: {1e3 * s.mean:.1f} mm   "
-              f"minimum: {1e3 * s.minimum:.1f} mm")
+        print(
+            f"score (eq. 11, prod(1 + h)): {s.score:.4f}   mean: {1e3 * s.mean:.1f} mm   "
+            f"minimum: {1e3 * s.minimum:.1f} mm"
+        )
         return 0
     v = s.score_valid_trials
     print(f"{s.n_invalid} invalid trial(s): score undefined. From valid trials only: score {v['score']:.4f}")

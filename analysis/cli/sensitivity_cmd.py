@@ -21,14 +21,22 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sensitivity`` subcommand."""
-    p = sub.add_parser("sensitivity", help="Sobol, Morris or local sensitivity of metrics or score",
-                       description=describe(__doc__))
+    p = sub.add_parser(
+        "sensitivity",
+        help="Sobol, Morris or local sensitivity of metrics or score",
+        description=describe(__doc__),
+    )
     p.add_argument("--method", default="sobol", help="sobol (default), morris or local")
-    p.add_argument("--metric", action="append", default=None,
-                   help="statics metric to analyse (repeatable; default all)")
+    p.add_argument(
+        "--metric", action="append", default=None, help="statics metric to analyse (repeatable; default all)"
+    )
     p.add_argument("--target", default="metrics", help="metrics (default) or score (Morris only)")
-    p.add_argument("--samples", type=int, default=None,
-                   help="Sobol base size N (default 512) or Morris trajectories (default 20; score: 4)")
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        help="Sobol base size N (default 512) or Morris trajectories (default 20; score: 4)",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
     p.add_argument("--design", default="paper", help="design of the local method: paper or FILE")
     p.add_argument("--trials", type=int, default=2, help="score target: trials per object (default 2)")
@@ -62,8 +70,14 @@ def run(args: argparse.Namespace) -> int:
     if args.target == "score":
         if args.method != "morris":
             raise UnknownKeyError("method for the score target", args.method, ["morris"])
-        res = S.score_morris(trajectories=args.samples or 4, seed=args.seed, trials=args.trials,
-                             workers=args.workers, out=args.out, progress=not args.no_progress)
+        res = S.score_morris(
+            trajectories=args.samples or 4,
+            seed=args.seed,
+            trials=args.trials,
+            workers=args.workers,
+            out=args.out,
+            progress=not args.no_progress,
+        )
     elif args.method == "sobol":
         res = S.sobol_indices(S.MetricFunction(metrics), n=args.samples or 512, seed=args.seed)
     elif args.method == "morris":
@@ -88,8 +102,9 @@ def _print_table(res, method: str) -> None:
     import pandas as pd
 
     df = res.to_dataframe()
-    with pd.option_context("display.width", 160, "display.max_rows", 400, "display.float_format",
-                           "{:.3g}".format):
+    with pd.option_context(
+        "display.width", 160, "display.max_rows", 400, "display.float_format", "{:.3g}".format
+    ):
         if method == "local":
             notes = res.notes
             print("elasticities d ln(metric) / d ln(parameter):")

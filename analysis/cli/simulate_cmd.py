@@ -25,11 +25,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "simulate",
         help="simulate one grasp trial (Pymunk)",
         description="Simulate one whole grasp trial: close with the tension ramp, hold, lift under "
-                    "disturbance. Lengths in the output are in mm unless --json (SI).",
+        "disturbance. Lengths in the output are in mm unless --json (SI).",
     )
     p.add_argument("--design", default="paper", help="'paper' or a design file (.toml/.json); default paper")
-    p.add_argument("--object", dest="obj", default="box:50x10",
-                   help="object spec: box:WxT, cyl:D or poly:x1,y1;x2,y2;... (mm); default box:50x10")
+    p.add_argument(
+        "--object",
+        dest="obj",
+        default="box:50x10",
+        help="object spec: box:WxT, cyl:D or poly:x1,y1;x2,y2;... (mm); default box:50x10",
+    )
     p.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the result as JSON (SI units)")
     p.add_argument("--out", metavar="FILE", help="also write the JSON result (SI units) to this file")
@@ -58,8 +62,10 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(result.summary())
         mt = ", ".join(f"{k} at {v:.3f} s" for k, v in sorted(result.mode_times.items())) or "none"
-        print(f"mode switches: {mt}; {result.steps} steps of {result.dt * 1e3:g} ms in "
-              f"{result.wall_time * 1e3:.0f} ms wall")
+        print(
+            f"mode switches: {mt}; {result.steps} steps of {result.dt * 1e3:g} ms in "
+            f"{result.wall_time * 1e3:.0f} ms wall"
+        )
     if args.filmstrip:
         path = result.filmstrip(args.filmstrip)
         print(f"filmstrip written to {path}", file=sys.stderr)
@@ -94,13 +100,19 @@ def check_outputs(args: argparse.Namespace) -> None:
         kinds = FigureCanvasBase.get_supported_filetypes()
         suffix = Path(args.filmstrip).suffix
         if suffix[1:] not in kinds:
-            raise CrawlergripError(f"--filmstrip {args.filmstrip}: unknown image format "
-                                   f"{suffix or '(no suffix)'!r}; use .png, .pdf or .svg")
+            raise CrawlergripError(
+                f"--filmstrip {args.filmstrip}: unknown image format "
+                f"{suffix or '(no suffix)'!r}; use .png, .pdf or .svg"
+            )
     if args.gif:
         suffix = Path(args.gif).suffix
         if suffix not in GIF_SUFFIXES:
-            raise CrawlergripError(f"--gif {args.gif}: the animation is written as .gif or .mp4, not "
-                                   f"{suffix or 'a file without suffix'!r}")
+            raise CrawlergripError(
+                f"--gif {args.gif}: the animation is written as .gif or .mp4, not "
+                f"{suffix or 'a file without suffix'!r}"
+            )
         if suffix == ".mp4" and shutil.which("ffmpeg") is None:
-            raise CrawlergripError(f"--gif {args.gif}: MP4 needs ffmpeg, which is not on the PATH; "
-                                   "install ffmpeg or ask for a .gif")
+            raise CrawlergripError(
+                f"--gif {args.gif}: MP4 needs ffmpeg, which is not on the PATH; "
+                "install ffmpeg or ask for a .gif"
+            )

@@ -82,15 +82,20 @@ def statics_report(design: GripperDesign, tension: float | None = None) -> dict[
             raise CrawlergripError(f"--tension must be a finite tension > 0 N, got {tension}")
         cap = TENSION_FACTOR_MAX * design.T_max
         if tension > cap:
-            raise CrawlergripError(f"--tension {tension:g} N is above the bound {cap:g} N "
-                                   f"({TENSION_FACTOR_MAX:g} x the design's T_max = {design.T_max:g} N)")
+            raise CrawlergripError(
+                f"--tension {tension:g} N is above the bound {cap:g} N "
+                f"({TENSION_FACTOR_MAX:g} x the design's T_max = {design.T_max:g} N)"
+            )
         design = design.replace(T_max=float(tension))
     m = design_metrics(design).row(0)
-    metrics = {k: {"value": _jsonable(v), "unit": METRICS[k][0], "description": METRICS[k][1]}
-               for k, v in m.items()}
+    metrics = {
+        k: {"value": _jsonable(v), "unit": METRICS[k][0], "description": METRICS[k][1]} for k, v in m.items()
+    }
     pg = parallel_grasp(design, np.array(METRIC_WIDTHS), design.T_max)
-    table = [{"width_mm": w * 1e3, "force_N": float(f), "stopper_holds": bool(h)}
-             for w, f, h in zip(METRIC_WIDTHS, pg.force, pg.stopper_holds, strict=True)]
+    table = [
+        {"width_mm": w * 1e3, "force_N": float(f), "stopper_holds": bool(h)}
+        for w, f, h in zip(METRIC_WIDTHS, pg.force, pg.stopper_holds, strict=True)
+    ]
     return {"T_max_N": design.T_max, "metrics": metrics, "parallel_grasp": table}
 
 
@@ -165,16 +170,20 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rep, indent=2))
         return 0
-    print(f"quasi-static metrics of design {args.design!r} at T_max = {rep['T_max_N']:g} N "
-          "(free crawler unless stated)")
+    print(
+        f"quasi-static metrics of design {args.design!r} at T_max = {rep['T_max_N']:g} N "
+        "(free crawler unless stated)"
+    )
     for name, d in rep["metrics"].items():
         v = d["value"]
         val, unit = _display(name, float(v) if isinstance(v, str) else v)
         print(f"  {name:<26} {val:>10} {unit:<3} {METRICS[name][1]}")
     print(f"parallel grasp at {rep['T_max_N']:g} N (contact at mid-DP):")
     for row in rep["parallel_grasp"]:
-        print(f"  width {row['width_mm']:6.1f} mm   force {row['force_N']:7.2f} N   "
-              f"stopper holds: {'yes' if row['stopper_holds'] else 'no'}")
+        print(
+            f"  width {row['width_mm']:6.1f} mm   force {row['force_N']:7.2f} N   "
+            f"stopper holds: {'yes' if row['stopper_holds'] else 'no'}"
+        )
     if args.plot:
         print(f"plot written to {args.plot}")
     return 0
@@ -182,13 +191,24 @@ def _run(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``statics`` subcommand."""
-    p = subparsers.add_parser("statics", help="quasi-static metrics of a design (grasp force, modes, ...)",
-                              description=describe(__doc__))
+    p = subparsers.add_parser(
+        "statics",
+        help="quasi-static metrics of a design (grasp force, modes, ...)",
+        description=describe(__doc__),
+    )
     p.add_argument("--design", default="paper", help="'paper' or a .toml/.json design file (default: paper)")
-    p.add_argument("--tension", type=float, default=None,
-                   help="maximum motor tension T_max in N, in (0, 10 x the design's T_max] "
-                        "(default: the design's, 100 N)")
+    p.add_argument(
+        "--tension",
+        type=float,
+        default=None,
+        help="maximum motor tension T_max in N, in (0, 10 x the design's T_max] "
+        "(default: the design's, 100 N)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON (SI values) instead of a table")
-    p.add_argument("--plot", metavar="FILE", default=None,
-                   help="draw closing path, force-width curve and mode diagram to FILE (.png/.pdf/.svg)")
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        default=None,
+        help="draw closing path, force-width curve and mode diagram to FILE (.png/.pdf/.svg)",
+    )
     p.set_defaults(func=_run)

@@ -23,8 +23,11 @@ __all__ = ["register", "run_show"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``study`` subcommand with its ``show`` action."""
-    p = sub.add_parser("study", help="inspect Optuna studies (history, importances, parameter effects)",
-                       description=describe(__doc__))
+    p = sub.add_parser(
+        "study",
+        help="inspect Optuna studies (history, importances, parameter effects)",
+        description=describe(__doc__),
+    )
     actions = p.add_subparsers(dest="action", metavar="ACTION")
     actions.required = True
     s = actions.add_parser("show", help="counts, best design, importances and effects of a study")
@@ -51,8 +54,9 @@ def run_show(args: argparse.Namespace) -> int:
         raise UnknownKeyError("importance method", args.importance, IMPORTANCE_METHODS)
     if args.n_boot < 0:
         raise DesignError("--n-boot", args.n_boot, "must be >= 0")
-    rec = StudyRecord.load(args.study, args.storage, importance=args.importance, n_boot=args.n_boot,
-                           seed=args.seed)
+    rec = StudyRecord.load(
+        args.study, args.storage, importance=args.importance, n_boot=args.n_boot, seed=args.seed
+    )
     d = rec.to_dict()
     if args.plot:
         d["plots"] = [str(p) for p in rec.plot(args.plot)]
@@ -60,23 +64,32 @@ def run_show(args: argparse.Namespace) -> int:
         print(json.dumps(d, indent=2))
         return 0
     why = f" {d['pruned_reasons']}" if d["pruned_reasons"] else ""
-    print(f"study {rec.study_name}: {d['n_trials']} trials: {d['n_complete']} complete, "
-          f"{d['n_pruned']} pruned{why}, {d['n_failed']} failed, {d['n_running']} running, "
-          f"{d['n_waiting']} waiting")
+    print(
+        f"study {rec.study_name}: {d['n_trials']} trials: {d['n_complete']} complete, "
+        f"{d['n_pruned']} pruned{why}, {d['n_failed']} failed, {d['n_running']} running, "
+        f"{d['n_waiting']} waiting"
+    )
     if d["best_value"] is not None:
         print(f"best: trial {d['best_trial']}, score {_f(d['best_value'])}")
-        print("  " + "  ".join(f"{k}={_f(v)}" for k, v in d["best_params"].items())
-              + "   (mm; k_s N/mm; T_pt N)")
+        print(
+            "  "
+            + "  ".join(f"{k}={_f(v)}" for k, v in d["best_params"].items())
+            + "   (mm; k_s N/mm; T_pt N)"
+        )
     if d["importances"]:
-        print(f"importances ({d['importance_method']}): "
-              + ", ".join(f"{k} {v:.3f}" for k, v in d["importances"].items()))
+        print(
+            f"importances ({d['importance_method']}): "
+            + ", ".join(f"{k} {v:.3f}" for k, v in d["importances"].items())
+        )
     elif d["importance_note"]:
         print(f"importances: {d['importance_note']}")
     if d["effects"]:
         print("effects on the score (Spearman rho [95% bootstrap interval]):")
         for e in d["effects"]:
-            print(f"  {e['feature']:<8} {_f(e['rho'], '+.2f')} [{_f(e['ci_low'], '+.2f')}, "
-                  f"{_f(e['ci_high'], '+.2f')}]  {e['description']}")
+            print(
+                f"  {e['feature']:<8} {_f(e['rho'], '+.2f')} [{_f(e['ci_low'], '+.2f')}, "
+                f"{_f(e['ci_high'], '+.2f')}]  {e['description']}"
+            )
     for p in d.get("plots", []):
         print(f"wrote {p}")
     return 0

@@ -39,8 +39,16 @@ from .html import render_html
 from .pdf import write_pdf
 from .sections import SECTIONS, ReportContext, build_sections
 
-__all__ = ["build_report", "ReportPaths", "Report", "Section", "FigureItem", "Table", "SECTIONS",
-           "REPORT_STEM"]
+__all__ = [
+    "build_report",
+    "ReportPaths",
+    "Report",
+    "Section",
+    "FigureItem",
+    "Table",
+    "SECTIONS",
+    "REPORT_STEM",
+]
 
 #: File stem of the written report: ``<out_dir>/report.html`` and ``report.pdf``.
 REPORT_STEM = "report"
@@ -162,23 +170,34 @@ def build_report(
 
     executor = cf.ProcessPoolExecutor(n_workers) if n_workers > 1 else None
     try:
-        ctx = ReportContext(design=design, label=label, study=study, storage=storage, trials=n_trials,
-                            seed=seed, quick=quick, executor=executor)
+        ctx = ReportContext(
+            design=design,
+            label=label,
+            study=study,
+            storage=storage,
+            trials=n_trials,
+            seed=seed,
+            quick=quick,
+            executor=executor,
+        )
         sections = build_sections(ctx)
     finally:
         if executor is not None:
             executor.shutdown(wait=True, cancel_futures=True)
 
     v = _versions()
-    facts = [("generated", _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")),
-             ("design", label),
-             ("trials per object", str(n_trials)),
-             ("base seed", str(seed)),
-             ("mode", "quick" if quick else "full")]
+    facts = [
+        ("generated", _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")),
+        ("design", label),
+        ("trials per object", str(n_trials)),
+        ("base seed", str(seed)),
+        ("mode", "quick" if quick else "full"),
+    ]
     facts += sorted(ctx.facts.items())
     facts += [(f"{k}", val) for k, val in v.items() if f"{k} version" not in ctx.facts]
-    report = Report(title="crawlergrip design report", subtitle=f"Design '{label}'", facts=facts,
-                    sections=sections)
+    report = Report(
+        title="crawlergrip design report", subtitle=f"Design '{label}'", facts=facts, sections=sections
+    )
 
     html_path = out / f"{REPORT_STEM}.html"
     pdf_path = out / f"{REPORT_STEM}.pdf"
@@ -194,7 +213,9 @@ def build_report(
             if p.exists():
                 p.unlink()
     return ReportPaths(
-        html=html_path, pdf=pdf_path, seconds=time.perf_counter() - t0,
+        html=html_path,
+        pdf=pdf_path,
+        seconds=time.perf_counter() - t0,
         sections={s.key: s.status for s in sections},
         section_seconds={s.key: s.seconds for s in sections},
         notes={s.key: list(s.notes) for s in sections if s.notes},

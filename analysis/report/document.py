@@ -146,8 +146,14 @@ class Section:
         self.blocks.append(item)
         return item
 
-    def add_table(self, key: str, caption: str, columns: list[str], rows: list[list[str]],
-                  flags: list[str] | None = None) -> Table:
+    def add_table(
+        self,
+        key: str,
+        caption: str,
+        columns: list[str],
+        rows: list[list[str]],
+        flags: list[str] | None = None,
+    ) -> Table:
         """Append a table of formatted strings."""
         t = Table(key=key, caption=caption, columns=columns, rows=rows, flags=list(flags or []))
         self.tables.append(t)
@@ -230,8 +236,15 @@ def figure_to_png(fig: Any, dpi: int = FIGURE_DPI) -> bytes:
 
     buf = io.BytesIO()
     try:
-        fig.savefig(buf, format="png", dpi=dpi, facecolor="white", bbox_inches="tight", pad_inches=0.08,
-                    metadata={"Software": None})
+        fig.savefig(
+            buf,
+            format="png",
+            dpi=dpi,
+            facecolor="white",
+            bbox_inches="tight",
+            pad_inches=0.08,
+            metadata={"Software": None},
+        )
     finally:
         plt.close(fig)
     return buf.getvalue()

@@ -124,13 +124,23 @@ def shade_modes(ax: Any, T: np.ndarray, modes: Sequence[str], label: bool = True
             m = modes[start]
             ax.axvspan(edges[start], edges[i], color=MODE_COLORS.get(m, "#dddddd"), alpha=0.13, lw=0)
             if label:
-                ax.text(0.5 * (edges[start] + edges[i]), 0.98, f"({m})", transform=ax.get_xaxis_transform(),
-                        ha="center", va="top", fontsize=8, color=MODE_COLORS.get(m, "#777"), weight="bold")
+                ax.text(
+                    0.5 * (edges[start] + edges[i]),
+                    0.98,
+                    f"({m})",
+                    transform=ax.get_xaxis_transform(),
+                    ha="center",
+                    va="top",
+                    fontsize=8,
+                    color=MODE_COLORS.get(m, "#777"),
+                    weight="bold",
+                )
             start = i
 
 
-def moment_arms_figure(theta: np.ndarray, arms: Mapping[str, np.ndarray], paper_arms: Mapping[str, float]
-                       | None = None):
+def moment_arms_figure(
+    theta: np.ndarray, arms: Mapping[str, np.ndarray], paper_arms: Mapping[str, float] | None = None
+):
     """Moment arms of the tendon runs against joint flexion.
 
     Parameters
@@ -153,12 +163,18 @@ def moment_arms_figure(theta: np.ndarray, arms: Mapping[str, np.ndarray], paper_
                     continue
                 key = "s" if "slider" in label else ("2" if "finger 2" in label else "1")
                 ls, c = styles[key]
-                ax.plot(deg, 1e3 * np.asarray(a, dtype=float), ls=ls, color=c,
-                        label=label[len(joint):].strip(" :"))
+                ax.plot(
+                    deg,
+                    1e3 * np.asarray(a, dtype=float),
+                    ls=ls,
+                    color=c,
+                    label=label[len(joint) :].strip(" :"),
+                )
             for label, v in (paper_arms or {}).items():
                 if label.startswith(joint):
-                    ax.axhline(1e3 * v, color=COLORS["ref"], ls=":", lw=1.2,
-                               label=label[len(joint):].strip(" :"))
+                    ax.axhline(
+                        1e3 * v, color=COLORS["ref"], ls=":", lw=1.2, label=label[len(joint) :].strip(" :")
+                    )
             ax.set_title(f"{joint} joint")
             ax.set_xlabel(f"flexion theta_{joint[0]} (deg)")
             ax.set_ylabel("moment arm (mm)")
@@ -168,8 +184,15 @@ def moment_arms_figure(theta: np.ndarray, arms: Mapping[str, np.ndarray], paper_
     return fig
 
 
-def mode_curve_figure(T: np.ndarray, torques: Mapping[str, np.ndarray], x_s: np.ndarray, T_s: np.ndarray,
-                      modes: Sequence[str], switches: Sequence[float] = (), T_max: float | None = None):
+def mode_curve_figure(
+    T: np.ndarray,
+    torques: Mapping[str, np.ndarray],
+    x_s: np.ndarray,
+    T_s: np.ndarray,
+    modes: Sequence[str],
+    switches: Sequence[float] = (),
+    T_max: float | None = None,
+):
     """Joint torques, slider position and slider tension against motor tension, mode bands shaded.
 
     Parameters
@@ -198,8 +221,14 @@ def mode_curve_figure(T: np.ndarray, torques: Mapping[str, np.ndarray], x_s: np.
                 if joint not in label:
                     continue
                 two = "2" in label
-                ax.plot(T, 1e3 * np.asarray(tau, dtype=float), color=COLORS["finger2" if two else "finger1"],
-                        ls="--" if two else "-", lw=1.5 if two else 2.6, label=label)
+                ax.plot(
+                    T,
+                    1e3 * np.asarray(tau, dtype=float),
+                    color=COLORS["finger2" if two else "finger1"],
+                    ls="--" if two else "-",
+                    lw=1.5 if two else 2.6,
+                    label=label,
+                )
             ax.set_ylabel("actuation torque (N mm)")
             ax.set_title(f"{joint} joint torques")
             ax.legend(loc="lower right" if joint == "MP" else "best")
@@ -222,10 +251,16 @@ def mode_curve_figure(T: np.ndarray, torques: Mapping[str, np.ndarray], x_s: np.
     return fig
 
 
-def closing_path_figure(poses: Sequence[Mapping[str, np.ndarray]], tip_paths: Mapping[str, np.ndarray],
-                        T: np.ndarray, aperture: np.ndarray, height: np.ndarray,
-                        pose_labels: Sequence[str] = (), modes: Sequence[str] | None = None,
-                        palm_lift: np.ndarray | None = None):
+def closing_path_figure(
+    poses: Sequence[Mapping[str, np.ndarray]],
+    tip_paths: Mapping[str, np.ndarray],
+    T: np.ndarray,
+    aperture: np.ndarray,
+    height: np.ndarray,
+    pose_labels: Sequence[str] = (),
+    modes: Sequence[str] | None = None,
+    palm_lift: np.ndarray | None = None,
+):
     """The free closing path drawn on the finger geometry, with aperture and tip height against tension.
 
     Parameters
@@ -256,8 +291,16 @@ def closing_path_figure(poses: Sequence[Mapping[str, np.ndarray]], tip_paths: Ma
             lab = pose_labels[i] if i < len(pose_labels) else None
             for name, pts in pose.items():
                 pts = 1e3 * np.asarray(pts, dtype=float)
-                ax.plot(pts[:, 0], pts[:, 1], "-o", ms=3, color=COLORS[name], alpha=alpha, lw=2.2,
-                        label=lab if name == "finger1" else None)
+                ax.plot(
+                    pts[:, 0],
+                    pts[:, 1],
+                    "-o",
+                    ms=3,
+                    color=COLORS[name],
+                    alpha=alpha,
+                    lw=2.2,
+                    label=lab if name == "finger1" else None,
+                )
         for name, path in tip_paths.items():
             p = 1e3 * np.asarray(path, dtype=float)
             ax.plot(p[:, 0], p[:, 1], ":", color=COLORS[name], lw=1.3)
@@ -280,8 +323,9 @@ def closing_path_figure(poses: Sequence[Mapping[str, np.ndarray]], tip_paths: Ma
         else:
             a2.plot(T, 1e3 * h, color=COLORS["ink"])
         if palm_lift is not None:
-            a2.plot(T, 1e3 * np.asarray(palm_lift, dtype=float), color=COLORS["ref"], ls="--",
-                    label="palm lift")
+            a2.plot(
+                T, 1e3 * np.asarray(palm_lift, dtype=float), color=COLORS["ref"], ls="--", label="palm lift"
+            )
         a2.legend(loc="best")
         a2.set_ylabel("height (mm)")
         a2.set_title("fingertip height and palm lift")
@@ -293,8 +337,13 @@ def closing_path_figure(poses: Sequence[Mapping[str, np.ndarray]], tip_paths: Ma
     return fig
 
 
-def grasp_force_figure(width: np.ndarray, forces: Mapping[str, np.ndarray], holds: np.ndarray | None,
-                       T: float, reference: float = 20.0):
+def grasp_force_figure(
+    width: np.ndarray,
+    forces: Mapping[str, np.ndarray],
+    holds: np.ndarray | None,
+    T: float,
+    reference: float = 20.0,
+):
     """Parallel grasp force against object width at one tension, with the paper's reference band.
 
     Parameters
@@ -313,15 +362,32 @@ def grasp_force_figure(width: np.ndarray, forces: Mapping[str, np.ndarray], hold
     w = 1e3 * np.asarray(width, dtype=float)
     with house_style() as plt:
         fig, ax = plt.subplots(figsize=(7.0, 3.4))
-        ymax = max([reference * 1.6] + [float(np.nanmax(np.asarray(f, dtype=float))) * 1.15
-                                        for f in forces.values() if np.any(np.isfinite(f))])
+        ymax = max(
+            [reference * 1.6]
+            + [
+                float(np.nanmax(np.asarray(f, dtype=float))) * 1.15
+                for f in forces.values()
+                if np.any(np.isfinite(f))
+            ]
+        )
         ax.axhspan(reference, ymax, color=COLORS["slider"], alpha=0.08, lw=0)
         ax.axhline(reference, color=COLORS["slider"], ls="--", lw=1.1)
-        ax.text(w[0], reference, f"  paper prototype: flat, above {reference:g} N", va="bottom", fontsize=8,
-                color=COLORS["slider"])
+        ax.text(
+            w[0],
+            reference,
+            f"  paper prototype: flat, above {reference:g} N",
+            va="bottom",
+            fontsize=8,
+            color=COLORS["slider"],
+        )
         for label, f in forces.items():
-            c = (COLORS["finger1"] if "finger 1" in label else COLORS["finger2"] if "finger 2" in label
-                 else COLORS["ink"])
+            c = (
+                COLORS["finger1"]
+                if "finger 1" in label
+                else COLORS["finger2"]
+                if "finger 2" in label
+                else COLORS["ink"]
+            )
             ls = "-" if ("free" in label or "force" == label) else ("--" if "finger" in label else "-.")
             ax.plot(w, np.asarray(f, dtype=float), color=c, ls=ls, lw=2.2 if ls == "-" else 1.5, label=label)
         if holds is not None:
@@ -338,8 +404,7 @@ def grasp_force_figure(width: np.ndarray, forces: Mapping[str, np.ndarray], hold
     return fig
 
 
-def grasp_state_figure(maps: Sequence[tuple[str, Any]], labels: Mapping[int, str],
-                       posture: tuple[int, int]):
+def grasp_state_figure(maps: Sequence[tuple[str, Any]], labels: Mapping[int, str], posture: tuple[int, int]):
     """Grasp-state (ejection) maps: stable fraction per posture, and the states at one posture.
 
     Parameters
@@ -360,8 +425,13 @@ def grasp_state_figure(maps: Sequence[tuple[str, Any]], labels: Mapping[int, str
     cmap = ListedColormap([palette.get(c, "#9aa4b1") for c in codes])
     norm = BoundaryNorm(np.arange(len(codes) + 1) - 0.5, len(codes))
     with house_style() as plt:
-        fig, axes = plt.subplots(len(maps), 2, figsize=(9.5, 3.3 * len(maps)), squeeze=False,
-                                 gridspec_kw={"width_ratios": [1.1, 1]})
+        fig, axes = plt.subplots(
+            len(maps),
+            2,
+            figsize=(9.5, 3.3 * len(maps)),
+            squeeze=False,
+            gridspec_kw={"width_ratios": [1.1, 1]},
+        )
         for row, (title, m) in zip(axes, maps, strict=True):
             st = np.asarray(m.state)
             frac = (st == 0).mean(axis=(2, 3))
@@ -375,8 +445,9 @@ def grasp_state_figure(maps: Sequence[tuple[str, Any]], labels: Mapping[int, str
             row[0].grid(False)
             fig.colorbar(im, ax=row[0], fraction=0.05, pad=0.02, label="stable fraction")
             idx = np.vectorize(lambda v: codes.index(int(v)) if int(v) in codes else 0)(st[i, j])
-            row[1].pcolormesh(100 * np.asarray(m.s_D), 100 * np.asarray(m.s_P), idx, cmap=cmap, norm=norm,
-                              shading="nearest")
+            row[1].pcolormesh(
+                100 * np.asarray(m.s_D), 100 * np.asarray(m.s_P), idx, cmap=cmap, norm=norm, shading="nearest"
+            )
             row[1].set_xlabel("DP contact (% of the straight face from the IP)")
             row[1].set_ylabel("PP contact (% of l_P from the MP)")
             row[1].set_title(f"contacts at theta_M = {thM[i]:.0f} deg, phi = {phi[j]:.0f} deg", fontsize=9.5)
@@ -387,8 +458,15 @@ def grasp_state_figure(maps: Sequence[tuple[str, Any]], labels: Mapping[int, str
     return fig
 
 
-def crawler_band_figure(widths: np.ndarray, T_low: np.ndarray, T_high: np.ndarray, contact: np.ndarray | None,
-                        T_max: float, travel: np.ndarray | None = None, x_max: float | None = None):
+def crawler_band_figure(
+    widths: np.ndarray,
+    T_low: np.ndarray,
+    T_high: np.ndarray,
+    contact: np.ndarray | None,
+    T_max: float,
+    travel: np.ndarray | None = None,
+    x_max: float | None = None,
+):
     """The tension band in which the crawler draws a pinched object in, against object width.
 
     Parameters
@@ -411,18 +489,39 @@ def crawler_band_figure(widths: np.ndarray, T_low: np.ndarray, T_high: np.ndarra
     hi = np.minimum(np.asarray(T_high, dtype=float), T_max)
     ok = np.isfinite(lo) & (lo < hi)
     with house_style() as plt:
-        fig, axes = plt.subplots(1, 2 if travel is not None else 1, figsize=(10.0, 3.4), squeeze=False,
-                                 gridspec_kw={"width_ratios": [1.5, 1] if travel is not None else [1]})
+        fig, axes = plt.subplots(
+            1,
+            2 if travel is not None else 1,
+            figsize=(10.0, 3.4),
+            squeeze=False,
+            gridspec_kw={"width_ratios": [1.5, 1] if travel is not None else [1]},
+        )
         ax = axes[0][0]
-        ax.fill_between(w, np.where(ok, lo, np.nan), np.where(ok, hi, np.nan), color=MODE_COLORS["b"],
-                        alpha=0.25, lw=0, label="crawler draws in")
+        ax.fill_between(
+            w,
+            np.where(ok, lo, np.nan),
+            np.where(ok, hi, np.nan),
+            color=MODE_COLORS["b"],
+            alpha=0.25,
+            lw=0,
+            label="crawler draws in",
+        )
         ax.plot(w, np.where(np.isfinite(lo), lo, np.nan), color=COLORS["slider"], label="draw-in starts")
-        ax.plot(w, np.where(np.isfinite(T_high), np.asarray(T_high, dtype=float), np.nan),
-                color=COLORS["crawler"],
-                ls="--", label="slider reaches its end")
+        ax.plot(
+            w,
+            np.where(np.isfinite(T_high), np.asarray(T_high, dtype=float), np.nan),
+            color=COLORS["crawler"],
+            ls="--",
+            label="slider reaches its end",
+        )
         if contact is not None:
-            ax.plot(w, np.asarray(contact, dtype=float), color=COLORS["ref"], ls=":",
-                    label="fingers reach the object")
+            ax.plot(
+                w,
+                np.asarray(contact, dtype=float),
+                color=COLORS["ref"],
+                ls=":",
+                label="fingers reach the object",
+            )
         ax.axhline(T_max, color=COLORS["ink"], lw=1.0, label=f"T_max = {T_max:g} N")
         step = (w[1] - w[0]) if len(w) > 1 else 1.0
         for i in np.flatnonzero(~ok):
@@ -470,8 +569,15 @@ def elasticity_figure(table: Mapping[str, Mapping[str, float]], title: str = "lo
             for j in range(len(params)):
                 v = E[i, j]
                 if np.isfinite(v):
-                    ax.text(j, i, f"{v:+.2f}", ha="center", va="center", fontsize=7.5,
-                            color="white" if abs(v) > 0.6 * lim else COLORS["ink"])
+                    ax.text(
+                        j,
+                        i,
+                        f"{v:+.2f}",
+                        ha="center",
+                        va="center",
+                        fontsize=7.5,
+                        color="white" if abs(v) > 0.6 * lim else COLORS["ink"],
+                    )
         ax.set_title(title)
         fig.colorbar(im, ax=ax, fraction=0.035, pad=0.02, label="elasticity (-)")
         fig.tight_layout()
@@ -497,13 +603,29 @@ def sobol_figure(indices: Mapping[str, Mapping[str, tuple[float, ...]]], title: 
             s1 = np.array([indices[m][p][0] for p in params], dtype=float)
             st = np.array([indices[m][p][1] for p in params], dtype=float)
             xx = np.arange(len(params))
-            conf = [np.array([indices[m][p][i] if len(indices[m][p]) > i else np.nan for p in params])
-                    for i in (2, 3)]
+            conf = [
+                np.array([indices[m][p][i] if len(indices[m][p]) > i else np.nan for p in params])
+                for i in (2, 3)
+            ]
             err = [None if not np.any(np.isfinite(c)) else np.nan_to_num(c) for c in conf]
-            ax.bar(xx - 0.2, np.clip(s1, 0, None), 0.4, color=COLORS["finger1"], label="first order S1",
-                   yerr=err[0], error_kw=dict(lw=0.8, capsize=1.5, ecolor="#59616d"))
-            ax.bar(xx + 0.2, np.clip(st, 0, None), 0.4, color=COLORS["finger2"], label="total ST",
-                   yerr=err[1], error_kw=dict(lw=0.8, capsize=1.5, ecolor="#59616d"))
+            ax.bar(
+                xx - 0.2,
+                np.clip(s1, 0, None),
+                0.4,
+                color=COLORS["finger1"],
+                label="first order S1",
+                yerr=err[0],
+                error_kw=dict(lw=0.8, capsize=1.5, ecolor="#59616d"),
+            )
+            ax.bar(
+                xx + 0.2,
+                np.clip(st, 0, None),
+                0.4,
+                color=COLORS["finger2"],
+                label="total ST",
+                yerr=err[1],
+                error_kw=dict(lw=0.8, capsize=1.5, ecolor="#59616d"),
+            )
             ax.set_xticks(xx, params, rotation=60, fontsize=7.5)
             ax.set_ylim(0, max(1.0, float(np.nanmax(np.r_[st, s1, 0.0])) * 1.1))
             ax.set_title(m, fontsize=9)
@@ -516,8 +638,11 @@ def sobol_figure(indices: Mapping[str, Mapping[str, tuple[float, ...]]], title: 
     return fig
 
 
-def lift_heights_figure(heights: Mapping[str, Sequence[float]], outcomes: Mapping[str, Sequence[str]] | None,
-                        cap: float | None = None):
+def lift_heights_figure(
+    heights: Mapping[str, Sequence[float]],
+    outcomes: Mapping[str, Sequence[str]] | None,
+    cap: float | None = None,
+):
     """Per-object lift heights over seeds (dots) with their means (bars).
 
     Parameters
@@ -529,8 +654,13 @@ def lift_heights_figure(heights: Mapping[str, Sequence[float]], outcomes: Mappin
     cap : float, optional
         The lift cap, m.
     """
-    outcome_colors = {"power": COLORS["slider"], "pinch": COLORS["finger1"], "ejected": "#b8322a",
-                      "dropped": "#e0a526", "invalid": "#000000"}
+    outcome_colors = {
+        "power": COLORS["slider"],
+        "pinch": COLORS["finger1"],
+        "ejected": "#b8322a",
+        "dropped": "#e0a526",
+        "invalid": "#000000",
+    }
     names = list(heights)
     with house_style() as plt:
         fig, ax = plt.subplots(figsize=(8.0, 3.4))
@@ -547,8 +677,14 @@ def lift_heights_figure(heights: Mapping[str, Sequence[float]], outcomes: Mappin
                 name = key or oc
                 ax.plot(i + jitter[j], v, "o", ms=5, color=c, label=name if name not in seen else None)
                 seen.add(key or oc)
-        top = max([float(np.nanmax(np.asarray(v, dtype=float))) for v in heights.values()
-                   if np.any(np.isfinite(np.asarray(v, dtype=float)))] or [0.0])
+        top = max(
+            [
+                float(np.nanmax(np.asarray(v, dtype=float)))
+                for v in heights.values()
+                if np.any(np.isfinite(np.asarray(v, dtype=float)))
+            ]
+            or [0.0]
+        )
         if cap is not None and top > 0.5 * cap:
             ax.axhline(cap, color=COLORS["ref"], ls=":", lw=1.2, label=f"lift cap {cap:g} m")
         ax.set_ylim(bottom=0)
@@ -560,8 +696,9 @@ def lift_heights_figure(heights: Mapping[str, Sequence[float]], outcomes: Mappin
     return fig
 
 
-def history_figure(history: Mapping[str, np.ndarray], objects: Sequence[str] = (),
-                   title: str = "optimization history"):
+def history_figure(
+    history: Mapping[str, np.ndarray], objects: Sequence[str] = (), title: str = "optimization history"
+):
     """Per-object mean lift heights and the score of each trial, with the best score so far.
 
     Parameters

@@ -96,8 +96,10 @@ def _table(num: str, t: Table) -> str:
 
 
 def _section(i: int, s: Section, counters: dict[str, int]) -> str:
-    parts = [f'<section class="sec" id="sec-{_e(s.key)}" data-status="{_e(s.status)}">',
-             f'<h2><span class="num">{i}</span>{_e(s.title)}</h2>']
+    parts = [
+        f'<section class="sec" id="sec-{_e(s.key)}" data-status="{_e(s.status)}">',
+        f'<h2><span class="num">{i}</span>{_e(s.title)}</h2>',
+    ]
     for p in s.paragraphs:
         parts.append(f"<p>{_e(p)}</p>")
     for b in s.blocks:

@@ -58,8 +58,9 @@ class _Flow:
         if self.fig is None:
             return
         self.fig.text(_MARGIN / _PAGE_W, 0.4 / _PAGE_H, self.footer, fontsize=7.5, color=_MUTED)
-        self.fig.text(1 - _MARGIN / _PAGE_W, 0.4 / _PAGE_H, f"page {self.page}", fontsize=7.5,
-                      color=_MUTED, ha="right")
+        self.fig.text(
+            1 - _MARGIN / _PAGE_W, 0.4 / _PAGE_H, f"page {self.page}", fontsize=7.5, color=_MUTED, ha="right"
+        )
         self.pdf.savefig(self.fig)
         plt.close(self.fig)
         self.fig = None
@@ -73,17 +74,31 @@ class _Flow:
     def _fy(self, y_in: float) -> float:
         return 1 - y_in / _PAGE_H
 
-    def text(self, text: str, size: float = 9.5, color: str = _INK, weight: str = "normal",
-             indent: float = 0.0, gap: float = 0.06, box: str | None = None) -> None:
+    def text(
+        self,
+        text: str,
+        size: float = 9.5,
+        color: str = _INK,
+        weight: str = "normal",
+        indent: float = 0.0,
+        gap: float = 0.06,
+        box: str | None = None,
+    ) -> None:
         width = _USABLE_W - indent
         lines = textwrap.wrap(text, _chars_per_line(size, width)) or [""]
         lh = size * 1.38 / 72
         self.ensure(lh * min(len(lines), 3))
         for line in lines:
             self.ensure(lh)
-            self.fig.text((_MARGIN + indent) / _PAGE_W, self._fy(self.y + lh * 0.8), line, fontsize=size,
-                          color=color, weight=weight,
-                          bbox=None if box is None else dict(facecolor=box, edgecolor="none", pad=1.5))
+            self.fig.text(
+                (_MARGIN + indent) / _PAGE_W,
+                self._fy(self.y + lh * 0.8),
+                line,
+                fontsize=size,
+                color=color,
+                weight=weight,
+                bbox=None if box is None else dict(facecolor=box, edgecolor="none", pad=1.5),
+            )
             self.y += lh
         self.y += gap
 
@@ -91,8 +106,9 @@ class _Flow:
         self.ensure(0.9)
         self.y += 0.12
         lh = size * 1.4 / 72
-        self.fig.text(_MARGIN / _PAGE_W, self._fy(self.y + lh * 0.8), text, fontsize=size, weight="bold",
-                      color=_INK)
+        self.fig.text(
+            _MARGIN / _PAGE_W, self._fy(self.y + lh * 0.8), text, fontsize=size, weight="bold", color=_INK
+        )
         self.y += lh + 0.04
         self.fig.add_artist(_hline(self._fy(self.y), _ACCENT, 1.4))
         self.y += 0.12
@@ -101,8 +117,12 @@ class _Flow:
         size = 8.5
         rh = size * 1.6 / 72
         cols = len(t.columns)
-        widths = [max(len(str(t.columns[j])), *(len(str(r[j])) for r in t.rows)) if t.rows
-                  else len(str(t.columns[j])) for j in range(cols)]
+        widths = [
+            max(len(str(t.columns[j])), *(len(str(r[j])) for r in t.rows))
+            if t.rows
+            else len(str(t.columns[j]))
+            for j in range(cols)
+        ]
         total = sum(widths) or 1
         scale = min(1.0, _USABLE_W / (total * size * 0.55 / 72 + 0.25 * cols))
         col_w = [(w * size * 0.55 / 72 + 0.25) * scale for w in widths]
@@ -115,9 +135,15 @@ class _Flow:
             for j, c in enumerate(cells):
                 right = numeric[j]
                 xx = x + col_w[j] - 0.08 if right else x
-                self.fig.text(xx / _PAGE_W, self._fy(self.y + rh * 0.72), str(c), fontsize=size * scale,
-                              weight="bold" if bold else "normal", color=color,
-                              ha="right" if right else "left")
+                self.fig.text(
+                    xx / _PAGE_W,
+                    self._fy(self.y + rh * 0.72),
+                    str(c),
+                    fontsize=size * scale,
+                    weight="bold" if bold else "normal",
+                    color=color,
+                    ha="right" if right else "left",
+                )
                 x += col_w[j]
             self.y += rh
 
@@ -188,8 +214,13 @@ def _section(flow: _Flow, i: int, s: Section, counters: dict[str, int]) -> None:
         flow.text(p)
     for b in s.blocks:
         if isinstance(b, Note):
-            flow.text(("Note: " if s.status != "skipped" else "") + b.text, size=8.5, color="#8a5a00",
-                      box="#fff6e0" if s.status != "skipped" else "#f0f2f5", gap=0.1)
+            flow.text(
+                ("Note: " if s.status != "skipped" else "") + b.text,
+                size=8.5,
+                color="#8a5a00",
+                box="#fff6e0" if s.status != "skipped" else "#f0f2f5",
+                gap=0.1,
+            )
         elif isinstance(b, Table):
             counters["table"] += 1
             flow.table(counters["table"], b)
@@ -219,8 +250,14 @@ def write_pdf(report: Report, path: str | Path) -> Path:
     from matplotlib.backends.backend_pdf import PdfPages
 
     path = Path(path)
-    with PdfPages(path, metadata={"Title": f"{report.title} - {report.subtitle}", "Creator": "crawlergrip",
-                                  "CreationDate": None}) as pdf:
+    with PdfPages(
+        path,
+        metadata={
+            "Title": f"{report.title} - {report.subtitle}",
+            "Creator": "crawlergrip",
+            "CreationDate": None,
+        },
+    ) as pdf:
         flow = _Flow(pdf, footer=f"{report.title} - {report.subtitle}")
         flow.new_page()
         flow.y = 1.4

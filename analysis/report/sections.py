@@ -105,28 +105,51 @@ def build_parameters(ctx: ReportContext, sec: Section) -> None:
         p = _mm(n, getattr(paper, n))
         ok = lo - 1e-9 <= v <= hi + 1e-9
         where = "at lower bound" if abs(v - lo) < 1e-9 else ("at upper bound" if abs(v - hi) < 1e-9 else "")
-        rows.append([n, u, _fmt(v, 4), _fmt(lo, 4), _fmt(hi, 4), _fmt(p, 4),
-                     ("yes" if ok else "NO") + (f" ({where})" if where and ok else "")])
+        rows.append(
+            [
+                n,
+                u,
+                _fmt(v, 4),
+                _fmt(lo, 4),
+                _fmt(hi, 4),
+                _fmt(p, 4),
+                ("yes" if ok else "NO") + (f" ({where})" if where and ok else ""),
+            ]
+        )
         flags.append("" if ok else "bad")
-    sec.add_table("parameters", "The eight optimized parameters (paper eq. 1) against Table I.",
-                  ["parameter", "unit", "this design", "lower", "upper", "paper optimum", "inside bounds"],
-                  rows, flags)
+    sec.add_table(
+        "parameters",
+        "The eight optimized parameters (paper eq. 1) against Table I.",
+        ["parameter", "unit", "this design", "lower", "upper", "paper optimum", "inside bounds"],
+        rows,
+        flags,
+    )
     if viol:
         sec.note("Outside the paper's bounds: " + "; ".join(viol) + ".")
     const_rows = []
     descr = {
-        "delta": ("pulley margin (r_M = R_M - delta)", "mm"), "k_e": ("extension spring rate", "N m/rad"),
-        "theta_e_ofs": ("extension spring pretension", "rad"), "theta_ofs": ("finger attach angle", "rad"),
-        "T_max": ("maximum motor tension", "N"), "x_max": ("slider stroke (not in the paper)", "mm"),
-        "link_thickness": ("PP and DP thickness", "mm"), "tip_radius": ("crawler tip radius", "mm"),
+        "delta": ("pulley margin (r_M = R_M - delta)", "mm"),
+        "k_e": ("extension spring rate", "N m/rad"),
+        "theta_e_ofs": ("extension spring pretension", "rad"),
+        "theta_ofs": ("finger attach angle", "rad"),
+        "T_max": ("maximum motor tension", "N"),
+        "x_max": ("slider stroke (not in the paper)", "mm"),
+        "link_thickness": ("PP and DP thickness", "mm"),
+        "tip_radius": ("crawler tip radius", "mm"),
     }
     for n, (text, unit) in descr.items():
         const_rows.append([n, text, unit, _fmt(_mm(n, getattr(d, n)), 4), _fmt(_mm(n, getattr(paper, n)), 4)])
-    sec.add_table("constants", "Constants of the model (paper values or this project's defaults).",
-                  ["constant", "meaning", "unit", "this design", "paper / default"], const_rows)
+    sec.add_table(
+        "constants",
+        "Constants of the model (paper values or this project's defaults).",
+        ["constant", "meaning", "unit", "this design", "paper / default"],
+        const_rows,
+    )
     if d.literal_mp_spring or d.literal_stopper:
-        sec.note("This design uses the literal reading of the paper's eq. 7-10 "
-                 f"(literal_mp_spring={d.literal_mp_spring}, literal_stopper={d.literal_stopper}).")
+        sec.note(
+            "This design uses the literal reading of the paper's eq. 7-10 "
+            f"(literal_mp_spring={d.literal_mp_spring}, literal_stopper={d.literal_stopper})."
+        )
 
 
 # --------------------------------------------------------------------------------------
@@ -160,13 +183,16 @@ def build_transmission(ctx: ReportContext, sec: Section) -> None:
         }
         fig = F.moment_arms_figure(th, arms)
         sec.add_figure(
-            "moment-arms", "Moment arms against joint flexion",
+            "moment-arms",
+            "Moment arms against joint flexion",
             "Torque per newton of tendon tension (mm = N mm/N) at each joint as the joint flexes. Finger 1's "
             "IP arm is the small difference R_I*sqrt(1+sin theta_I) - r_I: the paper found that a large "
             "distal "
             f"arm ejects objects (here R_I - r_I = {1e3 * (d.R_I - d.r_I):.1f} mm at full extension). On "
             "finger 2 the slider-side run adds r_M at the MP and takes r_I at the IP once the slider carries "
-            "tension.", fig)
+            "tension.",
+            fig,
+        )
         ctx.cache["moment_arms"] = arms
 
 
@@ -185,8 +211,9 @@ def build_modes(ctx: ReportContext, sec: Section) -> None:
         f"T_pt + k_s*x_max = {T_c:.1f} N; T_max = {d.T_max:.0f} N."
     )
     if T_c > d.T_max:
-        sec.note(f"The slider never reaches its end within T_max: mode (c) needs {T_c:.1f} N "
-                 f"> {d.T_max:.0f} N.")
+        sec.note(
+            f"The slider never reaches its end within T_max: mode (c) needs {T_c:.1f} N > {d.T_max:.0f} N."
+        )
     with sec.attempt("the mode curve (tendon_model.statics.modes.mode_curve)"):
         from tendon_model.compiled import actuation_from_tensions
         from tendon_model.statics.modes import mode_curve
@@ -195,14 +222,25 @@ def build_modes(ctx: ReportContext, sec: Section) -> None:
         ctx.cache["mode_curve"] = res
         T = np.asarray(res.T_m, dtype=float)
         tau = actuation_from_tensions(d, np.asarray(res.q, dtype=float), T, np.asarray(res.T_s, dtype=float))
-        torques = {"MP finger 1": tau[:, 0], "IP finger 1": tau[:, 1], "MP finger 2": tau[:, 2],
-                   "IP finger 2": tau[:, 3]}
+        torques = {
+            "MP finger 1": tau[:, 0],
+            "IP finger 1": tau[:, 1],
+            "MP finger 2": tau[:, 2],
+            "IP finger 2": tau[:, 3],
+        }
         Tb, Tc = float(res.T_switch_b), float(res.T_switch_c)
-        fig = F.mode_curve_figure(T, torques, res.x_s, res.T_s, [str(m) for m in np.asarray(res.mode)],
-                                  switches=[v for v in (Tb, Tc) if np.isfinite(v) and v <= d.T_max],
-                                  T_max=d.T_max)
+        fig = F.mode_curve_figure(
+            T,
+            torques,
+            res.x_s,
+            res.T_s,
+            [str(m) for m in np.asarray(res.mode)],
+            switches=[v for v in (Tb, Tc) if np.isfinite(v) and v <= d.T_max],
+            T_max=d.T_max,
+        )
         sec.add_figure(
-            "mode-curve", "Joint torques, slider position and tension against motor tension",
+            "mode-curve",
+            "Joint torques, slider position and tension against motor tension",
             f"Unloaded crawler, hand closing in the air; the model's switches at {Tb:.1f} N and "
             f"{_fmt(Tc, 3)} N (dashed). Top: tendon torque at each joint at the equilibrium posture. With a "
             "free belt T_s = T_m, so finger 2's slider-side arms make its torques equal finger 1's (the "
@@ -212,7 +250,9 @@ def build_modes(ctx: ReportContext, sec: Section) -> None:
             "0 "
             "in (a), yields at 1/k_s per newton in (b) and sits at x_max in (c); the width of band (b) is "
             "the "
-            "crawler's travel budget. Bottom right: the slider-side tension equals T_m for a free belt.", fig)
+            "crawler's travel budget. Bottom right: the slider-side tension equals T_m for a free belt.",
+            fig,
+        )
         if not np.all(res.converged):
             sec.note(f"{int(np.sum(~np.asarray(res.converged)))} mode-curve equilibria did not converge.")
 
@@ -248,24 +288,36 @@ def build_closing(ctx: ReportContext, sec: Section) -> None:
         picks = sorted(set(int(np.flatnonzero(thM >= t - 1e-9)[0]) for t in targets))
         poses, labels = [], []
         for i in picks:
-            poses.append({
-                "finger1": np.array([pts.mp1[i], pts.ip1[i], pts.tip1[i]]),
-                "finger2": np.array([pts.mp2[i], pts.ip2[i], pts.tip2[i]]),
-            })
+            poses.append(
+                {
+                    "finger1": np.array([pts.mp1[i], pts.ip1[i], pts.tip1[i]]),
+                    "finger2": np.array([pts.mp2[i], pts.ip2[i], pts.tip2[i]]),
+                }
+            )
             labels.append(f"T_m = {T[i]:.1f} N, theta_M = {np.degrees(thM[i]):.0f} deg")
         tips = {"finger1": np.asarray(pts.tip1), "finger2": np.asarray(pts.tip2)}
         view = T <= T_hi
-        fig = F.closing_path_figure(poses, tips, T[view], np.asarray(res.aperture)[view],
-                                    np.asarray(res.fingertip_height)[view], labels,
-                                    [str(m) for m in np.asarray(res.mode)[view]],
-                                    palm_lift=np.asarray(res.palm_lift)[view])
+        fig = F.closing_path_figure(
+            poses,
+            tips,
+            T[view],
+            np.asarray(res.aperture)[view],
+            np.asarray(res.fingertip_height)[view],
+            labels,
+            [str(m) for m in np.asarray(res.mode)[view]],
+            palm_lift=np.asarray(res.palm_lift)[view],
+        )
         ap = np.asarray(res.aperture)
         closed = np.flatnonzero(ap <= 1e-6)
-        end = (f"the DPs meet at T_m = {T[closed[0]]:.1f} N" if closed.size else
-               f"the fingers do not meet by T_max (aperture {1e3 * float(ap[-1]):.0f} mm left)")
+        end = (
+            f"the DPs meet at T_m = {T[closed[0]]:.1f} N"
+            if closed.size
+            else f"the fingers do not meet by T_max (aperture {1e3 * float(ap[-1]):.0f} mm left)"
+        )
         phases = list(dict.fromkeys(str(p) for p in np.asarray(res.phase)))
         sec.add_figure(
-            "closing-path", "Free closing path, aperture and fingertip height",
+            "closing-path",
+            "Free closing path, aperture and fingertip height",
             "Left: the two fingers (joints as dots) at five MP angles with the palm held where the tips "
             "start "
             f"{1e3 * TIP_CLEARANCE:g} mm above the ground (grey line); fingertip paths dotted; finger 2 "
@@ -273,7 +325,9 @@ def build_closing(ctx: ReportContext, sec: Section) -> None:
             "of each DP's lowest point with the palm fixed (solid) and the palm rise that keeps the lower "
             "tip "
             "clear (dashed): it is why the trial protocol lifts the palm while closing. Beyond the range "
-            f"shown nothing moves. Phases along the ramp: {', '.join(phases)}.", fig)
+            f"shown nothing moves. Phases along the ramp: {', '.join(phases)}.",
+            fig,
+        )
         if not np.all(res.converged):
             sec.note(f"{int(np.sum(~np.asarray(res.converged)))} free-closing equilibria did not converge.")
 
@@ -311,12 +365,16 @@ def build_grasp_force(ctx: ReportContext, sec: Section) -> None:
         ok = np.isfinite(f) & (f > 0)
         paper_w = np.array([0.008, 0.020, 0.050, 0.080, 0.150])
         f_obj = np.interp(paper_w, w[ok], f[ok]) if ok.sum() > 1 else np.full(paper_w.shape, np.nan)
-        summary = (f"Over the paper's object widths (8-150 mm) the free-crawler force spans "
-                   f"{np.nanmin(f_obj):.1f}-{np.nanmax(f_obj):.1f} N (ratio "
-                   f"{np.nanmin(f_obj) / np.nanmax(f_obj):.2f})"
-                   if np.all(np.isfinite(f_obj)) else "No width of the paper's objects is graspable")
+        summary = (
+            f"Over the paper's object widths (8-150 mm) the free-crawler force spans "
+            f"{np.nanmin(f_obj):.1f}-{np.nanmax(f_obj):.1f} N (ratio "
+            f"{np.nanmin(f_obj) / np.nanmax(f_obj):.2f})"
+            if np.all(np.isfinite(f_obj))
+            else "No width of the paper's objects is graspable"
+        )
         sec.add_figure(
-            "grasp-force", "Parallel grasp force against object width",
+            "grasp-force",
+            "Parallel grasp force against object width",
             f"Normal force on each DP at T_m = {d.T_max:.0f} N, contact at mid-DP, widths up to the rest "
             f"aperture {1e3 * rest:.0f} mm. {summary}. A flat curve above the green band means small and "
             "large "
@@ -324,12 +382,18 @@ def build_grasp_force(ctx: ReportContext, sec: Section) -> None:
             "by the object the slider side changes finger 2's torques, and an object free to slide moves "
             "sideways until the two forces balance. The force rises for wide objects as the PPs approach "
             "horizontal (toggle). Red-shaded widths: no parallel grasp (the stopper cannot hold or no "
-            "posture reaches the width).", fig)
+            "posture reaches the width).",
+            fig,
+        )
         ctx.cache["grasp_force_objects"] = (paper_w, f_obj)
         rows = [[f"{1e3 * wi:.0f}", _fmt(fi, 3)] for wi, fi in zip(paper_w, f_obj, strict=True)]
-        sec.add_table("grasp-force",
-                      f"Free-crawler parallel grasp force at T_m = {d.T_max:.0f} N at the widths "
-                      "of the paper's objects.", ["width (mm)", "force (N)"], rows)
+        sec.add_table(
+            "grasp-force",
+            f"Free-crawler parallel grasp force at T_m = {d.T_max:.0f} N at the widths "
+            "of the paper's objects.",
+            ["width (mm)", "force (N)"],
+            rows,
+        )
 
 
 # --------------------------------------------------------------------------------------
@@ -348,9 +412,12 @@ def build_ejection(ctx: ReportContext, sec: Section) -> None:
     with sec.attempt("the grasp-state map (tendon_model.statics.contacts.grasp_state_map)"):
         from tendon_model.statics.contacts import GRASP_STATES, grasp_state_map
 
-        grid = dict(theta_M=np.radians(np.linspace(40.0, 130.0, 10)),
-                    phi=np.radians(np.linspace(5.0, 80.0, 8)),
-                    s_P=np.linspace(0.08, 1.0, 12), s_D=np.linspace(0.08, 1.0, 12))
+        grid = dict(
+            theta_M=np.radians(np.linspace(40.0, 130.0, 10)),
+            phi=np.radians(np.linspace(5.0, 80.0, 8)),
+            s_P=np.linspace(0.08, 1.0, 12),
+            s_D=np.linspace(0.08, 1.0, 12),
+        )
         res = grasp_state_map(d, **grid)
         ctx.cache["grasp_state_map"] = res
         # For contrast, the same design with the opposite extreme of the distal moment arm R_I - r_I.
@@ -364,19 +431,27 @@ def build_ejection(ctx: ReportContext, sec: Section) -> None:
         diff = (st2 == 0).mean(axis=(2, 3)) - (st1 == 0).mean(axis=(2, 3))
         posture = tuple(int(v) for v in np.unravel_index(np.argmax(np.abs(diff)), diff.shape))
         fig = F.grasp_state_figure(
-            [(f"this design (R_I - r_I = {1e3 * (d.R_I - d.r_I):.0f} mm)", res),
-             (f"contrast: R_I = {1e3 * R_I:.0f}, r_I = {1e3 * r_I:.0f} mm", res2)], names, posture)
+            [
+                (f"this design (R_I - r_I = {1e3 * (d.R_I - d.r_I):.0f} mm)", res),
+                (f"contrast: R_I = {1e3 * R_I:.0f}, r_I = {1e3 * r_I:.0f} mm", res2),
+            ],
+            names,
+            posture,
+        )
 
         def story(st: np.ndarray) -> str:
             bad = {names[k]: float(np.mean(st == k)) for k in names if k != 0 and np.any(st == k)}
             if not bad:
                 return "all of it holds"
             worst = max(bad, key=bad.get)
-            return (f"{100 * float(np.mean(st == 0)):.0f} % holds, the rest mostly '{worst}' "
-                    f"({100 * bad[worst]:.0f} %)")
+            return (
+                f"{100 * float(np.mean(st == 0)):.0f} % holds, the rest mostly '{worst}' "
+                f"({100 * bad[worst]:.0f} %)"
+            )
 
         sec.add_figure(
-            "state-map", "Grasp-state (ejection) map",
+            "state-map",
+            "Grasp-state (ejection) map",
             f"Enveloping grasps of finger 1 at T_m = {d.T_max:.0f} N with one PP and one DP contact, over "
             "closing postures (MP flexion, DP tilt past parallel) and contact positions. Left: the share of "
             "contact pairs at which both normal forces come out non-negative, so the grasp holds; right: the "
@@ -385,8 +460,9 @@ def build_ejection(ctx: ReportContext, sec: Section) -> None:
             f"towards the fingertips). This design: {story(st1)}. The contrast design with the "
             f"{'largest' if small_arm else 'smallest'} distal moment arm of Table I: {story(st2)}. A larger "
             "distal arm loses more of the map, which is why the paper's optimum puts R_I at its lower "
-            "bound.", fig)
-
+            "bound.",
+            fig,
+        )
 
     with sec.attempt("the crawler draw-in band (tendon_model.statics.crawler.crawler_band)"):
         from tendon_model.kinematics import aperture, initial_pose
@@ -396,25 +472,31 @@ def build_ejection(ctx: ReportContext, sec: Section) -> None:
         widths = np.linspace(0.005, min(0.200, rest - 0.005), 40)
         band = crawler_band(d, widths=widths)
         ctx.cache["crawler_band"] = band
-        fig = F.crawler_band_figure(band.widths, band.T_low, band.T_high, band.contact_tension, d.T_max,
-                                    band.travel, d.x_max)
+        fig = F.crawler_band_figure(
+            band.widths, band.T_low, band.T_high, band.contact_tension, d.T_max, band.travel, d.x_max
+        )
         lo = np.asarray(band.T_low, dtype=float)
         hi = np.minimum(np.asarray(band.T_high, dtype=float), d.T_max)
         ok = np.isfinite(lo) & (lo < hi)
         if ok.any():
-            where = (f"It draws in at {int(ok.sum())} of {ok.size} widths, starting at "
-                     f"{np.min(lo[ok]):.0f}-{np.max(lo[ok]):.0f} N")
+            where = (
+                f"It draws in at {int(ok.sum())} of {ok.size} widths, starting at "
+                f"{np.min(lo[ok]):.0f}-{np.max(lo[ok]):.0f} N"
+            )
         else:
             where = "It draws in at none of the widths"
         sec.add_figure(
-            "crawler-band", "Crawler draw-in band",
+            "crawler-band",
+            "Crawler draw-in band",
             f"An object pinched between the DPs (belt-object friction {band.mu_b:g}, finger-object "
             f"{band.mu_f:g}). The belt moves only while the slider moves (mode b) and then pushes the object "
             "with T_m - T_s; it draws the object in once that beats the friction on finger 1, and stops when "
             f"the slider reaches its end. {where}. Red-shaded widths: the belt cannot draw in before T_max "
             "(no root: the friction on finger 1 wins). Right: the belt travel available by T_max, at most "
             "the "
-            "slider stroke.", fig)
+            "slider stroke.",
+            fig,
+        )
         if not np.all(band.converged):
             sec.note("Some crawler-band roots did not converge (widths without a root are shaded).")
 
@@ -439,10 +521,13 @@ def build_sensitivity(ctx: ReportContext, sec: Section) -> None:
         table = _elasticity_table(res)
         fig = F.elasticity_figure(table)
         sec.add_figure(
-            "elasticities", "Local elasticities of the statics metrics",
+            "elasticities",
+            "Local elasticities of the statics metrics",
             "Red: the metric grows with the parameter; blue: it falls; blank: undefined (the metric is 0 or "
             "infinite here). Read along a row to see which parameters a metric is sensitive to at this "
-            "design.", fig)
+            "design.",
+            fig,
+        )
     with sec.attempt("the Sobol indices (analysis.sensitivity.sobol_indices)"):
         from analysis.sensitivity import MetricFunction, metric_names, sobol_indices
 
@@ -454,19 +539,26 @@ def build_sensitivity(ctx: ReportContext, sec: Section) -> None:
         idx = _sobol_table(res)
         fig = F.sobol_figure(idx)
         sec.add_figure(
-            "sobol", "Sobol indices of the statics metrics",
+            "sobol",
+            "Sobol indices of the statics metrics",
             f"Saltelli sample of base size {n} ({n * 10} designs) over the Table I box. A tall ST bar marks "
             "a "
             "parameter that matters for that metric somewhere in the box; a gap between ST and S1 means it "
             "acts through interactions. r_I is read as its fraction of the range [4 mm, R_I - delta]. "
             f"Small samples make the indices noisy (bootstrap half-width up to "
-            f"{np.nanmax(res.ST_conf):.2f} here).", fig)
+            f"{np.nanmax(res.ST_conf):.2f} here).",
+            fig,
+        )
 
 
 #: The statics metrics whose Sobol indices the report shows: grasp force, ejection, mode switching.
 SOBOL_METRICS: tuple[str, ...] = (
-    "grasp_force_min", "grasp_force_flatness", "ejection_free_fraction", "switch_margin",
-    "draw_in_band_width", "aperture_rest",
+    "grasp_force_min",
+    "grasp_force_flatness",
+    "ejection_free_fraction",
+    "switch_margin",
+    "draw_in_band_width",
+    "aperture_rest",
 )
 
 
@@ -478,8 +570,15 @@ def _elasticity_table(res: Any) -> dict[str, dict[str, float]]:
 def _sobol_table(res: Any) -> dict[str, dict[str, tuple[float, ...]]]:
     out: dict[str, dict[str, tuple[float, ...]]] = {}
     for k, o in enumerate(res.outputs):
-        out[str(o)] = {str(p): (float(res.S1[k, j]), float(res.ST[k, j]), float(res.S1_conf[k, j]),
-                                float(res.ST_conf[k, j])) for j, p in enumerate(res.parameters)}
+        out[str(o)] = {
+            str(p): (
+                float(res.S1[k, j]),
+                float(res.ST[k, j]),
+                float(res.S1_conf[k, j]),
+                float(res.ST_conf[k, j]),
+            )
+            for j, p in enumerate(res.parameters)
+        }
     return out
 
 
@@ -503,10 +602,15 @@ def _filmstrip_task(design: GripperDesign, obj: str, seed: int) -> dict[str, Any
             png = fh.read()
     finally:
         os.unlink(tmp)
-    return {"png": png, "lift_height": float(r.lift_height), "outcome": str(r.outcome),
-            "dt": getattr(r, "dt", None), "contacts": list(getattr(r, "contacts", []) or []),
-            "mode_times": dict(getattr(r, "mode_times", {}) or {}),
-            "ended_by": str(getattr(r, "ended_by", ""))}
+    return {
+        "png": png,
+        "lift_height": float(r.lift_height),
+        "outcome": str(r.outcome),
+        "dt": getattr(r, "dt", None),
+        "contacts": list(getattr(r, "contacts", []) or []),
+        "mode_times": dict(getattr(r, "mode_times", {}) or {}),
+        "ended_by": str(getattr(r, "ended_by", "")),
+    }
 
 
 def build_trials(ctx: ReportContext, sec: Section) -> None:
@@ -531,31 +635,49 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
             counts = {k: o.outcomes.count(k) for k in dict.fromkeys(o.outcomes)}
             stats = [f"{float(f(h)):.3f}" if h.size else "-" for f in (np.mean, np.min, np.max)]
             rows.append([o.object, *stats, ", ".join(f"{k} x{v}" for k, v in counts.items())])
-        sec.add_table("lift",
-                      f"Lift heights over {ctx.trials} seeds per object (m), and how the trials ended.",
-                      ["object", "mean h (m)", "min h (m)", "max h (m)", "outcomes"], rows)
-        kinds = score.score_valid_trials if not score.valid else {"score": score.score, "mean": score.mean,
-                                                                   "minimum": score.minimum}
-        sec.add_table("score", "The design's score over the seven objects (paper eq. 11 and alternatives).",
-                      ["quantity", "value"],
-                      [["score prod(1 + mean h)", _fmt(kinds["score"], 4)],
-                       ["mean lift height (m)", f"{kinds['mean']:.3f}"],
-                       ["minimum object mean (m)", f"{kinds['minimum']:.3f}"],
-                       ["invalid trials", str(score.n_invalid)],
-                       ["base seed", str(score.seed)],
-                       ["wall time (s)", _fmt(score.wall_time, 3)]])
+        sec.add_table(
+            "lift",
+            f"Lift heights over {ctx.trials} seeds per object (m), and how the trials ended.",
+            ["object", "mean h (m)", "min h (m)", "max h (m)", "outcomes"],
+            rows,
+        )
+        kinds = (
+            score.score_valid_trials
+            if not score.valid
+            else {"score": score.score, "mean": score.mean, "minimum": score.minimum}
+        )
+        sec.add_table(
+            "score",
+            "The design's score over the seven objects (paper eq. 11 and alternatives).",
+            ["quantity", "value"],
+            [
+                ["score prod(1 + mean h)", _fmt(kinds["score"], 4)],
+                ["mean lift height (m)", f"{kinds['mean']:.3f}"],
+                ["minimum object mean (m)", f"{kinds['minimum']:.3f}"],
+                ["invalid trials", str(score.n_invalid)],
+                ["base seed", str(score.seed)],
+                ["wall time (s)", _fmt(score.wall_time, 3)],
+            ],
+        )
         if not score.valid:
-            sec.note(f"{score.n_invalid} trial(s) were invalid (the simulation became unphysical); the score "
-                     "above uses the valid trials only and the design's official score is undefined.")
-        fig = F.lift_heights_figure({o.object: o.lift_heights for o in score.objects},
-                                    {o.object: o.outcomes for o in score.objects},
-                                    cap=(score.protocol or {}).get("lift_cap"))
+            sec.note(
+                f"{score.n_invalid} trial(s) were invalid (the simulation became unphysical); the score "
+                "above uses the valid trials only and the design's official score is undefined."
+            )
+        fig = F.lift_heights_figure(
+            {o.object: o.lift_heights for o in score.objects},
+            {o.object: o.outcomes for o in score.objects},
+            cap=(score.protocol or {}).get("lift_cap"),
+        )
         sec.add_figure(
-            "lift-heights", "Lift height per object over seeds",
+            "lift-heights",
+            "Lift height per object over seeds",
             f"Each dot is one seed's trial, coloured by how it ended; the bar is the mean that enters the "
             f"score (lift cap {(score.protocol or {}).get('lift_cap', float('nan')):g} m). "
             "Lift heights are chaotic in the seed (the spread between dots), so judge a design on the "
-            "distribution, not one trial.", fig)
+            "distribution, not one trial.",
+            fig,
+        )
         for k, v in (score.versions or {}).items():
             if k in ("crawlergrip", "pymunk", "numpy"):
                 ctx.facts[f"{k} version"] = str(v)
@@ -574,18 +696,23 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
             if r.get("dt"):
                 ctx.facts["simulation time step"] = f"{1e3 * float(r['dt']):g} ms"
             mt = r.get("mode_times", {})
-            modes = (", ".join(f"mode {m} at {mt[m]:.2f} s" for m in ("b", "c") if m in mt)
-                     or "the slider never left mode (a)")
+            modes = (
+                ", ".join(f"mode {m} at {mt[m]:.2f} s" for m in ("b", "c") if m in mt)
+                or "the slider never left mode (a)"
+            )
             touch = " ".join(r.get("contacts", [])) or "nothing"
             sec.add_figure(
-                f"filmstrip-{_slug(o)}", f"Trial of {o} (seed {s})",
+                f"filmstrip-{_slug(o)}",
+                f"Trial of {o} (seed {s})",
                 f"Snapshots of the first trial, left to right in time. It ended '{r['outcome']}' "
                 f"({r.get('ended_by') or 'end'}) at a lift height of {r['lift_height']:.2f} m; {modes}; "
                 "touching "
                 f"the object at lift start: {touch}. Power grasp: the crawler (left finger) has drawn the "
                 "object "
                 "against a PP or the palm; pinch: it is held between the DPs only.",
-                r["png"], wide=True)
+                r["png"],
+                wide=True,
+            )
 
 
 def _slug(s: str) -> str:
@@ -616,43 +743,60 @@ def build_study(ctx: ReportContext, sec: Section) -> None:
         if best is not None:
             ctx.cache["study_best"] = float(best["value"])
         cfg = rec.config or {}
-        rows = [["trials", str(len(rec.rows))], ["complete", str(rec.n_complete)],
-                ["pruned (failed the quasi-static rules)", str(rec.n_pruned)], ["failed", str(rec.n_failed)],
-                ["sampler, seed", f"{cfg.get('sampler', '?')}, {cfg.get('seed', '?')}"],
-                ["objective", str(cfg.get("objective", "?"))],
-                ["trials per object", str(cfg.get("trials_per_object", "?"))],
-                ["best score", _fmt(best["value"], 4) if best else "-"],
-                ["best trial", str(best["number"]) if best else "-"]]
+        rows = [
+            ["trials", str(len(rec.rows))],
+            ["complete", str(rec.n_complete)],
+            ["pruned (failed the quasi-static rules)", str(rec.n_pruned)],
+            ["failed", str(rec.n_failed)],
+            ["sampler, seed", f"{cfg.get('sampler', '?')}, {cfg.get('seed', '?')}"],
+            ["objective", str(cfg.get("objective", "?"))],
+            ["trials per object", str(cfg.get("trials_per_object", "?"))],
+            ["best score", _fmt(best["value"], 4) if best else "-"],
+            ["best trial", str(best["number"]) if best else "-"],
+        ]
         sec.add_table("study", "The study.", ["quantity", "value"], rows)
         bp = rec.best_params_mm()
         if bp:
             mm = ctx.design.to_mm()
             prow = [[n, _fmt(float(bp[n]), 4), _fmt(float(mm[n]), 4)] for n in OPTIMIZED if n in bp]
-            sec.add_table("study-best", "The study's best design against the reported design (mm, N/mm, N).",
-                          ["parameter", "study best", "this report's design"], prow)
+            sec.add_table(
+                "study-best",
+                "The study's best design against the reported design (mm, N/mm, N).",
+                ["parameter", "study best", "this report's design"],
+                prow,
+            )
         fig = F.history_figure(rec.history(), rec.objects(), f"study '{ctx.study}'")
         sec.add_figure(
-            "history", "Optimization history",
+            "history",
+            "Optimization history",
             "Top: per-object mean lift height of every complete trial. Bottom: the score (paper eq. 11) of "
             "each trial and the best so far. A best-so-far line still rising at the end means the budget was "
-            "too small to converge; objects stuck at 0 are the ones no design lifts yet.", fig)
+            "too small to converge; objects stuck at 0 are the ones no design lifts yet.",
+            fig,
+        )
         if rec.importances:
             fig = F.importance_figure(rec.importances)
             sec.add_figure(
-                "importances", "Parameter importances",
+                "importances",
+                "Parameter importances",
                 "Share of the score's variance over the complete trials that each parameter explains "
                 f"({rec.importance_method}; r_I appears as r_I_frac, its fraction of [4 mm, R_I - delta]). "
                 "The sampler concentrates trials where scores were good, so these describe the sampled "
-                "region, not the whole box.", fig)
+                "region, not the whole box.",
+                fig,
+            )
         else:
             sec.note(f"No parameter importances: {rec.importance_note or 'not computed'}.")
         if rec.effects:
             fig = F.effects_figure(rec.effects)
             sec.add_figure(
-                "effects", "Parameter effects",
+                "effects",
+                "Parameter effects",
                 "Spearman rank correlation of the score with each parameter, with ratios of parameters and "
                 "with the effective IP moment arm R_I - r_I, with 95 % bootstrap intervals. An interval that "
-                "excludes 0 is an effect the record supports.", fig)
+                "excludes 0 is an effect the record supports.",
+                fig,
+            )
 
 
 def _redact(url: str | None) -> str:
@@ -680,45 +824,70 @@ def build_summary(ctx: ReportContext, sec: Section) -> None:
         flags.append("" if ok is None else ("good" if ok else "bad"))
 
     viol = DESIGN_SPACE.violations(d)
-    add("inside the paper's search box (Table I)", "yes" if not viol else f"no ({len(viol)} bounds)",
-        "all 8 parameters", not viol)
+    add(
+        "inside the paper's search box (Table I)",
+        "yes" if not viol else f"no ({len(viol)} bounds)",
+        "all 8 parameters",
+        not viol,
+    )
     mc = c.get("mode_curve")
     if mc is not None:
         Tb, Tc = float(mc.T_switch_b), float(mc.T_switch_c)
         add("slider switch a -> b (unloaded crawler)", f"{Tb:.1f} N", "T_pt")
-        add("slider switch b -> c (unloaded crawler)", f"{_fmt(Tc, 3)} N", f"< T_max = {d.T_max:.0f} N",
-            bool(np.isfinite(Tc) and Tc < d.T_max))
+        add(
+            "slider switch b -> c (unloaded crawler)",
+            f"{_fmt(Tc, 3)} N",
+            f"< T_max = {d.T_max:.0f} N",
+            bool(np.isfinite(Tc) and Tc < d.T_max),
+        )
     fc = c.get("free_closing")
     if fc is not None:
         ap = np.asarray(fc.aperture)
         met = np.flatnonzero(ap <= 1e-6)
-        add("rest aperture (DP inner faces)", f"{1e3 * float(ap[0]):.0f} mm", "> 150 mm (widest object)",
-            bool(ap[0] > 0.150))
+        add(
+            "rest aperture (DP inner faces)",
+            f"{1e3 * float(ap[0]):.0f} mm",
+            "> 150 mm (widest object)",
+            bool(ap[0] > 0.150),
+        )
         add("free closing: fingers meet at", f"{float(fc.T_m[met[0]]):.1f} N" if met.size else "never", "")
         add("palm rise needed to keep the tips clear", f"{1e3 * float(np.max(fc.palm_lift)):.0f} mm", "")
     gf = c.get("grasp_force_objects")
     if gf is not None:
         f = np.asarray(gf[1], dtype=float)
         if np.all(np.isfinite(f)):
-            add("parallel grasp force over the objects' widths", f"{f.min():.1f}-{f.max():.1f} N",
-                "paper prototype: flat, above 20 N", bool(f.min() > 20.0))
+            add(
+                "parallel grasp force over the objects' widths",
+                f"{f.min():.1f}-{f.max():.1f} N",
+                "paper prototype: flat, above 20 N",
+                bool(f.min() > 20.0),
+            )
     gsm = c.get("grasp_state_map")
     if gsm is not None:
-        add("enveloping grasps that hold (ejection map)", f"{100 * float(np.mean(gsm.state == 0)):.0f} %",
-            "share of postures and contact pairs")
+        add(
+            "enveloping grasps that hold (ejection map)",
+            f"{100 * float(np.mean(gsm.state == 0)):.0f} %",
+            "share of postures and contact pairs",
+        )
     sc = c.get("score")
     if sc is not None:
         val = sc.score if sc.valid else sc.score_valid_trials["score"]
-        add("score, paper eq. 11: prod(1 + mean h)",
+        add(
+            "score, paper eq. 11: prod(1 + mean h)",
             _fmt(val, 4) + ("" if sc.valid else " (valid trials only)"),
-            f"{sc.trials} trial(s) per object, seed {sc.seed}", sc.valid if not sc.valid else None)
+            f"{sc.trials} trial(s) per object, seed {sc.seed}",
+            sc.valid if not sc.valid else None,
+        )
         add("mean / minimum object lift height", f"{sc.mean:.3f} m / {sc.minimum:.3f} m", "")
         counts: dict[str, int] = {}
         for o in sc.objects:
             for out in o.outcomes:
                 counts[out] = counts.get(out, 0) + 1
-        add("trial outcomes", ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),
-            "power = drawn in to the PP or palm")
+        add(
+            "trial outcomes",
+            ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),
+            "power = drawn in to the PP or palm",
+        )
     best = c.get("study_best")
     if best is not None:
         add("study best value", _fmt(best, 4), f"study '{ctx.study}'")
@@ -768,4 +937,3 @@ def build_sections(ctx: ReportContext) -> list[Section]:
     """Run every builder (summary first in the output); a builder that raises leaves a note instead."""
     out = [_run(ctx, key, title, builder) for key, title, builder in SECTIONS]
     return [_run(ctx, *SUMMARY), *out]
-

@@ -65,7 +65,8 @@ def as_paired(design: GripperDesign | DesignBatch) -> tuple[PairedBatch, bool]:
         batch, single = design, False
     else:
         raise CrawlergripError(
-            f"design must be a GripperDesign or a DesignBatch, got {type(design).__name__}")
+            f"design must be a GripperDesign or a DesignBatch, got {type(design).__name__}"
+        )
     out = object.__new__(PairedBatch)
     object.__setattr__(out, "_data", batch._data)
     object.__setattr__(out, "_n", batch._n)

@@ -43,16 +43,28 @@ from ..errors import CrawlergripError
 from ._model import PairedBatch, act, as_paired, slider, springs
 from .solvers import HandProblem, check_solver, continuation, solve_equilibrium
 
-__all__ = ["ParallelPath", "FreeClosingResult", "parallel_path", "free_closing", "parallel_posture",
-           "TIP_CLEARANCE", "theta_meet", "posture_in_range",
-           "free_slider"]
+__all__ = [
+    "ParallelPath",
+    "FreeClosingResult",
+    "parallel_path",
+    "free_closing",
+    "parallel_posture",
+    "TIP_CLEARANCE",
+    "theta_meet",
+    "posture_in_range",
+    "free_slider",
+]
 
 #: Initial height of the lowest fingertip above the ground, m (the paper's 1 mm margin).
 TIP_CLEARANCE = 1e-3
 
 
-def parallel_posture(db: PairedBatch, theta_M1: np.ndarray, theta_M2: np.ndarray | None = None,
-                     theta_c: np.ndarray | float = 0.0) -> np.ndarray:
+def parallel_posture(
+    db: PairedBatch,
+    theta_M1: np.ndarray,
+    theta_M2: np.ndarray | None = None,
+    theta_c: np.ndarray | float = 0.0,
+) -> np.ndarray:
     """Full states with both DPs on the stopper (``theta_I = theta_ofs - theta_M``), shape ``S + (5,)``.
 
     ``theta_M*`` have shape ``(N,) + S'`` (rad); ``theta_M2`` defaults to ``theta_M1``.
@@ -417,8 +429,7 @@ def _initial_guess(db: PairedBatch, path: ParallelPath, T: np.ndarray):
     N, M = T.shape
     th = np.empty((N, M))
     for i in range(N):
-        th[i] = np.interp(T[i], path.tension_path[i], path.theta_M[i],
-                          left=0.0, right=path.theta_M[i, -1])
+        th[i] = np.interp(T[i], path.tension_path[i], path.theta_M[i], left=0.0, right=path.theta_M[i, -1])
         # np.interp needs increasing x; the running max is non-decreasing, which it accepts.
     th = np.where(T <= path.closing_onset_tension[:, None], 0.0, th)
     released = T > path.ip_flexion_onset_tension[:, None]
@@ -449,8 +460,12 @@ def _initial_guess(db: PairedBatch, path: ParallelPath, T: np.ndarray):
     return z, active
 
 
-def free_closing(design: GripperDesign | DesignBatch, T_m: np.ndarray | float, solver: str = "newton",
-                 raise_on_failure: bool = False) -> FreeClosingResult:
+def free_closing(
+    design: GripperDesign | DesignBatch,
+    T_m: np.ndarray | float,
+    solver: str = "newton",
+    raise_on_failure: bool = False,
+) -> FreeClosingResult:
     """Equilibria of the hand closing in the air (free crawler) at the given tensions.
 
     Parameters
@@ -488,8 +503,10 @@ def free_closing(design: GripperDesign | DesignBatch, T_m: np.ndarray | float, s
     out = _assemble(db, pb, eq, path)
     if raise_on_failure and not out.converged.all():
         bad = np.argwhere(~out.converged)[0]
-        raise CrawlergripError(f"free_closing did not converge for design {bad[0]} at T_m={T[bad[1]]:g} N "
-                               f"(residual {out.residual[tuple(bad)]:.2e})")
+        raise CrawlergripError(
+            f"free_closing did not converge for design {bad[0]} at T_m={T[bad[1]]:g} N "
+            f"(residual {out.residual[tuple(bad)]:.2e})"
+        )
     if single:
         out = FreeClosingResult(**{k: v[0] for k, v in asdict(out).items()})
     return out
@@ -513,17 +530,35 @@ def _assemble(db: PairedBatch, pb: HandProblem, eq, path: ParallelPath | None) -
     x_s, T_s, mode = st.x_s, st.T_s, st.mode
     lam = eq.lam
     act_ = eq.active
-    phase = np.where(act_[..., 4:].any(-1), "fingers_met",
-                     np.where(act_[..., 0] & act_[..., 2], "stops",
-                              np.where(act_[..., 1] & act_[..., 3], "parallel", "ip_flexion")))
+    phase = np.where(
+        act_[..., 4:].any(-1),
+        "fingers_met",
+        np.where(
+            act_[..., 0] & act_[..., 2],
+            "stops",
+            np.where(act_[..., 1] & act_[..., 3], "parallel", "ip_flexion"),
+        ),
+    )
     ap = kinematics.aperture(db, q)
     y0 = kinematics.palm_height_for_tip_clearance(db, kinematics.initial_pose(db)[:, None, :], TIP_CLEARANCE)
     tips = kinematics.fingertip_height(db, q, y0)
     lift = TIP_CLEARANCE - tips.min(-1)
-    return FreeClosingResult(TT, q, np.asarray(T_s, float), np.asarray(x_s, float), np.asarray(x_t, float),
-                             mode, lam[..., [0, 2]], lam[..., [1, 3]],
-                             np.zeros(lam.shape[:-1]) if pb.midline else lam[..., 4],
-                             lam[..., 4:6] if pb.midline else np.zeros(lam.shape[:-1] + (2,)),
-                             phase, ap, tips, lift,
-                             eq.residual, eq.converged, posture_in_range(db, q))
-
+    return FreeClosingResult(
+        TT,
+        q,
+        np.asarray(T_s, float),
+        np.asarray(x_s, float),
+        np.asarray(x_t, float),
+        mode,
+        lam[..., [0, 2]],
+        lam[..., [1, 3]],
+        np.zeros(lam.shape[:-1]) if pb.midline else lam[..., 4],
+        lam[..., 4:6] if pb.midline else np.zeros(lam.shape[:-1] + (2,)),
+        phase,
+        ap,
+        tips,
+        lift,
+        eq.residual,
+        eq.converged,
+        posture_in_range(db, q),
+    )

@@ -98,8 +98,14 @@ def _torques(db: PairedBatch, q: np.ndarray, T_m, crawler: str) -> np.ndarray:
     return act(db, q, T_m, T_s)[..., :4] + springs(db, q)
 
 
-def contact_forces(design: GripperDesign | DesignBatch, q: np.ndarray, contacts: Sequence[Contact],
-                   T_m: np.ndarray | float, crawler: str = "free", tol: float = 1e-9) -> ContactForces:
+def contact_forces(
+    design: GripperDesign | DesignBatch,
+    q: np.ndarray,
+    contacts: Sequence[Contact],
+    T_m: np.ndarray | float,
+    crawler: str = "free",
+    tol: float = 1e-9,
+) -> ContactForces:
     """Normal forces that hold the fingers at posture ``q`` with the given contacts.
 
     Parameters
@@ -159,7 +165,8 @@ def contact_forces(design: GripperDesign | DesignBatch, q: np.ndarray, contacts:
         if np.any(n_unknown != 2):
             raise CrawlergripError(
                 f"finger {finger}: contacts plus stops that are on must give exactly 2 unknowns "
-                f"(got {int(n_unknown.min())}..{int(n_unknown.max())}); add or remove a contact")
+                f"(got {int(n_unknown.min())}..{int(n_unknown.max())}); add or remove a contact"
+            )
         stop_col = np.broadcast_to(np.array([1.0, 1.0]), S + (2,))
         mp_col = np.broadcast_to(np.array([1.0, 0.0]), S + (2,))
         # Build the 2x2 system column by column: contacts first, then the stops that are on.
@@ -168,7 +175,7 @@ def contact_forces(design: GripperDesign | DesignBatch, q: np.ndarray, contacts:
             A[..., :, m] = col
         if len(cols) == 1:
             A[..., :, 1] = np.where(on_stop[..., None], stop_col, mp_col)
-        b = -tau[..., j:j + 2]
+        b = -tau[..., j : j + 2]
         x = np.linalg.solve(A, b[..., None])[..., 0]
         for m, i in enumerate(idx):
             forces[..., i] = x[..., m]
@@ -178,8 +185,11 @@ def contact_forces(design: GripperDesign | DesignBatch, q: np.ndarray, contacts:
         resid = np.maximum(resid, np.abs(np.einsum("...ij,...j->...i", A, x) - b).max(-1))
     is_dp = np.array([c.link == "D" for c in contacts])
     ejects = np.any((forces < -1e-12) & is_dp, axis=-1)
-    stable = (np.all(forces >= -1e-12, axis=-1) & np.all(lam_s >= -1e-12, axis=-1)
-              & np.all(lam_m >= -1e-12, axis=-1))
+    stable = (
+        np.all(forces >= -1e-12, axis=-1)
+        & np.all(lam_s >= -1e-12, axis=-1)
+        & np.all(lam_m >= -1e-12, axis=-1)
+    )
     out = ContactForces(forces, lam_s, lam_m, stable, ejects, resid)
     if single:
         out = ContactForces(**{k: v[0] for k, v in asdict(out).items()})
@@ -238,10 +248,17 @@ DEFAULT_MAP_GRID: dict[str, tuple[float, ...]] = {
 }
 
 
-def grasp_state_map(design: GripperDesign | DesignBatch, T_m: float | None = None, finger: int = 1,
-                    crawler: str = "free", theta_M: Sequence[float] | None = None,
-                    phi: Sequence[float] | None = None, s_P: Sequence[float] | None = None,
-                    s_D: Sequence[float] | None = None, chunk: int = 4096) -> GraspStateMap:
+def grasp_state_map(
+    design: GripperDesign | DesignBatch,
+    T_m: float | None = None,
+    finger: int = 1,
+    crawler: str = "free",
+    theta_M: Sequence[float] | None = None,
+    phi: Sequence[float] | None = None,
+    s_P: Sequence[float] | None = None,
+    s_D: Sequence[float] | None = None,
+    chunk: int = 4096,
+) -> GraspStateMap:
     """Contact forces of an enveloping grasp over closing configurations and contact positions.
 
     For each posture (``theta_M``, DP tilt ``phi`` > 0 past parallel, so the
@@ -299,22 +316,28 @@ def grasp_state_map(design: GripperDesign | DesignBatch, T_m: float | None = Non
         z[..., 0] = z[..., 2] = TH
         z[..., 1] = z[..., 3] = thI
         T = col("T_max") if T_m is None else np.asarray(T_m, dtype=float)
-        tau = _torques(sub, z, T, crawler)[..., j:j + 2]
+        tau = _torques(sub, z, T, crawler)[..., j : j + 2]
         cols = {}
         for link in ("P", "D"):
             nrm = _normal(sub, z, finger, link)
-            c0, c1 = (-np.einsum("...ij,...i->...j", kinematics.contact_jacobian(sub, z, finger, link, sv),
-                                 nrm) for sv in (0.0, 1.0))
+            c0, c1 = (
+                -np.einsum("...ij,...i->...j", kinematics.contact_jacobian(sub, z, finger, link, sv), nrm)
+                for sv in (0.0, 1.0)
+            )
             cols[link] = (c0, c1 - c0)
         L_P = col("l_P")[..., None]
         L_D = (col("l_D") - col("tip_radius"))[..., None]
         sp_ = (sP[None, None, None, :] * L_P)[..., :, None]  # (n,1,1,nsP,1)
         sd_ = (sD[None, None, None, :] * L_D)[..., None, :]  # (n,1,1,1,nsD)
         e = lambda a: a[..., None, None]  # noqa: E731
-        aP0, aP1 = e(cols["P"][0][..., 0]) + sp_ * e(cols["P"][1][..., 0]), e(cols["P"][0][..., 1]) + \
-            sp_ * e(cols["P"][1][..., 1])
-        aD0, aD1 = e(cols["D"][0][..., 0]) + sd_ * e(cols["D"][1][..., 0]), e(cols["D"][0][..., 1]) + \
-            sd_ * e(cols["D"][1][..., 1])
+        aP0, aP1 = (
+            e(cols["P"][0][..., 0]) + sp_ * e(cols["P"][1][..., 0]),
+            e(cols["P"][0][..., 1]) + sp_ * e(cols["P"][1][..., 1]),
+        )
+        aD0, aD1 = (
+            e(cols["D"][0][..., 0]) + sd_ * e(cols["D"][1][..., 0]),
+            e(cols["D"][0][..., 1]) + sd_ * e(cols["D"][1][..., 1]),
+        )
         bM, bI = -e(tau[..., 0]), -e(tau[..., 1])
         det = aP0 * aD1 - aD0 * aP1
         fP = (bM * aD1 - aD0 * bI) / det
@@ -329,6 +352,17 @@ def grasp_state_map(design: GripperDesign | DesignBatch, T_m: float | None = Non
     Tval = float("nan") if T_m is None else float(T_m)
     out = GraspStateMap(tM, ph, sP, sD, fP, fD, state, frac, Tval, finger, res)
     if single:
-        out = GraspStateMap(tM, ph, sP, sD, fP[0], fD[0], state[0], frac[0],
-                            float(db.T_max[0]) if T_m is None else float(T_m), finger, res[0])
+        out = GraspStateMap(
+            tM,
+            ph,
+            sP,
+            sD,
+            fP[0],
+            fD[0],
+            state[0],
+            frac[0],
+            float(db.T_max[0]) if T_m is None else float(T_m),
+            finger,
+            res[0],
+        )
     return out

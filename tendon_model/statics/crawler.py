@@ -177,8 +177,13 @@ class CrawlerBand:
         return asdict(self)
 
 
-def crawler_band(design: GripperDesign | DesignBatch, widths=METRIC_WIDTHS, mu_b: float = 1.0,
-                 mu_f: float = 0.5, weight: float = 0.0) -> CrawlerBand:
+def crawler_band(
+    design: GripperDesign | DesignBatch,
+    widths=METRIC_WIDTHS,
+    mu_b: float = 1.0,
+    mu_f: float = 0.5,
+    weight: float = 0.0,
+) -> CrawlerBand:
     """Tension band in which the crawler draws a pinched object in, per width.
 
     Parameters
@@ -245,10 +250,29 @@ def crawler_band(design: GripperDesign | DesignBatch, widths=METRIC_WIDTHS, mu_b
     band_width = np.maximum(0.0, np.where(np.isfinite(band_low), band_high - band_low, 0.0))
     F_lo = np.where(np.isfinite(T_lo), F_lo, 0.0)
     F_hi = np.where(np.isfinite(T_hi), F_hi, 0.0)
-    out = CrawlerBand(w, T_lo, T_hi, travel, F_lo, F_hi, np.broadcast_to(T_c, W.shape).copy(), trans,
-                      band_low, band_high, band_width, np.where(ok, travel, np.inf).min(axis=1), mu_b, mu_f,
-                      weight, conv.all(axis=1))
+    out = CrawlerBand(
+        w,
+        T_lo,
+        T_hi,
+        travel,
+        F_lo,
+        F_hi,
+        np.broadcast_to(T_c, W.shape).copy(),
+        trans,
+        band_low,
+        band_high,
+        band_width,
+        np.where(ok, travel, np.inf).min(axis=1),
+        mu_b,
+        mu_f,
+        weight,
+        conv.all(axis=1),
+    )
     if single:
-        out = CrawlerBand(**{k: (v[0] if isinstance(v, np.ndarray) and k != "widths" else v)
-                             for k, v in asdict(out).items()})
+        out = CrawlerBand(
+            **{
+                k: (v[0] if isinstance(v, np.ndarray) and k != "widths" else v)
+                for k, v in asdict(out).items()
+            }
+        )
     return out

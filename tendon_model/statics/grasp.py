@@ -57,8 +57,13 @@ from ._model import PairedBatch, act, as_paired, slider, springs
 from .closing import parallel_posture
 from .solvers import check_crawler, check_solver
 
-__all__ = ["ParallelGraspResult", "parallel_grasp", "theta_M_for_face", "finger_parallel_force",
-           "face_distance"]
+__all__ = [
+    "ParallelGraspResult",
+    "parallel_grasp",
+    "theta_M_for_face",
+    "finger_parallel_force",
+    "face_distance",
+]
 
 
 def face_distance(db: PairedBatch, theta_M: np.ndarray) -> np.ndarray:
@@ -221,9 +226,15 @@ def _forces_at(db, width, T_m, d, s, crawler, theta_c):
     return r1, r2, th1, th2, T_s, ok1 & ok2
 
 
-def parallel_grasp(design: GripperDesign | DesignBatch, width: np.ndarray | float, T_m: np.ndarray | float,
-                   crawler: str = "free", s: np.ndarray | float | None = None,
-                   theta_c: np.ndarray | float | None = None, solver: str = "newton") -> ParallelGraspResult:
+def parallel_grasp(
+    design: GripperDesign | DesignBatch,
+    width: np.ndarray | float,
+    T_m: np.ndarray | float,
+    crawler: str = "free",
+    s: np.ndarray | float | None = None,
+    theta_c: np.ndarray | float | None = None,
+    solver: str = "newton",
+) -> ParallelGraspResult:
     """Normal forces of a parallel grasp (both DPs on the stopper) of width ``width`` at tension ``T_m``.
 
     Parameters
@@ -265,14 +276,20 @@ def parallel_grasp(design: GripperDesign | DesignBatch, width: np.ndarray | floa
     T = np.broadcast_to(T, shape)
     out = _parallel_grasp_paired(db, w, T, crawler, s, theta_c)
     if single:
-        out = ParallelGraspResult(**{k: (v[0] if isinstance(v, np.ndarray) else v)
-                                     for k, v in asdict(out).items()})
+        out = ParallelGraspResult(
+            **{k: (v[0] if isinstance(v, np.ndarray) else v) for k, v in asdict(out).items()}
+        )
     return out
 
 
-def _parallel_grasp_paired(db: PairedBatch, w: np.ndarray, T: np.ndarray, crawler: str = "free",
-                           s: np.ndarray | float | None = None,
-                           theta_c: np.ndarray | float | None = None) -> ParallelGraspResult:
+def _parallel_grasp_paired(
+    db: PairedBatch,
+    w: np.ndarray,
+    T: np.ndarray,
+    crawler: str = "free",
+    s: np.ndarray | float | None = None,
+    theta_c: np.ndarray | float | None = None,
+) -> ParallelGraspResult:
     """:func:`parallel_grasp` on arrays already shaped ``(N,) + S`` (design axis first)."""
     shape = w.shape
     nd = w.ndim
@@ -283,10 +300,13 @@ def _parallel_grasp_paired(db: PairedBatch, w: np.ndarray, T: np.ndarray, crawle
     th_c, _ = theta_M_for_face(db, w / 2)
     tc = 0.0
     if crawler == "blocked":
-        tc = _contact_theta_c(db, th_c) if theta_c is None else np.broadcast_to(
-            np.asarray(theta_c, dtype=float), shape)
+        tc = (
+            _contact_theta_c(db, th_c)
+            if theta_c is None
+            else np.broadcast_to(np.asarray(theta_c, dtype=float), shape)
+        )
     rest = kinematics.aperture_parallel(db, np.zeros(shape))
-    feasible = (w < rest)
+    feasible = w < rest
     # Centred forces.
     r1c, r2c, _, _, _, okc = _forces_at(db, w, T, 0.0, s_arr, crawler, tc)
     # Balanced pair: bisection on the offset inside the closing branch of both fingers.
@@ -299,9 +319,11 @@ def _parallel_grasp_paired(db: PairedBatch, w: np.ndarray, T: np.ndarray, crawle
     if crawler == "free":
         d = np.zeros(shape)
     else:
+
         def diff(dd):
             r1, r2, *_ = _forces_at(db, w, T, dd, s_arr, crawler, tc)
             return np.nan_to_num(r1["force"] - r2["force"], nan=0.0, posinf=1e300, neginf=-1e300)
+
         # Search on the side the stronger finger pushes the object to, from d = 0 to where
         # the weaker finger's PP reaches horizontal (its force grows without bound there).
         f0 = diff(np.zeros(shape))
@@ -327,11 +349,25 @@ def _parallel_grasp_paired(db: PairedBatch, w: np.ndarray, T: np.ndarray, crawle
     z = lambda a: np.where(feasible, a, 0.0)  # noqa: E731
     holds = (r1["lambda_s"] >= -1e-12) & (r2["lambda_s"] >= -1e-12)
     out = ParallelGraspResult(
-        width=np.array(w), T_m=np.array(T), force_finger1=z(r1c["force"]), force_finger2=z(r2c["force"]),
-        force=z(force), offset=z(d), theta_M1=th1, theta_M2=th2, T_s=np.array(T_s), s=np.array(s_arr),
-        lambda_s1=r1["lambda_s"], lambda_s2=r2["lambda_s"], s_min1=r1["s_min"], s_min2=r2["s_min"],
-        stopper_holds=holds & feasible & balanced, feasible=feasible, balanced=balanced | ~feasible,
+        width=np.array(w),
+        T_m=np.array(T),
+        force_finger1=z(r1c["force"]),
+        force_finger2=z(r2c["force"]),
+        force=z(force),
+        offset=z(d),
+        theta_M1=th1,
+        theta_M2=th2,
+        T_s=np.array(T_s),
+        s=np.array(s_arr),
+        lambda_s1=r1["lambda_s"],
+        lambda_s2=r2["lambda_s"],
+        s_min1=r1["s_min"],
+        s_min2=r2["s_min"],
+        stopper_holds=holds & feasible & balanced,
+        feasible=feasible,
+        balanced=balanced | ~feasible,
         residual=np.where(feasible & balanced, resid, 0.0),
-        converged=converged, crawler=crawler)
+        converged=converged,
+        crawler=crawler,
+    )
     return out
-

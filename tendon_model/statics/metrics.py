@@ -30,37 +30,53 @@ STOPPER_CONTACT_FRACTION: float = 0.5
 #: name -> (SI unit, description) of every column of :func:`design_metrics`.
 METRICS: dict[str, tuple[str, str]] = {
     "grasp_force_min": (
-        "N", "smallest parallel-grasp normal force over METRIC_WIDTHS at T_max, free crawler "
-             "(0 where a width is wider than aperture_rest and cannot be grasped)"),
+        "N",
+        "smallest parallel-grasp normal force over METRIC_WIDTHS at T_max, free crawler "
+        "(0 where a width is wider than aperture_rest and cannot be grasped)",
+    ),
     "grasp_force_max": ("N", "largest parallel-grasp normal force over METRIC_WIDTHS at T_max"),
     "grasp_force_flatness": ("1", "grasp_force_min / grasp_force_max (1 = flat against object size)"),
     "stopper_holds_all": (
-        "bool", "the parallel-link stopper holds (multiplier >= 0) at every width with the contact at "
-                "STOPPER_CONTACT_FRACTION of the DP from the IP joint"),
+        "bool",
+        "the parallel-link stopper holds (multiplier >= 0) at every width with the contact at "
+        "STOPPER_CONTACT_FRACTION of the DP from the IP joint",
+    ),
     "stopper_contact_min": (
-        "1", "largest over widths of the lowest contact position (fraction of l_D from the IP joint) at "
-             "which the stopper still holds; <= 0: holds anywhere, > 1: nowhere on the DP"),
+        "1",
+        "largest over widths of the lowest contact position (fraction of l_D from the IP joint) at "
+        "which the stopper still holds; <= 0: holds anywhere, > 1: nowhere on the DP",
+    ),
     "aperture_rest": ("m", "gap between the DP inner faces in the initial pose (T_m = 0)"),
     "aperture_margin": ("m", "aperture_rest - 150 mm (the widest object of the paper's set)"),
     "closing_onset_tension": ("N", "tension at which the MP joints leave their hard stop (free closing)"),
     "ip_flexion_onset_tension": (
-        "N", "tension at which the stopper releases and the IP flexes during free closing; "
-             "inf if the fingers meet first"),
+        "N",
+        "tension at which the stopper releases and the IP flexes during free closing; "
+        "inf if the fingers meet first",
+    ),
     "T_switch_b": ("N", "tension at which the slider starts to move (mode a -> b), unloaded crawler"),
     "T_switch_c": ("N", "tension at which the slider reaches its end (mode b -> c), unloaded crawler"),
     "switch_margin": ("N", "T_max - T_switch_c (> 0: mode c, full grasp force, is reached)"),
     "ejection_free_fraction": (
-        "1", "fraction of the enveloping grasp-state map (PP + DP contacts, see grasp_state_map) "
-             "in which both contact forces are non-negative at T_max"),
+        "1",
+        "fraction of the enveloping grasp-state map (PP + DP contacts, see grasp_state_map) "
+        "in which both contact forces are non-negative at T_max",
+    ),
     "draw_in_band_low": (
-        "N", "tension from which the crawler draws a pinched object in, worst over the graspable widths "
-             "(belt force T_m - T_s beats the friction mu_f*F on finger 1; see crawler_band); inf: never"),
+        "N",
+        "tension from which the crawler draws a pinched object in, worst over the graspable widths "
+        "(belt force T_m - T_s beats the friction mu_f*F on finger 1; see crawler_band); inf: never",
+    ),
     "draw_in_band_high": (
-        "N", "tension at which the slider reaches its end while drawing in (crawler stops), "
-             "worst over the graspable widths; capped at T_max"),
+        "N",
+        "tension at which the slider reaches its end while drawing in (crawler stops), "
+        "worst over the graspable widths; capped at T_max",
+    ),
     "draw_in_band_width": ("N", "max(0, draw_in_band_high - draw_in_band_low)"),
     "draw_in_travel": (
-        "m", "crawler travel reached by T_max while drawing in, worst over the graspable widths (<= x_max)"),
+        "m",
+        "crawler travel reached by T_max while drawing in, worst over the graspable widths (<= x_max)",
+    ),
     "converged": ("bool", "every solve behind this row met its residual tolerance"),
 }
 
@@ -123,8 +139,13 @@ class DesignMetrics:
         return f"DesignMetrics(N={len(self)}, metrics={len(self.columns)})"
 
 
-def design_metrics(designs, widths: tuple[float, ...] = METRIC_WIDTHS, chunk: int = 2048,
-                   mu_b: float = 1.0, mu_f: float = 0.5) -> DesignMetrics:
+def design_metrics(
+    designs,
+    widths: tuple[float, ...] = METRIC_WIDTHS,
+    chunk: int = 2048,
+    mu_b: float = 1.0,
+    mu_f: float = 0.5,
+) -> DesignMetrics:
     """Evaluate every metric of :data:`METRICS` for each design (vectorized, no simulation).
 
     Parameters
@@ -172,29 +193,35 @@ def design_metrics(designs, widths: tuple[float, ...] = METRIC_WIDTHS, chunk: in
         Tb, Tc = free_switch_tensions(sub)
         gsm = grasp_state_map(sub)
         band = crawler_band(sub, tuple(w), mu_b=mu_b, mu_f=mu_f)
-        conv = (pg.converged.all(axis=1) & band.converged & (path.residual < 1e-9)
-                & np.all(np.isfinite(gsm.residual.reshape(n, -1)) | (gsm.state.reshape(n, -1) >= 0), axis=1))
+        conv = (
+            pg.converged.all(axis=1)
+            & band.converged
+            & (path.residual < 1e-9)
+            & np.all(np.isfinite(gsm.residual.reshape(n, -1)) | (gsm.state.reshape(n, -1) >= 0), axis=1)
+        )
         with np.errstate(invalid="ignore", divide="ignore"):
             flat = np.where(fmax > 0, fmin / fmax, 0.0)
-        parts.append({
-            "grasp_force_min": fmin,
-            "grasp_force_max": fmax,
-            "grasp_force_flatness": flat,
-            "stopper_holds_all": np.all(pg.stopper_holds | ~feas, axis=1) & feas.any(axis=1),
-            "stopper_contact_min": np.where(feas.any(axis=1), s_rel.max(axis=1), np.inf),
-            "aperture_rest": rest,
-            "aperture_margin": rest - 0.150,
-            "closing_onset_tension": path.closing_onset_tension,
-            "ip_flexion_onset_tension": path.ip_flexion_onset_tension,
-            "T_switch_b": Tb,
-            "T_switch_c": Tc,
-            "switch_margin": sub.T_max - Tc,
-            "ejection_free_fraction": gsm.stable_fraction,
-            "draw_in_band_low": band.band_low,
-            "draw_in_band_high": band.band_high,
-            "draw_in_band_width": band.band_width,
-            "draw_in_travel": np.where(np.isfinite(band.travel_min), band.travel_min, 0.0),
-            "converged": conv,
-        })
+        parts.append(
+            {
+                "grasp_force_min": fmin,
+                "grasp_force_max": fmax,
+                "grasp_force_flatness": flat,
+                "stopper_holds_all": np.all(pg.stopper_holds | ~feas, axis=1) & feas.any(axis=1),
+                "stopper_contact_min": np.where(feas.any(axis=1), s_rel.max(axis=1), np.inf),
+                "aperture_rest": rest,
+                "aperture_margin": rest - 0.150,
+                "closing_onset_tension": path.closing_onset_tension,
+                "ip_flexion_onset_tension": path.ip_flexion_onset_tension,
+                "T_switch_b": Tb,
+                "T_switch_c": Tc,
+                "switch_margin": sub.T_max - Tc,
+                "ejection_free_fraction": gsm.stable_fraction,
+                "draw_in_band_low": band.band_low,
+                "draw_in_band_high": band.band_high,
+                "draw_in_band_width": band.band_width,
+                "draw_in_travel": np.where(np.isfinite(band.travel_min), band.travel_min, 0.0),
+                "converged": conv,
+            }
+        )
     cols = {k: np.concatenate([p[k] for p in parts]) for k in METRICS}
     return DesignMetrics(cols, tuple(w), db.T_max.copy())

@@ -103,8 +103,13 @@ class ModeCurve:
         return asdict(self)
 
 
-def mode_curve(design: GripperDesign | DesignBatch, T_m: np.ndarray | float, crawler: str = "free",
-               theta_c: float | np.ndarray = 0.0, solver: str = "newton") -> ModeCurve:
+def mode_curve(
+    design: GripperDesign | DesignBatch,
+    T_m: np.ndarray | float,
+    crawler: str = "free",
+    theta_c: float | np.ndarray = 0.0,
+    solver: str = "newton",
+) -> ModeCurve:
     """Slider mode, slider position and tensions along a ramp of motor tension, hand closing in the air.
 
     Parameters
@@ -136,8 +141,12 @@ def mode_curve(design: GripperDesign | DesignBatch, T_m: np.ndarray | float, cra
         Tb, Tc = free_switch_tensions(db)
     else:
         TT = np.broadcast_to(T, (N, M))
-        tc = np.broadcast_to(np.asarray(theta_c, dtype=float).reshape(-1, 1) if np.ndim(theta_c) else
-                             np.asarray(theta_c, dtype=float), (N, M))
+        tc = np.broadcast_to(
+            np.asarray(theta_c, dtype=float).reshape(-1, 1)
+            if np.ndim(theta_c)
+            else np.asarray(theta_c, dtype=float),
+            (N, M),
+        )
         z0, a0 = _initial_guess(db, parallel_path(db), TT)
         # Fingers close unequally: keep each DP on its side of the centre line.
         a0 = np.concatenate([a0[..., :4], a0[..., 4:5], a0[..., 4:5]], axis=-1)
@@ -149,8 +158,9 @@ def mode_curve(design: GripperDesign | DesignBatch, T_m: np.ndarray | float, cra
         Tb = _first_crossing(T, fc.mode != "a")
         Tc = _first_crossing(T, fc.mode == "c")
     slack = (fc.T_s <= 0) & (fc.T_m > 0)
-    out = ModeCurve(fc.T_m, fc.mode, fc.x_s, fc.x_t, fc.T_s, fc.q[..., 4], slack, fc.q, Tb, Tc, crawler, fc,
-                    fc.converged)
+    out = ModeCurve(
+        fc.T_m, fc.mode, fc.x_s, fc.x_t, fc.T_s, fc.q[..., 4], slack, fc.q, Tb, Tc, crawler, fc, fc.converged
+    )
     if single:
         fcs = FreeClosingResult(**{k: v[0] for k, v in asdict(fc).items()})
         vals = {f: getattr(out, f) for f in ModeCurve.__dataclass_fields__}

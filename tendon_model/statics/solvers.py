@@ -49,8 +49,18 @@ from .. import compiled, kinematics, symbolic
 from ..errors import CrawlergripError, UnknownKeyError
 from ._model import PairedBatch, act, joint_dim, slider, springs
 
-__all__ = ["CONSTRAINTS", "SOLVERS", "CRAWLER_MODES", "HandProblem", "Equilibrium", "solve_equilibrium",
-           "hand_forces", "constraints", "continuation", "initial_active_set"]
+__all__ = [
+    "CONSTRAINTS",
+    "SOLVERS",
+    "CRAWLER_MODES",
+    "HandProblem",
+    "Equilibrium",
+    "solve_equilibrium",
+    "hand_forces",
+    "constraints",
+    "continuation",
+    "initial_active_set",
+]
 
 CONSTRAINTS: tuple[str, ...] = ("mp_stop_1", "stopper_1", "mp_stop_2", "stopper_2", "finger_contact")
 SOLVERS: tuple[str, ...] = ("newton", "scipy", "casadi")
@@ -189,8 +199,12 @@ def constraints(db: PairedBatch, z: np.ndarray, theta_c: np.ndarray | float = 0.
     x1, J1 = p1[..., 0], kinematics.contact_jacobian(db, q, 1, "D", s_end)[..., 0, :]
     x2, J2 = p2[..., 0], kinematics.contact_jacobian(db, q, 2, "D", s_end)[..., 0, :]
     last = (x1, -x2) if midline else (x1 - x2,)
-    g = np.stack(np.broadcast_arrays(z[..., 0], z[..., 0] + z[..., 1] - th, z[..., 2],
-                                     z[..., 2] + z[..., 3] - th, *last), axis=-1)
+    g = np.stack(
+        np.broadcast_arrays(
+            z[..., 0], z[..., 0] + z[..., 1] - th, z[..., 2], z[..., 2] + z[..., 3] - th, *last
+        ),
+        axis=-1,
+    )
     G = np.zeros(z.shape[:-1] + (len(last) + 4, 4))
     G[..., 0, 0] = 1.0
     G[..., 1, 0:2] = 1.0
@@ -269,8 +283,12 @@ def _newton(pb: HandProblem, z: np.ndarray, lam: np.ndarray, active: np.ndarray,
         try:
             step = np.linalg.solve(A, rhs[..., None])[..., 0]
         except np.linalg.LinAlgError:
-            step = np.stack([np.linalg.lstsq(a, b, rcond=None)[0] for a, b in
-                             zip(A.reshape(-1, n, n), rhs.reshape(-1, n), strict=True)]).reshape(rhs.shape)
+            step = np.stack(
+                [
+                    np.linalg.lstsq(a, b, rcond=None)[0]
+                    for a, b in zip(A.reshape(-1, n, n), rhs.reshape(-1, n), strict=True)
+                ]
+            ).reshape(rhs.shape)
         step = np.where(todo[..., None] & np.isfinite(step), step, 0.0)
         # Limit joint steps to 0.3 rad (the torque map is far from linear beyond).
         big = np.abs(step[..., :4]).max(-1, keepdims=True)
@@ -334,8 +352,11 @@ def _casadi_spring(variant: tuple[bool, bool]):
     import casadi as ca
 
     qs, ps = ca.SX.sym("q", 5), ca.SX.sym("p", len(symbolic.PARAMS))
-    env = {**{s: qs[i] for i, s in enumerate(symbolic.Q)}, **{s: 0.0 for s in symbolic.DQ},
-           **{s: ps[i] for i, s in enumerate(symbolic.PARAMS)}}
+    env = {
+        **{s: qs[i] for i, s in enumerate(symbolic.Q)},
+        **{s: 0.0 for s in symbolic.DQ},
+        **{s: ps[i] for i, s in enumerate(symbolic.PARAMS)},
+    }
     exprs = list(symbolic.passive_torque_exprs(symbolic.Variant(*variant), stopper=False))
     return ca.Function("springs", [qs, ps], [ca.vertcat(*compiled._to_casadi(exprs, env))])
 
@@ -345,7 +366,8 @@ def _casadi_inner(pb, z, lam, active):
 
     if np.any(active[..., 4:]) or pb.midline:
         raise CrawlergripError(
-            "solver='casadi' does not model finger-finger contact; use 'newton' or 'scipy'")
+            "solver='casadi' does not model finger-finger contact; use 'newton' or 'scipy'"
+        )
     fns = compiled.casadi_functions(compiled.variant_of(pb.db))
     spring = _casadi_spring(tuple(compiled.variant_of(pb.db)))
     shape = z.shape[:-1]
@@ -380,9 +402,15 @@ def _casadi_inner(pb, z, lam, active):
 _INNER: dict[str, Callable] = {"newton": _newton, "scipy": _scipy_inner, "casadi": _casadi_inner}
 
 
-def solve_equilibrium(pb: HandProblem, z0: np.ndarray, active0: np.ndarray, solver: str = "newton",
-                      lam0: np.ndarray | None = None, max_rounds: int = 12,
-                      allowed: np.ndarray | None = None) -> Equilibrium:
+def solve_equilibrium(
+    pb: HandProblem,
+    z0: np.ndarray,
+    active0: np.ndarray,
+    solver: str = "newton",
+    lam0: np.ndarray | None = None,
+    max_rounds: int = 12,
+    allowed: np.ndarray | None = None,
+) -> Equilibrium:
     """Constrained equilibrium from an initial guess and active set.
 
     Parameters
@@ -478,8 +506,12 @@ def continuation(pb: HandProblem, eq: Equilibrium, solver: str = "newton") -> Eq
         for j in order:
             T_goal, tc = float(T_all[i, j]), float(tc_all[i, j])
             if T_goal < T_cur:
-                zc, ac, lc, T_cur = np.array([[[0.0, th, 0.0, th]]]), initial_active_set((1, 1), C), \
-                    np.zeros((1, 1, C)), 0.0
+                zc, ac, lc, T_cur = (
+                    np.array([[[0.0, th, 0.0, th]]]),
+                    initial_active_set((1, 1), C),
+                    np.zeros((1, 1, C)),
+                    0.0,
+                )
             step = max(T_goal - T_cur, 1e-9)
             ok = True
             e = None
@@ -499,6 +531,9 @@ def continuation(pb: HandProblem, eq: Equilibrium, solver: str = "newton") -> Eq
                 p1 = HandProblem(db1, np.array([[T_goal]]), pb.crawler, np.array([[tc]]), pb.midline)
                 e = solve_equilibrium(p1, zc, ac, solver=solver, lam0=lc)
             z[i, j], lam[i, j], active[i, j] = e.z[0, 0], e.lam[0, 0], e.active[0, 0]
-            res[i, j], comp[i, j], conv[i, j] = e.residual[0, 0], e.complementarity[0, 0], \
-                bool(e.converged[0, 0]) and ok
+            res[i, j], comp[i, j], conv[i, j] = (
+                e.residual[0, 0],
+                e.complementarity[0, 0],
+                bool(e.converged[0, 0]) and ok,
+            )
     return Equilibrium(z, lam, active, res, comp, conv)

@@ -27,8 +27,12 @@ from analysis_fakes import quadratic  # noqa: E402
 def client():
     from distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=40) as cluster, Client(cluster) as c:
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+        ) as cluster,
+        Client(cluster) as c,
+    ):
         # the test helpers live in the tests folder: make the workers find them too
         here = str(Path(__file__).resolve().parents[1] / "unit" / "analysis")
         c.run(lambda: sys.path.insert(0, here) if here not in sys.path else None)
@@ -38,8 +42,9 @@ def client():
 def test_batch_on_dask_equals_process_pool(client, tmp_path):
     X = np.random.default_rng(0).random((16, 3))
     y_pool = evaluate_batch(quadratic, X, workers=2, progress=False)
-    y_dask = evaluate_batch(quadratic, X, executor=client.get_executor(), progress=False,
-                            out=tmp_path / "rows.csv")
+    y_dask = evaluate_batch(
+        quadratic, X, executor=client.get_executor(), progress=False, out=tmp_path / "rows.csv"
+    )
     np.testing.assert_array_equal(y_dask, y_pool)
     assert len((tmp_path / "rows.csv").read_text().splitlines()) == 17
 

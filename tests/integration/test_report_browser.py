@@ -19,8 +19,10 @@ from analysis.report import SECTIONS, build_report
 from analysis.report.sections import SUMMARY
 from tendon_model import GripperDesign
 
-CHROMIUM = next((p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome",
-                                                           "chrome")) if p), None)
+CHROMIUM = next(
+    (p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome", "chrome")) if p),
+    None,
+)
 
 pytestmark = [
     pytest.mark.slow,
@@ -30,11 +32,22 @@ pytestmark = [
 
 def _screenshot(url: str, out: Path, width: int = 1280, height: int = 4000) -> None:
     with tempfile.TemporaryDirectory() as profile:
-        cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-               "--disable-component-update", "--disable-sync", "--no-first-run", "--hide-scrollbars",
-               f"--user-data-dir={profile}", f"--window-size={width},{height}", f"--screenshot={out}", url]
-        subprocess.run(cmd, check=True, timeout=120, capture_output=True,
-                       env={**os.environ, "HOME": profile})
+        cmd = [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            "--hide-scrollbars",
+            f"--user-data-dir={profile}",
+            f"--window-size={width},{height}",
+            f"--screenshot={out}",
+            url,
+        ]
+        subprocess.run(cmd, check=True, timeout=120, capture_output=True, env={**os.environ, "HOME": profile})
 
 
 @pytest.fixture(scope="module")
@@ -67,5 +80,5 @@ def test_chromium_renders_a_non_blank_page(report, tmp_path):
     colours = np.unique((img[::4, ::4] // 16).reshape(-1, 3), axis=0)
     assert len(colours) > 50
     # Plots are in the page body: the lower half is not a flat background either.
-    body = grey[img.shape[0] // 4:]
+    body = grey[img.shape[0] // 4 :]
     assert (np.abs(body - np.median(body)) > 40).mean() > 0.01

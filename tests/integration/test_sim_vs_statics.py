@@ -59,8 +59,14 @@ def test_pinch_of_a_fixed_block_matches_the_parallel_grasp_force(T_m):
     force of a frictionless pinch, and with friction the tangential forces on a fixed block are
     statically indeterminate (they shifted the normal forces by 36% in a trial). Tolerance 2%: the belt
     stands 0.3 mm proud, and a resting contact's impulse carries the solver's residual."""
-    P = BARE.replace(fixed_tension=T_m, ramp_time=1.0, hold_max=1.0, palm_feedback=True,
-                     friction_finger=0.0, friction_belt=0.0)
+    P = BARE.replace(
+        fixed_tension=T_m,
+        ramp_time=1.0,
+        hold_max=1.0,
+        palm_feedback=True,
+        friction_finger=0.0,
+        friction_belt=0.0,
+    )
     r = run_trial(PAPER, "box:150x30", P, trace=True)
     ref = statics.parallel_grasp(PAPER, 0.150, T_m, crawler="free")
     assert r.valid and bool(ref.feasible) and bool(ref.stopper_holds)

@@ -21,8 +21,14 @@ REPO = Path(__file__).resolve().parents[2]
 
 def _cli(*args: str) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    return subprocess.Popen([sys.executable, "-m", "analysis", "optimize", *args], cwd=REPO, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "analysis", "optimize", *args],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def _trials(name: str, storage: str):
@@ -39,8 +45,9 @@ def _check_unique(trials) -> None:
 @pytest.mark.slow
 def test_two_local_workers_on_journal_share_the_budget(tmp_path):
     st = f"journal:{tmp_path}/j.log"
-    s = optimize("j", st, n_trials=16, workers=2, objective=AnalyticObjective(delay_s=0.05),
-                 prune_infeasible=False)
+    s = optimize(
+        "j", st, n_trials=16, workers=2, objective=AnalyticObjective(delay_s=0.05), prune_infeasible=False
+    )
     trials = _trials("j", st)
     _check_unique(trials)
     assert s.n_complete == 16
@@ -55,8 +62,19 @@ def test_two_local_workers_on_journal_share_the_budget(tmp_path):
 def test_two_commands_join_one_study(tmp_path):
     """Like two machines: two independent `crawlergrip optimize` on one storage."""
     st = f"journal:{tmp_path}/m.log"
-    args = ["--study", "m", "--storage", st, "--trials", "12", "--objective", "analytic",
-            "--analytic-delay", "0.1", "--no-prune"]
+    args = [
+        "--study",
+        "m",
+        "--storage",
+        st,
+        "--trials",
+        "12",
+        "--objective",
+        "analytic",
+        "--analytic-delay",
+        "0.1",
+        "--no-prune",
+    ]
     procs = [_cli(*args, "--seed", str(k)) for k in range(2)]
     for p in procs:
         out, err = p.communicate(timeout=120)
@@ -68,8 +86,20 @@ def test_two_commands_join_one_study(tmp_path):
 
 
 def _kill_mid_trial(name: str, storage: str, extra: list[str]) -> tuple[list, int]:
-    p = _cli("--study", name, "--storage", storage, "--trials", "100", "--objective", "analytic",
-             "--analytic-delay", "0.6", "--no-prune", *extra)
+    p = _cli(
+        "--study",
+        name,
+        "--storage",
+        storage,
+        "--trials",
+        "100",
+        "--objective",
+        "analytic",
+        "--analytic-delay",
+        "0.6",
+        "--no-prune",
+        *extra,
+    )
     deadline = time.monotonic() + 60
     try:
         while time.monotonic() < deadline:

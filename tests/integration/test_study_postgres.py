@@ -69,8 +69,19 @@ def pg_url():
     run = lambda *a: subprocess.run([*prefix, *a], check=True, capture_output=True, text=True)  # noqa: E731
     try:
         run(initdb, "-D", data, "-U", "crawlergrip", "--auth=trust", "-E", "UTF8")
-        run(pg_ctl, "-D", data, "-l", os.path.join(base, "log"), "-w", "-t", "60", "-o",
-            f"-p {port} -k {sock} -c listen_addresses=127.0.0.1 -c fsync=off", "start")
+        run(
+            pg_ctl,
+            "-D",
+            data,
+            "-l",
+            os.path.join(base, "log"),
+            "-w",
+            "-t",
+            "60",
+            "-o",
+            f"-p {port} -k {sock} -c listen_addresses=127.0.0.1 -c fsync=off",
+            "start",
+        )
     except subprocess.CalledProcessError as e:
         shutil.rmtree(base, ignore_errors=True)
         pytest.skip(f"could not start PostgreSQL: {e.stderr.strip()[:200]}")
@@ -84,8 +95,15 @@ def pg_url():
 @pytest.mark.slow
 def test_postgres_two_workers_no_duplicates(pg_url):
     name = f"pg-{uuid.uuid4().hex[:8]}"
-    s = optimize(name, pg_url, n_trials=10, workers=2, objective=AnalyticObjective(delay_s=0.05),
-                 prune_infeasible=False, heartbeat_interval=2)
+    s = optimize(
+        name,
+        pg_url,
+        n_trials=10,
+        workers=2,
+        objective=AnalyticObjective(delay_s=0.05),
+        prune_infeasible=False,
+        heartbeat_interval=2,
+    )
     trials = open_study(name, pg_url).get_trials(deepcopy=False)
     assert sorted(t.number for t in trials) == list(range(len(trials)))
     assert s.n_complete == 10
@@ -105,7 +123,14 @@ def test_postgres_lost_trial_failed_by_heartbeat(pg_url):
     trial = study.ask()
     study._storage.record_heartbeat(trial._trial_id)
     time.sleep(3)
-    s = optimize(name, pg_url, n_trials=3, objective=AnalyticObjective(), prune_infeasible=False,
-                 heartbeat_interval=1, grace_period=2)
+    s = optimize(
+        name,
+        pg_url,
+        n_trials=3,
+        objective=AnalyticObjective(),
+        prune_infeasible=False,
+        heartbeat_interval=1,
+        grace_period=2,
+    )
     assert study._storage.get_trial(trial._trial_id).state == S.FAIL
     assert s.n_complete == 3

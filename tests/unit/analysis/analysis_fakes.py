@@ -72,9 +72,15 @@ def toy_metrics(batch):
     ejection = np.clip(1.0 - 2.0 * (b.R_I - b.r_I) / b.R_I, 0.0, 1.0)
     band = np.maximum(0.0, np.minimum(t_c, b.T_max) - t_b - 5.0)
     return {
-        "grasp_force_min": f_min, "grasp_force_max": f_max, "grasp_force_flatness": f_min / f_max,
-        "aperture_rest": aperture, "T_switch_b": t_b, "T_switch_c": t_c, "switch_margin": b.T_max - t_c,
-        "ejection_free_fraction": ejection, "draw_in_band_width": band,
+        "grasp_force_min": f_min,
+        "grasp_force_max": f_max,
+        "grasp_force_flatness": f_min / f_max,
+        "aperture_rest": aperture,
+        "T_switch_b": t_b,
+        "T_switch_c": t_c,
+        "switch_margin": b.T_max - t_c,
+        "ejection_free_fraction": ejection,
+        "draw_in_band_width": band,
     }
 
 

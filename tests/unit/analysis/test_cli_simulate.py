@@ -24,11 +24,14 @@ def test_simulate_text_and_filmstrip(capsys, tmp_path):
     assert png.stat().st_size > 1000
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["simulate", "--object", "box:50"], "WxT"),
-    (["simulate", "--object", "sphere:3"], "box, cyl, poly"),
-    (["simulate", "--design", "nonsense"], "paper"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["simulate", "--object", "box:50"], "WxT"),
+        (["simulate", "--object", "sphere:3"], "box, cyl, poly"),
+        (["simulate", "--design", "nonsense"], "paper"),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, words):
     assert main(argv) == 2
     err = capsys.readouterr().err
@@ -58,14 +61,17 @@ def test_negative_seed_names_the_field(capsys):
     _one_line(capsys, ["simulate", "--seed", "-1"], "seed=-1", "seed >= 0")
 
 
-@pytest.mark.parametrize("flag, name, words", [
-    ("--filmstrip", "missing/f.png", ["--filmstrip", "does not exist"]),
-    ("--gif", "missing/a.gif", ["--gif", "does not exist"]),
-    ("--out", "missing/r.json", ["--out", "does not exist"]),
-    ("--out", ".", ["--out", "is a folder"]),
-    ("--filmstrip", "f.xyz", ["--filmstrip", "unknown image format"]),
-    ("--gif", "a.avi", ["--gif", ".gif or .mp4"]),
-])
+@pytest.mark.parametrize(
+    "flag, name, words",
+    [
+        ("--filmstrip", "missing/f.png", ["--filmstrip", "does not exist"]),
+        ("--gif", "missing/a.gif", ["--gif", "does not exist"]),
+        ("--out", "missing/r.json", ["--out", "does not exist"]),
+        ("--out", ".", ["--out", "is a folder"]),
+        ("--filmstrip", "f.xyz", ["--filmstrip", "unknown image format"]),
+        ("--gif", "a.avi", ["--gif", ".gif or .mp4"]),
+    ],
+)
 def test_outputs_checked_before_the_trial(flag, name, words, tmp_path, capsys, no_trial):
     _one_line(capsys, ["simulate", flag, str(tmp_path / name)], *words)
 
@@ -83,8 +89,10 @@ def test_out_writes_the_json_result(tmp_path, capsys, monkeypatch):
     from planar_sim.trial import run_trial
 
     short = TrialProtocol(ramp_time=0.05, hold_max=0.0, lift=False)
-    monkeypatch.setattr("planar_sim.trial.run_trial",
-                        lambda d, o, seed=0, trace=False: run_trial(d, o, short, seed=seed, trace=trace))
+    monkeypatch.setattr(
+        "planar_sim.trial.run_trial",
+        lambda d, o, seed=0, trace=False: run_trial(d, o, short, seed=seed, trace=trace),
+    )
     out = tmp_path / "r.json"
     assert main(["simulate", "--object", "cyl:20", "--seed", "2", "--out", str(out)]) == 0
     d = json.loads(out.read_text())

@@ -21,8 +21,15 @@ from tendon_model import DesignError, GripperDesign
 
 # Every figure the full report of a design must carry (without a study), by key.
 EXPECTED_FIGURES = (
-    "moment-arms", "mode-curve", "closing-path", "grasp-force", "state-map", "crawler-band",
-    "elasticities", "sobol", "lift-heights",
+    "moment-arms",
+    "mode-curve",
+    "closing-path",
+    "grasp-force",
+    "state-map",
+    "crawler-band",
+    "elasticities",
+    "sobol",
+    "lift-heights",
 )
 
 
@@ -80,9 +87,9 @@ def test_degraded_part_shows_a_visible_note_and_status():
     assert beta.status == "degraded"
     assert "the missing part" in beta.notes[0] and "not available" in beta.notes[0]
     html = render_html(rep)
-    block = html[html.index('id="sec-beta"'):html.index('id="sec-gamma"')]
+    block = html[html.index('id="sec-beta"') : html.index('id="sec-gamma"')]
     assert 'data-status="degraded"' in block and 'class="note"' in block and "the missing part" in block
-    assert 'badge degraded' in html and 'badge skipped' in html
+    assert "badge degraded" in html and "badge skipped" in html
 
 
 def test_attempt_does_not_swallow_keyboard_interrupt():
@@ -108,10 +115,15 @@ def test_pdf_has_a_title_page_and_flows_sections(tmp_path):
 # input validation
 
 
-@pytest.mark.parametrize("kw, field", [
-    (dict(trials=0), "trials"), (dict(seed=-1), "seed"), (dict(study="s"), "storage"),
-    (dict(workers=0), "workers"),
-])
+@pytest.mark.parametrize(
+    "kw, field",
+    [
+        (dict(trials=0), "trials"),
+        (dict(seed=-1), "seed"),
+        (dict(study="s"), "storage"),
+        (dict(workers=0), "workers"),
+    ],
+)
 def test_bad_arguments_name_the_field(tmp_path, kw, field):
     with pytest.raises(DesignError, match=field):
         build_report(GripperDesign.paper_optimum(), tmp_path, **kw)
@@ -222,8 +234,12 @@ def test_study_section_reads_the_study_record(tmp_path):
 
 
 def test_missing_study_is_a_visible_note_not_a_crash(tmp_path):
-    ctx = S.ReportContext(design=GripperDesign.paper_optimum(), label="p", study="nope",
-                          storage=f"sqlite:///{tmp_path / 'none.db'}")
+    ctx = S.ReportContext(
+        design=GripperDesign.paper_optimum(),
+        label="p",
+        study="nope",
+        storage=f"sqlite:///{tmp_path / 'none.db'}",
+    )
     sec = Section("study", "s")
     S.build_study(ctx, sec)
     assert sec.status == "degraded" and "study record" in sec.notes[0]
@@ -288,8 +304,10 @@ def test_cli_best_design_needs_a_study(tmp_path, capsys):
 
 
 def test_storage_password_is_never_shown():
-    assert S._redact("postgresql://crawler:s3cret@db.example.org:5432/studies") == \
-        "postgresql://***@db.example.org:5432/studies"
+    assert (
+        S._redact("postgresql://crawler:s3cret@db.example.org:5432/studies")
+        == "postgresql://***@db.example.org:5432/studies"
+    )
     assert S._redact("sqlite:///studies.db") == "sqlite:///studies.db"
 
 

@@ -103,8 +103,9 @@ def test_randomization_rejects_bad_ranges():
         Randomization(mass_scale=(0.0, 1.0))
 
 
-@pytest.mark.parametrize("kw, field", [({"trials": 0}, "trials"), ({"seed": -1}, "seed"),
-                                       ({"objects": ["sphere:3"]}, "object")])
+@pytest.mark.parametrize(
+    "kw, field", [({"trials": 0}, "trials"), ({"seed": -1}, "seed"), ({"objects": ["sphere:3"]}, "object")]
+)
 def test_bad_input_names_the_field(kw, field):
     with pytest.raises(ValueError, match=field):
         score_design(GripperDesign.paper_optimum(), **{"objects": OBJS, **kw}, trial_fn=toy_trial)
@@ -129,13 +130,25 @@ def test_mass_randomization_reaches_the_object_spec():
     from planar_sim.protocol import TrialProtocol
 
     r = Randomization(mass_scale=(0.5, 2.0))
-    s = score_design(GripperDesign.paper_optimum(), ["box:50x10"], trials=3, protocol=TrialProtocol(),
-                     randomize=r, trial_fn=density_trial)
+    s = score_design(
+        GripperDesign.paper_optimum(),
+        ["box:50x10"],
+        trials=3,
+        protocol=TrialProtocol(),
+        randomize=r,
+        trial_fn=density_trial,
+    )
     o = s.objects[0]
     for h, x in zip(o.lift_heights, o.randomized, strict=True):  # 500 kg/m^3 times the drawn factor
         assert h == pytest.approx(0.5 * x["mass_scale"])
-    fr = score_design(GripperDesign.paper_optimum(), ["box:50x10"], trials=1, protocol=TrialProtocol(),
-                      randomize=Randomization(friction_scale=(2.0, 2.0)), trial_fn=toy_trial)
+    fr = score_design(
+        GripperDesign.paper_optimum(),
+        ["box:50x10"],
+        trials=1,
+        protocol=TrialProtocol(),
+        randomize=Randomization(friction_scale=(2.0, 2.0)),
+        trial_fn=toy_trial,
+    )
     assert fr.valid
 
 

@@ -23,23 +23,33 @@ PAPER = GripperDesign.paper_optimum()
 
 
 def _metrics(**over):
-    base = {"grasp_force_min": 25.0, "grasp_force_flatness": 0.8, "aperture_rest": 0.2, "T_switch_b": 24.0,
-            "T_switch_c": 86.0, "ejection_free_fraction": 0.9, "draw_in_band_width": 30.0}
+    base = {
+        "grasp_force_min": 25.0,
+        "grasp_force_flatness": 0.8,
+        "aperture_rest": 0.2,
+        "T_switch_b": 24.0,
+        "T_switch_c": 86.0,
+        "ejection_free_fraction": 0.9,
+        "draw_in_band_width": 30.0,
+    }
     base.update(over)
     return {k: np.array([v]) for k, v in base.items()}
 
 
-@pytest.mark.parametrize("over, failed", [
-    ({}, []),
-    ({"grasp_force_min": 19.9}, ["grasp_force"]),
-    ({"aperture_rest": 0.159}, ["aperture"]),          # 150 mm + 10 mm clearance needed
-    ({"T_switch_c": 100.0}, ["switch_range"]),         # must be strictly inside T_max = 100 N
-    ({"T_switch_b": 90.0, "T_switch_c": 80.0}, ["switch_range"]),
-    ({"ejection_free_fraction": 0.2}, ["no_ejection"]),
-    ({"draw_in_band_width": 0.0}, ["crawler_band"]),
-    ({"grasp_force_min": np.nan}, ["grasp_force"]),    # unknown never passes
-    ({"grasp_force_min": 5.0, "draw_in_band_width": 0.0}, ["grasp_force", "crawler_band"]),
-])
+@pytest.mark.parametrize(
+    "over, failed",
+    [
+        ({}, []),
+        ({"grasp_force_min": 19.9}, ["grasp_force"]),
+        ({"aperture_rest": 0.159}, ["aperture"]),  # 150 mm + 10 mm clearance needed
+        ({"T_switch_c": 100.0}, ["switch_range"]),  # must be strictly inside T_max = 100 N
+        ({"T_switch_b": 90.0, "T_switch_c": 80.0}, ["switch_range"]),
+        ({"ejection_free_fraction": 0.2}, ["no_ejection"]),
+        ({"draw_in_band_width": 0.0}, ["crawler_band"]),
+        ({"grasp_force_min": np.nan}, ["grasp_force"]),  # unknown never passes
+        ({"grasp_force_min": 5.0, "draw_in_band_width": 0.0}, ["grasp_force", "crawler_band"]),
+    ],
+)
 def test_rules_flag_what_they_should(over, failed):
     ok = FeasibilityRules().evaluate(_metrics(**over), 100.0)
     assert list(ok) == list(RULE_NAMES)
@@ -162,13 +172,22 @@ def test_refine_improves_the_smooth_objective_within_the_constraints():
     assert len(ref.designs()) == 2 and len(ref.to_dataframe()) == 2
 
 
-@pytest.mark.parametrize("changes, expected, why", [
-    ({}, [], "the paper's optimum: 46 N flat grasp, 223 mm aperture, switches at 24 and 86 N"),
-    ({"k_s": 5000.0}, ["switch_range"],
-     "T_switch_c = T_pt + k_s x_max = 24 + 5 N/mm * 20 mm = 124 N > T_max"),
-    ({"T_pt": 50.0, "k_s": 20.0}, ["crawler_band"],
-     "the slider ends at 50.4 N, before the belt can beat the friction on the other finger"),
-])
+@pytest.mark.parametrize(
+    "changes, expected, why",
+    [
+        ({}, [], "the paper's optimum: 46 N flat grasp, 223 mm aperture, switches at 24 and 86 N"),
+        (
+            {"k_s": 5000.0},
+            ["switch_range"],
+            "T_switch_c = T_pt + k_s x_max = 24 + 5 N/mm * 20 mm = 124 N > T_max",
+        ),
+        (
+            {"T_pt": 50.0, "k_s": 20.0},
+            ["crawler_band"],
+            "the slider ends at 50.4 N, before the belt can beat the friction on the other finger",
+        ),
+    ],
+)
 def test_rules_on_hand_made_designs_with_the_statics(changes, expected, why):
     assert FeasibilityRules().check(PAPER.replace(**changes)) == expected, why
 

@@ -99,8 +99,15 @@ def test_local_elasticities_match_closed_form():
 
 
 def test_score_morris_batch_evaluated():
-    r = score_morris(trajectories=2, seed=0, objects=["box:50x10", "cyl:20"], trials=1, workers=1,
-                     progress=False, trial_fn=toy_trial)
+    r = score_morris(
+        trajectories=2,
+        seed=0,
+        objects=["box:50x10", "cyl:20"],
+        trials=1,
+        workers=1,
+        progress=False,
+        trial_fn=toy_trial,
+    )
     assert r.outputs[0] == "score" and r.mu_star.shape[1] == 8
     # the toy's height depends on l_D only: every other parameter has zero effect on the score
     assert r.mu_star[0, 0] > 0 and np.allclose(r.mu_star[0, 1:], 0.0, atol=1e-12)
@@ -156,8 +163,7 @@ def test_sobol_of_statics_metrics_runs_and_marks_non_finite_outputs():
 @pytest.mark.slow
 def test_score_morris_with_the_simulator_on_two_workers(tmp_path):
     out = tmp_path / "morris.csv"
-    kw = dict(trajectories=2, seed=1, objects=["box:50x30"], trials=1, workers=2, out=out,
-              progress=False)
+    kw = dict(trajectories=2, seed=1, objects=["box:50x30"], trials=1, workers=2, out=out, progress=False)
     r = score_morris(**kw)
     assert r.outputs[:4] == ["score", "mean", "minimum", "n_invalid"]
     assert np.isfinite(r.mu_star[0]).all() and len(out.read_text().splitlines()) == 1 + 2 * 9

@@ -38,8 +38,16 @@ def _trials(name: str, storage: str):
 @pytest.mark.parametrize("R_I", [DESIGN_SPACE.lower[4], DESIGN_SPACE.upper[4]])
 def test_extreme_corners_are_feasible(frac, R_I):
     lo, hi = DESIGN_SPACE.lower, DESIGN_SPACE.upper
-    params = {"l_D": lo[0], "l_P": hi[1], "l_M": lo[2], "R_I": R_I, "r_I_frac": frac, "R_M": lo[5],
-              "k_s": hi[6], "T_pt": lo[7]}
+    params = {
+        "l_D": lo[0],
+        "l_P": hi[1],
+        "l_M": lo[2],
+        "R_I": R_I,
+        "r_I_frac": frac,
+        "R_M": lo[5],
+        "k_s": hi[6],
+        "T_pt": lo[7],
+    }
     d = suggest_design(optuna.trial.FixedTrial(params))
     assert d.r_I <= d.R_I - d.delta + 1e-12
     assert d.r_I >= DESIGN_SPACE.lower[3] - 1e-15
@@ -89,8 +97,15 @@ def test_same_seed_same_trials(tmp_path, sampler):
     pytest.importorskip("cmaes") if sampler == "cmaes" else None
     runs = []
     for seed in [3, 3, 4]:
-        s = optimize("s", ":memory:", n_trials=14, sampler=sampler, seed=seed, objective=AnalyticObjective(),
-                     prune_infeasible=False)
+        s = optimize(
+            "s",
+            ":memory:",
+            n_trials=14,
+            sampler=sampler,
+            seed=seed,
+            objective=AnalyticObjective(),
+            prune_infeasible=False,
+        )
         runs.append([t.params for t in s.study.get_trials(deepcopy=False)])
     assert runs[0] == runs[1]
     assert runs[0] != runs[2]
@@ -129,16 +144,33 @@ def test_user_attributes_recorded(tmp_path):
 def test_warm_start_enqueues_once(tmp_path):
     st = f"sqlite:///{tmp_path}/w.db"
     warm = [GripperDesign.from_vector(x) for x in DESIGN_SPACE.sample(3, seed=5, method="random")]
-    optimize("w", st, n_trials=6, objective=AnalyticObjective(), warm_start=warm, enqueue_paper=True,
-             prune_infeasible=False)
+    optimize(
+        "w",
+        st,
+        n_trials=6,
+        objective=AnalyticObjective(),
+        warm_start=warm,
+        enqueue_paper=True,
+        prune_infeasible=False,
+    )
     trials = sorted(_trials("w", st), key=lambda t: t.number)
     expected = [GripperDesign.paper_optimum(), *warm]
     for t, d in zip(trials[:4], expected, strict=True):
-        np.testing.assert_allclose([t.user_attrs["design_mm"][k] for k in ("l_D", "r_I", "k_s")],
-                                   [d.l_D * 1e3, d.r_I * 1e3, d.k_s * 1e-3], rtol=1e-9)
+        np.testing.assert_allclose(
+            [t.user_attrs["design_mm"][k] for k in ("l_D", "r_I", "k_s")],
+            [d.l_D * 1e3, d.r_I * 1e3, d.k_s * 1e-3],
+            rtol=1e-9,
+        )
     assert [t.user_attrs["origin"] for t in trials] == ["paper"] + ["warm_start"] * 3 + ["sampler"] * 2
-    s = optimize("w", st, n_trials=7, objective=AnalyticObjective(), warm_start=warm, enqueue_paper=True,
-                 prune_infeasible=False)
+    s = optimize(
+        "w",
+        st,
+        n_trials=7,
+        objective=AnalyticObjective(),
+        warm_start=warm,
+        enqueue_paper=True,
+        prune_infeasible=False,
+    )
     assert s.n_complete == 7
     assert sum(t.user_attrs.get("origin") == "warm_start" for t in _trials("w", st)) == 3
 
@@ -149,8 +181,9 @@ def test_warm_start_from_screening_like_object(tmp_path):
             return [GripperDesign.paper_optimum(l_D=0.05)] * min(k, 1)
 
     st = f"sqlite:///{tmp_path}/ws.db"
-    optimize("ws", st, n_trials=2, objective=AnalyticObjective(), warm_start=Screened(),
-             prune_infeasible=False)
+    optimize(
+        "ws", st, n_trials=2, objective=AnalyticObjective(), warm_start=Screened(), prune_infeasible=False
+    )
     first = min(_trials("ws", st), key=lambda t: t.number)
     assert first.user_attrs["design_mm"]["l_D"] == pytest.approx(50.0)
 
@@ -232,8 +265,9 @@ def test_joined_study_must_have_same_scoring(tmp_path):
     st = f"sqlite:///{tmp_path}/j.db"
     optimize("j", st, n_trials=1, objective=AnalyticObjective(), trials_per_object=2, prune_infeasible=False)
     with pytest.raises(StudyError, match="trials_per_object"):
-        optimize("j", st, n_trials=2, objective=AnalyticObjective(), trials_per_object=3,
-                 prune_infeasible=False)
+        optimize(
+            "j", st, n_trials=2, objective=AnalyticObjective(), trials_per_object=3, prune_infeasible=False
+        )
 
 
 # -- the real objective, tiny budget -----------------------------------------------------------------------
@@ -245,8 +279,15 @@ def test_real_objective_tiny_budget(tmp_path):
     from planar_sim import run_trial  # noqa: F401
 
     st = f"sqlite:///{tmp_path}/real.db"
-    s = optimize("real", st, n_trials=3, objects=["box:50x10", "cyl:20"], trials_per_object=1,
-                 enqueue_paper=True, seed=0)
+    s = optimize(
+        "real",
+        st,
+        n_trials=3,
+        objects=["box:50x10", "cyl:20"],
+        trials_per_object=1,
+        enqueue_paper=True,
+        seed=0,
+    )
     assert s.n_complete + s.n_pruned + s.n_failed == 3 and s.n_failed == 0
     for t in _trials("real", st):
         if t.state == optuna.trial.TrialState.COMPLETE:
@@ -290,8 +331,14 @@ def test_join_with_another_protocol_is_refused_naming_the_fields(tmp_path):
     optimize("pj", st, n_trials=1, objective=_cheap, prune_infeasible=False)
     want = r"another simulation protocol: dt 0\.001 -> 0\.0005, iterations 20 -> 30"
     with pytest.raises(StudyError, match=want) as e:
-        optimize("pj", st, n_trials=2, objective=_cheap, prune_infeasible=False,
-                 protocol=TrialProtocol(dt=5e-4, iterations=30))
+        optimize(
+            "pj",
+            st,
+            n_trials=2,
+            objective=_cheap,
+            prune_infeasible=False,
+            protocol=TrialProtocol(dt=5e-4, iterations=30),
+        )
     assert "\n" not in str(e.value) and "joint_correction" not in str(e.value)
     s = optimize("pj", st, n_trials=2, objective=_cheap, prune_infeasible=False, protocol=TrialProtocol())
     assert s.n_complete == 2  # the same protocol, given explicitly, joins
@@ -307,8 +354,9 @@ def test_study_without_recorded_protocol_is_joined(tmp_path):
     cfg = dict(study.user_attrs["crawlergrip_config"])
     del cfg["protocol"]
     study.set_user_attr("crawlergrip_config", cfg)
-    s = optimize("old", st, n_trials=2, objective=_cheap, prune_infeasible=False,
-                 protocol=TrialProtocol(dt=5e-4))
+    s = optimize(
+        "old", st, n_trials=2, objective=_cheap, prune_infeasible=False, protocol=TrialProtocol(dt=5e-4)
+    )
     assert s.n_complete == 2
     assert s.record(importance="none", n_boot=0).n_complete == 2  # and it can be summarized
 
@@ -339,8 +387,13 @@ def test_safe_name_default_storage_and_explicit_storage_any_name(tmp_path, monke
     optimize("ok-1.v2_x", None, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
     assert (tmp_path / "ok-1.v2_x.db").exists()
     # with an explicit storage the name is only a key in the database: any text works
-    s = optimize("my study/1", f"sqlite:///{tmp_path}/e.db", n_trials=1, objective=AnalyticObjective(),
-                 prune_infeasible=False)
+    s = optimize(
+        "my study/1",
+        f"sqlite:///{tmp_path}/e.db",
+        n_trials=1,
+        objective=AnalyticObjective(),
+        prune_infeasible=False,
+    )
     assert s.n_complete == 1
 
 

@@ -21,9 +21,20 @@ class MonotoneRM:
 
     def __call__(self, design: GripperDesign) -> AnalyticScore:
         h = 100.0 * design.R_M
-        return AnalyticScore(design=design, objects=[{"object": "box:50x10", "mean_lift_height": h,
-                                                      "lift_heights": [h], "outcomes": ["power"],
-                                                      "seeds": [0]}], seed=0, wall_time=0.0)
+        return AnalyticScore(
+            design=design,
+            objects=[
+                {
+                    "object": "box:50x10",
+                    "mean_lift_height": h,
+                    "lift_heights": [h],
+                    "outcomes": ["power"],
+                    "seeds": [0],
+                }
+            ],
+            seed=0,
+            wall_time=0.0,
+        )
 
 
 # -- effect statistics on data with a known answer ---------------------------------------------
@@ -33,8 +44,10 @@ def test_effects_exact_and_independent():
     rng = np.random.default_rng(0)
     x = rng.random(200)
     y = np.exp(3 * x)  # monotone in x: Spearman rho is exactly 1 (a rank identity)
-    eff = {e["feature"]: e for e in parameter_effects({"x": x, "z": rng.random(200), "mx": -x}, y,
-                                                      n_boot=300, seed=1)}
+    eff = {
+        e["feature"]: e
+        for e in parameter_effects({"x": x, "z": rng.random(200), "mx": -x}, y, n_boot=300, seed=1)
+    }
     assert eff["x"]["rho"] == pytest.approx(1.0)
     assert eff["x"]["ci_low"] == pytest.approx(1.0) and eff["x"]["ci_high"] == pytest.approx(1.0)
     assert eff["mx"]["rho"] == pytest.approx(-1.0)
@@ -87,36 +100,82 @@ def test_paper_comparison_of_paper_design():
 
 def test_cli_optimize_then_show_json(tmp_path, capsys):
     st = f"sqlite:///{tmp_path}/c.db"
-    assert main(["optimize", "--study", "c", "--storage", st, "--trials", "6", "--objective", "analytic",
-                 "--enqueue-paper", "--no-prune", "--json"]) == 0
+    assert (
+        main(
+            [
+                "optimize",
+                "--study",
+                "c",
+                "--storage",
+                st,
+                "--trials",
+                "6",
+                "--objective",
+                "analytic",
+                "--enqueue-paper",
+                "--no-prune",
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["n_complete"] == 6 and out["n_enqueued"] == 1
-    assert main(["study", "show", "--study", "c", "--storage", st, "--json", "--n-boot", "50",
-                 "--plot", str(tmp_path / "p")]) == 0
+    assert (
+        main(
+            [
+                "study",
+                "show",
+                "--study",
+                "c",
+                "--storage",
+                st,
+                "--json",
+                "--n-boot",
+                "50",
+                "--plot",
+                str(tmp_path / "p"),
+            ]
+        )
+        == 0
+    )
     d = json.loads(capsys.readouterr().out)
-    assert {"n_complete", "n_pruned", "n_failed", "best_value", "best_params", "importances",
-            "effects"} <= set(d)
+    assert {
+        "n_complete",
+        "n_pruned",
+        "n_failed",
+        "best_value",
+        "best_params",
+        "importances",
+        "effects",
+    } <= set(d)
     assert (d["n_complete"], d["n_pruned"], d["n_failed"]) == (6, 0, 0)
     # the analytic objective peaks at the paper's design, which was enqueued
     assert d["best_trial"] == 0
-    assert d["best_params"] == pytest.approx({"l_D": 74, "l_P": 92, "l_M": 80, "r_I": 7, "R_I": 8,
-                                              "R_M": 20, "k_s": 3.1, "T_pt": 24})
+    assert d["best_params"] == pytest.approx(
+        {"l_D": 74, "l_P": 92, "l_M": 80, "r_I": 7, "R_I": 8, "R_M": 20, "k_s": 3.1, "T_pt": 24}
+    )
     assert (tmp_path / "p" / "history.png").exists()
     assert main(["study", "show", "--study", "c", "--storage", st, "--importance", "none"]) == 0
     text = capsys.readouterr().out
     assert "6 complete" in text and "l_D=74" in text
 
 
-@pytest.mark.parametrize("argv, needle", [
-    (["optimize", "--study", "b", "--trials", "3", "--sampler", "bayes"], "unknown sampler 'bayes'"),
-    (["optimize", "--study", "b", "--trials", "0"], "n_trials=0"),
-    (["optimize", "--study", "b", "--trials", "-2"], "n_trials=-2"),
-    (["optimize", "--study", "b", "--trials", "3", "--storage", "nowhere"], "storage 'nowhere'"),
-    (["optimize", "--study", "b", "--trials", "3", "--storage", "postgresql://u:pw@127.0.0.1:1/x"],
-     "cannot open storage"),
-    (["optimize", "--study", "b", "--trials", "3", "--objective", "magic"], "unknown objective"),
-    (["study", "show", "--study", "b", "--storage", "sqlite:///missing.db"], "does not exist"),
-])
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["optimize", "--study", "b", "--trials", "3", "--sampler", "bayes"], "unknown sampler 'bayes'"),
+        (["optimize", "--study", "b", "--trials", "0"], "n_trials=0"),
+        (["optimize", "--study", "b", "--trials", "-2"], "n_trials=-2"),
+        (["optimize", "--study", "b", "--trials", "3", "--storage", "nowhere"], "storage 'nowhere'"),
+        (
+            ["optimize", "--study", "b", "--trials", "3", "--storage", "postgresql://u:pw@127.0.0.1:1/x"],
+            "cannot open storage",
+        ),
+        (["optimize", "--study", "b", "--trials", "3", "--objective", "magic"], "unknown objective"),
+        (["study", "show", "--study", "b", "--storage", "sqlite:///missing.db"], "does not exist"),
+    ],
+)
 def test_cli_bad_input_one_line(tmp_path, monkeypatch, capsys, argv, needle):
     monkeypatch.chdir(tmp_path)
     assert main(argv) == 2
@@ -138,13 +197,16 @@ def test_show_prints_lengths_in_mm_only(tmp_path, capsys):
 
     assert EFFECT_FEATURES["R_I-r_I"].endswith(", mm")
     paper = GripperDesign.paper_optimum()
-    f = _features({k: np.array([getattr(paper, k)]) for k in ("l_D", "l_P", "l_M", "r_I", "R_I", "R_M",
-                                                              "k_s", "T_pt")})
+    f = _features(
+        {k: np.array([getattr(paper, k)]) for k in ("l_D", "l_P", "l_M", "r_I", "R_I", "R_M", "k_s", "T_pt")}
+    )
     assert f["R_I-r_I"][0] == pytest.approx(1.0)  # Table I: R_I - r_I = 8 mm - 7 mm
     st = f"sqlite:///{tmp_path}/mm.db"
     optimize("mm", st, n_trials=5, sampler="random", objective=AnalyticObjective(), prune_infeasible=False)
-    assert main(["study", "show", "--study", "mm", "--storage", st, "--importance", "none",
-                 "--n-boot", "0"]) == 0
+    assert (
+        main(["study", "show", "--study", "mm", "--storage", st, "--importance", "none", "--n-boot", "0"])
+        == 0
+    )
     effects = capsys.readouterr().out.split("effects on the score")[1]
     assert "R_I-r_I" in effects and "extension, mm" in effects
     assert not any(ln.rstrip().endswith(", m") for ln in effects.splitlines())

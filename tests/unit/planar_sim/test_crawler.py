@@ -9,8 +9,10 @@ from planar_sim.crawler import SliderLaw, belt_update
 from tendon_model.compiled import scalar_model
 from tendon_model.design import GripperDesign
 
-DESIGNS = [GripperDesign.paper_optimum(),
-           GripperDesign.paper_optimum(k_s=200.0, T_pt=2.0, x_max=0.012, K=3e4)]
+DESIGNS = [
+    GripperDesign.paper_optimum(),
+    GripperDesign.paper_optimum(k_s=200.0, T_pt=2.0, x_max=0.012, K=3e4),
+]
 
 
 @pytest.mark.parametrize("design", DESIGNS)
@@ -19,8 +21,14 @@ def test_pieces_reproduce_the_compiled_slider(design):
     law = SliderLaw.from_design(design)
     ref = scalar_model(design).slider
     rng = np.random.default_rng(1)
-    xs = np.concatenate([rng.uniform(-0.01, 0.05, 400), np.array(law.breaks),
-                         np.array(law.breaks) + 1e-9, np.array(law.breaks) - 1e-9])
+    xs = np.concatenate(
+        [
+            rng.uniform(-0.01, 0.05, 400),
+            np.array(law.breaks),
+            np.array(law.breaks) + 1e-9,
+            np.array(law.breaks) - 1e-9,
+        ]
+    )
     for x in xs:
         x_s, T_s = ref(float(x))
         assert law.tension(float(x)) == pytest.approx(T_s, rel=1e-9, abs=1e-6)
@@ -38,8 +46,11 @@ def test_belt_update_solves_the_implicit_equation(design):
         v1, T_s, piece = belt_update(law, x, v, w, T_m, m, b, dt)
         x1 = x + dt * (v1 + w)
         assert T_s == pytest.approx(law.tension(x1), abs=1e-6)
-        assert law.piece(x1) == piece or abs(x1 - law.breaks[min(piece, 2)]) < 1e-12 or \
-            abs(x1 - law.breaks[max(piece - 1, 0)]) < 1e-12
+        assert (
+            law.piece(x1) == piece
+            or abs(x1 - law.breaks[min(piece, 2)]) < 1e-12
+            or abs(x1 - law.breaks[max(piece - 1, 0)]) < 1e-12
+        )
         residual = m * (v1 - v) / dt + b * v1 + T_s - T_m
         assert residual == pytest.approx(0.0, abs=1e-6 * max(1.0, T_m))
 

@@ -17,11 +17,20 @@ def test_defaults_are_the_spec_values():
     assert 10 <= p.iterations <= 20
 
 
-@pytest.mark.parametrize("field, value, bound", [
-    ("dt", 0.0, "dt"), ("dt", 0.1, "5e-3"), ("iterations", 0, "iterations"), ("lift_speed", -1.0, "> 0"),
-    ("c_F", float("nan"), "finite"), ("iterations", 2.5, "int"), ("gravity", 1, "bool"),
-    ("fixed_tension", -3.0, "tension"), ("hold_margin", 0.1, "fall_margin >= hold_margin"),
-])
+@pytest.mark.parametrize(
+    "field, value, bound",
+    [
+        ("dt", 0.0, "dt"),
+        ("dt", 0.1, "5e-3"),
+        ("iterations", 0, "iterations"),
+        ("lift_speed", -1.0, "> 0"),
+        ("c_F", float("nan"), "finite"),
+        ("iterations", 2.5, "int"),
+        ("gravity", 1, "bool"),
+        ("fixed_tension", -3.0, "tension"),
+        ("hold_margin", 0.1, "fall_margin >= hold_margin"),
+    ],
+)
 def test_bad_values_name_field_and_bound(field, value, bound):
     with pytest.raises(DesignError, match=bound) as e:
         TrialProtocol(**{field: value})

@@ -65,8 +65,11 @@ def test_mp_flexion_stop_is_where_the_pp_lies_along_the_palm(theta_ofs):
     space = pymunk.Space()
     hand = build_hand(space, d, TrialProtocol(), 0.2)
     assert hand.mp_flex_max == pytest.approx(mp_flex_max(d))
-    limits = [c for c in space.constraints if isinstance(c, pymunk.RotaryLimitJoint)
-              and c.a is hand.palm and c.b is hand.pp1]
+    limits = [
+        c
+        for c in space.constraints
+        if isinstance(c, pymunk.RotaryLimitJoint) and c.a is hand.palm and c.b is hand.pp1
+    ]
     assert len(limits) == 1
     # finger 1 flexes towards negative body angles; the palm's angle is 0
     assert limits[0].min == pytest.approx(-math.pi, abs=1e-12)

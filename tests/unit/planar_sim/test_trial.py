@@ -56,9 +56,11 @@ def test_seed_changes_the_disturbance_only_after_closing():
 
 
 def test_same_result_in_another_process():
-    code = ("from planar_sim.trial import run_trial; import json;"
-            "r = run_trial('paper', 'cyl:20', seed=2);"
-            "d = r.to_dict(traces=False); d.pop('wall_time'); print(json.dumps(d, sort_keys=True))")
+    code = (
+        "from planar_sim.trial import run_trial; import json;"
+        "r = run_trial('paper', 'cyl:20', seed=2);"
+        "d = r.to_dict(traces=False); d.pop('wall_time'); print(json.dumps(d, sort_keys=True))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     here = run_trial("paper", "cyl:20", seed=2).to_dict(traces=False)
     here.pop("wall_time")

@@ -76,8 +76,12 @@ def test_state_map_matches_contact_forces_pointwise():
     i, j, k, m_ = 2, 1, 0, 2
     th, ph = m.theta_M[i], m.phi[j]
     q = np.array([th, PAPER.theta_ofs - th + ph, th, PAPER.theta_ofs - th + ph, 0.0])
-    cf = contact_forces(PAPER, q, [Contact(1, "P", m.s_P[k] * PAPER.l_P),
-                                   Contact(1, "D", m.s_D[m_] * (PAPER.l_D - PAPER.tip_radius))], 100.0)
+    cf = contact_forces(
+        PAPER,
+        q,
+        [Contact(1, "P", m.s_P[k] * PAPER.l_P), Contact(1, "D", m.s_D[m_] * (PAPER.l_D - PAPER.tip_radius))],
+        100.0,
+    )
     assert m.force_P[i, j, k, m_] == pytest.approx(cf.forces[0], rel=1e-9)
     assert m.force_D[i, j, k, m_] == pytest.approx(cf.forces[1], rel=1e-9)
     assert 0.0 <= m.stable_fraction <= 1.0

@@ -67,7 +67,7 @@ def test_stopper_holds_iff_contact_below_s_min():
     db, _ = as_paired(PAPER)
     th = float(r.theta_M1)
     q = np.array([[th, PAPER.theta_ofs - th, th, PAPER.theta_ofs - th, 0.0]])
-    Q_I = (compiled.actuation_from_tensions(PAPER, q[0], 100.0, 100.0)[1] + springs(db, q[None])[0, 0, 1])
+    Q_I = compiled.actuation_from_tensions(PAPER, q[0], 100.0, 100.0)[1] + springs(db, q[None])[0, 0, 1]
     assert float(hi.lambda_s1) == pytest.approx(float(hi.force) * (s_min + 1e-3) - Q_I, rel=1e-9)
 
 
@@ -80,8 +80,16 @@ def test_free_crawler_is_symmetric_and_blocked_balances():
     assert ok.any()
     db, _ = as_paired(PAPER)
     # At the balanced posture both fingers' forces agree (recomputed finger by finger).
-    q = np.stack([blk.theta_M1, PAPER.theta_ofs - blk.theta_M1, blk.theta_M2, PAPER.theta_ofs - blk.theta_M2,
-                  np.zeros_like(blk.theta_M1)], -1)[None]
+    q = np.stack(
+        [
+            blk.theta_M1,
+            PAPER.theta_ofs - blk.theta_M1,
+            blk.theta_M2,
+            PAPER.theta_ofs - blk.theta_M2,
+            np.zeros_like(blk.theta_M1),
+        ],
+        -1,
+    )[None]
     f1 = finger_parallel_force(db, q, 1, 100.0, blk.T_s[None], 0.0)["force"][0]
     f2 = finger_parallel_force(db, q, 2, 100.0, blk.T_s[None], 0.0)["force"][0]
     np.testing.assert_allclose(f1[ok], f2[ok], rtol=1e-6)
