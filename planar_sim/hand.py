@@ -108,6 +108,9 @@ class Hand:
         The belt body's groove and gear joints (and its pin when blocked).
     mp_flex_max : float
         Upper end of the MP hard stop of this hand, rad (:func:`mp_flex_max`).
+    belt_arc : pymunk.Circle or None
+        The belt's tip-circle shape (on the belt body), whose ``surface_velocity`` the trial sets
+        when ``TrialProtocol.belt_tip_tangential`` is on.
     """
 
     palm: pymunk.Body
@@ -123,6 +126,7 @@ class Hand:
     alpha0: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     belt_joints: list = field(default_factory=list)
     mp_flex_max: float = MP_FLEX_MAX
+    belt_arc: pymunk.Circle | None = None
 
 
 def _link(
@@ -273,4 +277,6 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
         (palm, (-l_M / 2, 0.0), pp2),
         (pp2, (l_P, 0.0), dp2),
     ]
-    return Hand(palm, pp1, dp1, pp2, dp2, belt, links, pivots, s0, c_tip, (aP1, aD1, aP2, aD2), bj, flex_max)
+    return Hand(
+        palm, pp1, dp1, pp2, dp2, belt, links, pivots, s0, c_tip, (aP1, aD1, aP2, aD2), bj, flex_max, arc
+    )

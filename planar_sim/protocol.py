@@ -10,6 +10,12 @@ A few fields exist only to let the simulator be checked against the
 quasi-static model (``tests/integration/test_sim_vs_statics.py``):
 ``fixed_tension`` (hold one tension instead of the ramp), ``gravity``,
 ``lift``, ``static_object``, ``ground`` and ``crawler_blocked``.
+
+Two opt-in fields test hypotheses about the paper's power grasps
+(``docs/simulation.md``, "Untested hypotheses"): ``belt_tip_tangential`` and
+``palm_feedback_until_contact``. Both default to False (the documented
+behaviour); :meth:`TrialProtocol.to_dict` lists them only when switched on, so
+results and fingerprints of a default protocol keep their exact form.
 """
 
 from __future__ import annotations
@@ -27,8 +33,19 @@ __all__ = ["TrialProtocol", "DISTURBANCE_KINDS"]
 #: ``"inertial"`` (force ``m*c_a*h``, torque ``I*c_alpha*h``).
 DISTURBANCE_KINDS: tuple[str, ...] = ("proportional", "inertial")
 
+#: Opt-in switches (off by default); :meth:`TrialProtocol.to_dict` omits them while they are off.
+_OPT_IN = ("belt_tip_tangential", "palm_feedback_until_contact")
 _BOOLS = frozenset(
-    {"gravity", "lift", "static_object", "ground", "crawler_blocked", "palm_feedback", "palm_feedforward"}
+    {
+        "gravity",
+        "lift",
+        "static_object",
+        "ground",
+        "crawler_blocked",
+        "palm_feedback",
+        "palm_feedforward",
+        *_OPT_IN,
+    }
 )
 _INTS = frozenset({"iterations", "trace_every", "check_every"})
 
@@ -143,6 +160,23 @@ class TrialProtocol:
     placement_offset : float
         Horizontal offset of the object's start position from the palm centre, m (positive
         towards finger 1, the right); used by domain randomization of the placement.
+    belt_tip_tangential : bool
+        Opt-in (default False: on the tip circle the belt surface moves with the belt body, along
+        the DP axis). True: every step the tip circle's friction surface gets a Pymunk
+        ``surface_velocity`` (world axes) so that, at the point of the circle nearest the object,
+        the belt surface moves tangentially to the arc at the belt speed ``v`` of the step start
+        (from the outer side round the tip to the inner face): the offset is ``v*(1 - sin(phi))``
+        along the arc's tangent, ``phi`` the angle of that point from the DP axis towards the inner
+        face (clamped to +-90 deg), so nothing changes where the arc meets the inner face
+        (``phi`` = 90 deg) and the whole belt speed is added at the very tip (``phi`` = 0). The
+        offset is one step late (the belt speed of the step start) and acts on friction only; the
+        friction on the arc still loads the belt equation through its component along the DP axis
+        only (the rest goes through the groove into the DP), and the offset also applies to the
+        arc's contacts with finger 1 and the ground.
+    palm_feedback_until_contact : bool
+        Opt-in (default False: the palm-height feedback runs through closing and hold). True: the
+        feedback runs only until the first contact between the object and any hand part (palm,
+        links or belt); from then on the palm holds its height until the lift starts.
     """
 
     dt: float = 1e-3
@@ -190,6 +224,8 @@ class TrialProtocol:
     palm_feedback: bool = True
     palm_feedforward: bool = True
     placement_offset: float = 0.0
+    belt_tip_tangential: bool = False
+    palm_feedback_until_contact: bool = False
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -272,8 +308,17 @@ class TrialProtocol:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        """All fields as a dict (SI)."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """All fields as a dict (SI); the opt-in switches only when they are on.
+
+        Leaving out an opt-in switch that is off keeps the dict (and so every
+        result's fingerprint) of a default protocol as it was before the switch
+        existed; :meth:`from_dict` reads the dict back either way.
+        """
+        return {
+            f.name: getattr(self, f.name)
+            for f in fields(self)
+            if f.name not in _OPT_IN or getattr(self, f.name)
+        }
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TrialProtocol:

@@ -216,6 +216,11 @@ def _simulate(
     b_c = P.belt_drag
     mg_b = m_b * GRAVITY if P.gravity else 0.0
     feedback = P.palm_feedback
+    until_contact = P.palm_feedback_until_contact
+    tangential = P.belt_tip_tangential and not blocked
+    arc = hand.belt_arc
+    oquery = oshape.point_query
+    links = hand.shape_link
     tip_target = world.tip_target * MM
     ff = 1.0 if P.palm_feedforward else 0.0
     v_palm = 0.0
@@ -324,6 +329,10 @@ def _simulate(
             fy = -F * sd
             belt.force = (fx, fy)
             dp2.force = (-fx, -fy)
+            if tangential:
+                arc.surface_velocity = _tip_surface_velocity(
+                    oquery, p2x + ctip * cd, p2y + ctip * sd, cd, sd, v_belt * MM
+                )
 
         tM1, tI1, tM2, tI2, _tc = act(qM1, qI1, qM2, qI2, T_m, T_s)
         pM1, pI1, pM2, pI2 = pas(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2)
@@ -347,6 +356,11 @@ def _simulate(
             mode = new
 
         if phase < 2:
+            if feedback and until_contact and _touches_hand(ob, links):
+                # Opt-in: the feedback ends at the first hand-object contact; the palm holds its height.
+                feedback = False
+                palm.velocity = (0.0, 0.0)
+                v_palm = 0.0
             if feedback:
                 # Lower tip and its vertical speed relative to the palm (what the joints do to it):
                 # the palm cancels that speed and corrects the height error with time constant
@@ -519,6 +533,43 @@ def _simulate(
         protocol=P.to_dict(),
         traces=traces,
     )
+
+
+def _tip_surface_velocity(
+    query: Any, cx: float, cy: float, cd: float, sd: float, v: float
+) -> tuple[float, float]:
+    """Surface velocity (world axes, mm/s) of the belt's tip circle for a tangential belt.
+
+    The belt body carries the tip circle at ``v`` (mm/s, towards the palm positive) along the DP
+    axis; the belt itself runs round the arc from the outer side to the inner face. At the point
+    of the circle facing the object (angle ``phi`` from the DP axis towards the inner face, clamped
+    to +-90 deg) the body's motion has the tangential part ``v*sin(phi)``; the missing
+    ``v*(1 - sin(phi))`` is returned along the arc's tangent. ``query`` is the object shape's
+    ``point_query``, ``(cx, cy)`` the circle centre (mm), ``(cd, sd)`` the DP direction.
+    """
+    g = query((cx, cy)).gradient  # unit, from the object's nearest point towards the centre
+    ux, uy = -g.x, -g.y
+    ul_x = ux * cd + uy * sd  # towards the object, in the DP frame (x along the DP, y inner side)
+    ul_y = uy * cd - ux * sd
+    if ul_x < 0.0:
+        ul_x, ul_y = 0.0, (1.0 if ul_y >= 0.0 else -1.0)
+    s = v * (1.0 - ul_y)
+    tx, ty = -ul_y * s, ul_x * s  # the arc's tangent (counter-clockwise in the DP frame), scaled
+    return (tx * cd - ty * sd, tx * sd + ty * cd)
+
+
+def _touches_hand(body: pymunk.Body, links: dict) -> bool:
+    """True when any hand shape (a key of ``links``) is in contact with ``body`` now."""
+    found = False
+
+    def visit(arb: pymunk.Arbiter) -> None:
+        nonlocal found
+        a, b = arb.shapes
+        if a in links or b in links:
+            found = True
+
+    body.each_arbiter(visit)
+    return found
 
 
 def _check(
