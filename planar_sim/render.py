@@ -4,7 +4,8 @@ Frames are drawn from a result's traces (joint angles, palm height, object
 pose; see :data:`~planar_sim.result.TRACE_FIELDS`) with the hand geometry of
 :func:`tendon_model.kinematics.finger_points`, like the paper's simulation
 figure: hand, object, ground, and a thin line from finger 2's tip along its
-inner face whose length is the slider (= crawler) travel so far.
+inner face whose length is the slider travel so far (the belt's draw since the slider
+started to yield; the belt also moves in mode (a) as the fingers close).
 """
 
 from __future__ import annotations

@@ -167,8 +167,8 @@ class TrialResult:
         """One readable line (mm)."""
         s = (
             f"{self.object.get('spec', '?')}: {self.outcome}, lift {self.lift_height * 1e3:.0f} mm "
-            f"({self.ended_by}); slider {self.slider_travel * 1e3:.1f} mm, crawler "
-            f"{self.crawler_travel * 1e3:.1f} mm; contacts {','.join(self.contacts) or '-'}"
+            f"({self.ended_by}); slider travel {self.slider_travel * 1e3:.1f} mm, belt moved "
+            f"{self.crawler_travel * 1e3:.1f} mm over the trial; contacts {','.join(self.contacts) or '-'}"
         )
         if self.invalid_reason:
             s += f"; invalid: {self.invalid_reason}"

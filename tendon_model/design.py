@@ -189,7 +189,9 @@ class GripperDesign:
                 raise UnknownKeyError("design field", k, names)
         missing = [k for k in OPTIMIZED if k not in d]
         if missing:
-            raise DesignError(missing[0], None, "is required (one of the 8 optimized parameters)")
+            raise DesignError(
+                missing[0], None, "is required (one of the 8 optimized parameters)", missing=True
+            )
         return cls(**dict(d))
 
     @classmethod
@@ -297,16 +299,25 @@ def _with_numbers(bound: str, p: Mapping[str, Any], bad: np.ndarray) -> str:
         d = np.asarray(p["delta"], dtype=float)
         i = np.flatnonzero(np.atleast_1d(bad))[0] if np.ndim(bad) else None
         lim = np.atleast_1d(R - d)[i] if i is not None else float(R - d)
-        return f"{bound} = {float(lim):.6g} m"
+        return f"{bound} = {float(lim):.6g} m ({float(lim) * 1e3:.6g} mm)"
     return bound
+
+
+def _shown(name: str, v: float) -> str:
+    """A value as the error shows it: SI, plus the mm convention where that differs."""
+    if name in MM_FIELDS and np.isfinite(v):
+        return f"{v:.6g} m ({v * 1e3:.6g} mm)"
+    if name in N_PER_MM_FIELDS and np.isfinite(v):
+        return f"{v:.6g} N/m ({v * 1e-3:.6g} N/mm)"
+    return repr(v)
 
 
 def _raise(name: str, v: np.ndarray, bad: np.ndarray, bound: str, index: np.ndarray | None) -> None:
     if v.ndim == 0:
-        raise DesignError(name, float(v), bound)
+        raise DesignError(name, float(v), bound, shown=_shown(name, float(v)))
     i = int(np.flatnonzero(np.broadcast_to(bad, v.shape))[0])
     label = f"{name}[{i}]" if index is None else f"{name}[{int(index[i])}]"
-    raise DesignError(label, float(v[i]), bound)
+    raise DesignError(label, float(v[i]), bound, shown=_shown(name, float(v[i])))
 
 
 # --------------------------------------------------------------------------------------
@@ -527,7 +538,10 @@ class DesignSpace:
             if n == "r_I":
                 hi = self.r_I_upper(design.R_I)
             if v < lo - 1e-12 or v > hi + 1e-12:
-                out.append(f"{n}={v:.6g} outside [{lo:.6g}, {hi:.6g}]")
+                scale, unit = (
+                    (1e3, "mm") if n in MM_FIELDS else ((1e-3, "N/mm") if n in N_PER_MM_FIELDS else (1, "N"))
+                )
+                out.append(f"{n}={v * scale:.6g} {unit} outside [{lo * scale:.6g}, {hi * scale:.6g}] {unit}")
         return out
 
     def contains(self, design: GripperDesign) -> bool:
@@ -565,7 +579,9 @@ class DesignBatch:
                 raise UnknownKeyError("design field", k, names)
         missing = [k for k in OPTIMIZED if k not in arrays]
         if missing:
-            raise DesignError(missing[0], None, "is required (one of the 8 optimized parameters)")
+            raise DesignError(
+                missing[0], None, "is required (one of the 8 optimized parameters)", missing=True
+            )
         n = None
         for k in OPTIMIZED:
             a = np.asarray(arrays[k], dtype=float)

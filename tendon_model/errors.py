@@ -24,13 +24,24 @@ class DesignError(CrawlergripError):
         The value that was given, in SI units.
     bound : str
         The bound it violates, written out (e.g. ``"r_I <= R_I - delta = 0.007 m"``).
+    shown : str, optional
+        How the value is written in the message (e.g. ``"0.0075 m (7.5 mm)"``);
+        ``repr(value)`` by default.
+    missing : bool
+        The field was not given at all (``value`` is then None).
     """
 
-    def __init__(self, field: str, value: object, bound: str):
+    def __init__(
+        self, field: str, value: object, bound: str, shown: str | None = None, missing: bool = False
+    ):
         self.field = field
         self.value = value
         self.bound = bound
-        super().__init__(f"{field}={value!r} violates {bound}")
+        if missing:  # the bound says what is needed
+            msg = f"{field} {bound}"
+        else:
+            msg = f"{field}={shown if shown is not None else repr(value)} violates {bound}"
+        super().__init__(msg)
 
 
 class UnknownKeyError(CrawlergripError, KeyError):

@@ -19,6 +19,7 @@ import numpy as np
 from analysis.cli import describe
 from tendon_model.compiled import actuation_from_tensions
 from tendon_model.design import DESIGN_SPACE, GripperDesign, load_design, named_design
+from tendon_model.errors import CrawlergripError
 from tendon_model.kinematics import aperture, initial_pose
 
 __all__ = ["register", "derived_quantities"]
@@ -99,6 +100,10 @@ def derived_quantities(design: GripperDesign) -> dict[str, dict[str, Any]]:
 
 
 def _show(args: argparse.Namespace) -> int:
+    if args.file is not None:
+        if args.design != "paper":
+            raise CrawlergripError("design show takes one design: FILE or --design NAME|FILE")
+        args.design = args.file
     design = named_design(args.design)
     violations = DESIGN_SPACE.violations(design)
     derived = derived_quantities(design)
@@ -132,6 +137,9 @@ def _show(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
+    if (args.file is None) == (args.design is None):
+        raise CrawlergripError("design check takes one design file: FILE or --design FILE")
+    args.file = args.file if args.file is not None else args.design
     design = load_design(args.file)
     violations = DESIGN_SPACE.violations(design)
     where = (
@@ -152,8 +160,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     show.add_argument(
         "--design", default="paper", help="'paper' or a .toml/.json design file (default: paper)"
     )
+    show.add_argument("file", nargs="?", help="a design file (the same as --design FILE)")
     show.add_argument("--json", action="store_true", help="print JSON instead of a table")
     show.set_defaults(func=_show)
     check = sub.add_parser("check", help="validate a design file")
-    check.add_argument("file", help="a .toml or .json design file")
+    check.add_argument("file", nargs="?", help="a .toml or .json design file")
+    check.add_argument("--design", help="the same file, as `design show` takes it")
     check.set_defaults(func=_check)

@@ -63,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
         print(result.summary())
         mt = ", ".join(f"{k} at {v:.3f} s" for k, v in sorted(result.mode_times.items())) or "none"
         print(
-            f"mode switches: {mt}; {result.steps} steps of {result.dt * 1e3:g} ms in "
+            f"slider modes first reached: {mt} ({len(result.mode_switches)} mode changes); "
+            f"{result.steps} steps of {result.dt * 1e3:g} ms in "
             f"{result.wall_time * 1e3:.0f} ms wall"
         )
     if args.filmstrip:

@@ -746,7 +746,7 @@ def build_study(ctx: ReportContext, sec: Section) -> None:
         rows = [
             ["trials", str(len(rec.rows))],
             ["complete", str(rec.n_complete)],
-            ["pruned (failed the quasi-static rules)", str(rec.n_pruned)],
+            ["pruned (failed the quasi-static rules, or a simulation was invalid)", str(rec.n_pruned)],
             ["failed", str(rec.n_failed)],
             ["sampler, seed", f"{cfg.get('sampler', '?')}, {cfg.get('seed', '?')}"],
             ["objective", str(cfg.get("objective", "?"))],

@@ -47,7 +47,7 @@ def test_show_file_outside_design_space(tmp_path, capsys):
     save_design(PAPER.replace(l_D=0.09), p)
     assert main(["design", "show", "--design", str(p)]) == 0
     out = capsys.readouterr().out
-    assert "inside the paper's design space (Table I): no; l_D=0.09 outside [0.04, 0.08]" in out
+    assert "inside the paper's design space (Table I): no; l_D=90 mm outside [40, 80] mm" in out
 
 
 def test_check_ok(tmp_path, capsys):

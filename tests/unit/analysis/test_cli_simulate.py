@@ -20,7 +20,7 @@ def test_simulate_text_and_filmstrip(capsys, tmp_path):
     png = tmp_path / "f.png"
     assert main(["simulate", "--object", "box:50x30", "--filmstrip", str(png)]) == 0
     out = capsys.readouterr().out
-    assert "box:50x30" in out and "mode switches" in out
+    assert "box:50x30" in out and "slider modes first reached" in out
     assert png.stat().st_size > 1000
 
 

@@ -73,7 +73,7 @@ def test_unknown_and_missing_keys():
         GripperDesign.from_dict({**PAPER.to_dict(), "l_X": 1.0})
     d = PAPER.to_dict()
     del d["R_I"]
-    with pytest.raises(DesignError, match="R_I=None violates is required"):
+    with pytest.raises(DesignError, match="R_I is required"):
         GripperDesign.from_dict(d)
     with pytest.raises(DesignError, match="must have 8 entries"):
         GripperDesign.from_vector([1, 2, 3])
@@ -83,12 +83,12 @@ def test_outside_design_space_is_allowed_but_reported():
     d = PAPER.replace(l_D=0.090)
     assert not d.in_design_space()
     v = DESIGN_SPACE.violations(d)
-    assert len(v) == 1 and v[0].startswith("l_D=0.09 outside [0.04, 0.08]")
+    assert len(v) == 1 and v[0].startswith("l_D=90 mm outside [40, 80] mm")
     # the dependent r_I bound of the space
     d2 = PAPER.replace(R_I=0.012, r_I=0.0105)
     assert d2.in_design_space()
     d3 = PAPER.replace(R_I=0.009, r_I=0.0035)
-    assert DESIGN_SPACE.violations(d3) == ["r_I=0.0035 outside [0.004, 0.008]"]
+    assert DESIGN_SPACE.violations(d3) == ["r_I=3.5 mm outside [4, 8] mm"]
 
 
 # ---- design space ---------------------------------------------------------------------
