@@ -14,8 +14,7 @@ quasi-static model (``tests/integration/test_sim_vs_statics.py``):
 Two opt-in fields test hypotheses about the paper's power grasps
 (``docs/simulation.md``, "Untested hypotheses"): ``belt_tip_tangential`` and
 ``palm_feedback_until_contact``. Both default to False (the documented
-behaviour); :meth:`TrialProtocol.to_dict` lists them only when switched on, so
-results and fingerprints of a default protocol keep their exact form.
+behaviour).
 """
 
 from __future__ import annotations
@@ -33,7 +32,7 @@ __all__ = ["TrialProtocol", "DISTURBANCE_KINDS"]
 #: ``"inertial"`` (force ``m*c_a*h``, torque ``I*c_alpha*h``).
 DISTURBANCE_KINDS: tuple[str, ...] = ("proportional", "inertial")
 
-#: Opt-in switches (off by default); :meth:`TrialProtocol.to_dict` omits them while they are off.
+#: Opt-in switches (off by default).
 _OPT_IN = ("belt_tip_tangential", "palm_feedback_until_contact")
 _BOOLS = frozenset(
     {
@@ -308,17 +307,8 @@ class TrialProtocol:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:
-        """All fields as a dict (SI); the opt-in switches only when they are on.
-
-        Leaving out an opt-in switch that is off keeps the dict (and so every
-        result's fingerprint) of a default protocol as it was before the switch
-        existed; :meth:`from_dict` reads the dict back either way.
-        """
-        return {
-            f.name: getattr(self, f.name)
-            for f in fields(self)
-            if f.name not in _OPT_IN or getattr(self, f.name)
-        }
+        """All fields as a dict (SI)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TrialProtocol:

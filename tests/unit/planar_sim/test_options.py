@@ -29,10 +29,10 @@ def test_option_must_be_a_bool(name, value):
 
 
 @pytest.mark.parametrize("name", OPTIONS)
-def test_option_off_is_left_out_of_the_dict_and_round_trips(name):
+def test_option_is_recorded_and_round_trips(name):
     off = TrialProtocol()
     on = TrialProtocol(**{name: True})
-    assert name not in off.to_dict()
+    assert off.to_dict()[name] is False
     assert on.to_dict()[name] is True
     assert TrialProtocol.from_dict(on.to_dict()) == on
     assert TrialProtocol.from_dict(off.to_dict()) == off
