@@ -26,6 +26,7 @@ BENCHES: dict[str, tuple[str, list[str], list[str]]] = {
     "model": ("bench_model.py", [], ["--n", "50", "--m", "200"]),
     "statics": ("bench_statics.py", [], ["--n", "20000", "--repeat", "1"]),
     "sim": ("bench_sim.py", [], ["--repeats", "1"]),
+    "travel": ("bench_travel.py", [], ["--seeds", "1"]),
     "analysis": ("bench_analysis.py", [], ["--screen-n", "20000", "--batch-trials", "28"]),
     "study": ("bench_study.py", ["--trials", "20"], ["--trials", "6"]),
 }

@@ -500,6 +500,45 @@ def build_ejection(ctx: ReportContext, sec: Section) -> None:
         if not np.all(band.converged):
             sec.note("Some crawler-band roots did not converge (widths without a root are shaded).")
 
+    with sec.attempt("the draw-in reach of the paper's boxes (tendon_model.statics.box_reach)"):
+        from tendon_model.statics import PAPER_BOXES, box_reach
+
+        reach = box_reach(d, boxes=PAPER_BOXES)
+        ctx.cache["box_reach"] = reach
+        rows, flags = [], []
+        for j, (w, h) in enumerate(PAPER_BOXES):
+            verdict = (
+                "yes"
+                if reach.reachable[j]
+                else ("no: no lateral balance" if not reach.balanced[j] else "no: travel too short")
+            )
+            if not reach.transmittable[j]:
+                verdict = "no: the belt slips"
+            rows.append(
+                [
+                    f"box {1e3 * w:.0f} x {1e3 * h:.0f} mm",
+                    f"{1e3 * reach.rise_needed[j]:.0f}",
+                    reach.touches[j] or "-",
+                    f"{1e3 * reach.travel[j]:.1f}",
+                    verdict,
+                ]
+            )
+            flags.append("good" if reach.reachable[j] else "bad")
+        sec.add_table(
+            "box-reach",
+            "Can the crawler draw each paper box (lying flat) up to a PP? 'needed': the rise that "
+            "brings the box's top face to a PP or the palm in the centred parallel pinch, with the lower "
+            "tip 1 mm above the ground; 'travel': the crawler's travel by T_max against the box's "
+            "weight. 'yes' needs enough travel, a belt that does not slip and a lateral balance of the "
+            "two fingers when the draw-in starts (without one, finger 1 pushes the box towards finger "
+            "2). A necessary condition for a power grasp by draw-in, not a sufficient one: a box that "
+            "turns on the way can reach a PP "
+            "sooner or later (see docs/simulation.md).",
+            ["box", "needed (mm)", "meets", "travel (mm)", "reachable"],
+            rows,
+            flags,
+        )
+
 
 # --------------------------------------------------------------------------------------
 # 7. sensitivity

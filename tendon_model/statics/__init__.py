@@ -10,8 +10,8 @@ SI units throughout. See ``docs/statics.md``.
 
 Modules: :mod:`.closing` (free closing), :mod:`.grasp` (parallel grasp),
 :mod:`.modes` (slider modes), :mod:`.contacts` (enveloping contact forces,
-ejection map), :mod:`.crawler` (draw-in band), :mod:`.metrics` (one row per
-design), :mod:`.solvers` (active-set equilibrium, three backends).
+ejection map), :mod:`.crawler` (draw-in band), :mod:`.reach` (draw-in needed to
+reach a PP), :mod:`.metrics` (one row per design), :mod:`.solvers` (active-set equilibrium, three backends).
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from .crawler import CrawlerBand, balanced_force, crawler_band
 from .grasp import ParallelGraspResult, parallel_grasp
 from .metrics import METRIC_WIDTHS, METRICS, STOPPER_CONTACT_FRACTION, DesignMetrics, design_metrics
 from .modes import ModeCurve, free_switch_tensions, mode_curve
+from .reach import PAPER_BOXES, BoxReach, box_reach
 from .solvers import CONSTRAINTS, CRAWLER_MODES, SOLVERS, Equilibrium
 
 __all__ = [
@@ -30,8 +31,10 @@ __all__ = [
     "GRASP_STATES",
     "METRICS",
     "METRIC_WIDTHS",
+    "PAPER_BOXES",
     "SOLVERS",
     "STOPPER_CONTACT_FRACTION",
+    "BoxReach",
     "Contact",
     "ContactForces",
     "CrawlerBand",
@@ -43,6 +46,7 @@ __all__ = [
     "ParallelGraspResult",
     "ParallelPath",
     "balanced_force",
+    "box_reach",
     "contact_forces",
     "crawler_band",
     "design_metrics",

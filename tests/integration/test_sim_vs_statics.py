@@ -9,6 +9,7 @@ that is exponential but cut after a finite hold.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -158,3 +159,40 @@ def test_block_is_drawn_towards_the_palm_in_mode_b():
     belt = tr["x_s"][i1] - tr["x_s"][i0]
     assert belt > 5e-3, "the slider (and with it the belt) advances in mode b"
     assert rise == pytest.approx(belt, rel=0.25)
+
+
+_REACH_VARIANTS = {
+    "paper": {},
+    "l_D40": {"l_D": 0.04},
+    "l_D60": {"l_D": 0.06},
+    "k_s1.5_x50": {"k_s": 1500.0, "x_max": 0.05},
+    "k_s1_x50": {"k_s": 1000.0, "x_max": 0.05},
+    "k_s1_x75": {"k_s": 1000.0, "x_max": 0.075},
+}
+
+
+@pytest.mark.parametrize("name", list(_REACH_VARIANTS))
+def test_power_grasp_of_the_wide_box_needs_the_statics_reach(name):
+    """Reference: statics.box_reach (the draw-in the crawler gives against what a PP needs).
+
+    It is a necessary condition, not a sufficient one, so the check is one way: no simulated power
+    grasp of the 150x30 box where the statics says the crawler cannot reach a PP. (k_s 1 N/mm with
+    x_max 50 mm is reachable by 4.7 mm in the statics and still a pinch in the simulation: the box
+    turns 25 degrees while it is drawn, and rises 37 of the 50 mm.)
+    """
+    design = dataclasses.replace(PAPER, **_REACH_VARIANTS[name])
+    reach = statics.box_reach(design, boxes=[(0.15, 0.03)])
+    outcomes = [run_trial(design, "box:150x30", seed=s).outcome for s in (0, 1)]
+    assert "invalid" not in outcomes
+    if not reach.reachable[0]:
+        assert "power" not in outcomes, (reach.rise_needed[0], reach.travel[0], outcomes)
+
+
+@pytest.mark.parametrize("name", ["l_D40", "k_s1_x75"])
+def test_reachable_variants_do_reach_a_power_grasp(name):
+    """The other direction where it holds: both variants the statics calls reachable by a margin
+    (l_D 40 mm: needs 9 mm of 15; k_s 1 N/mm, x_max 75 mm: needs 43 of 48) end in a power grasp
+    (measured in seeds 0-3; checked here on seeds 0-1)."""
+    design = dataclasses.replace(PAPER, **_REACH_VARIANTS[name])
+    assert statics.box_reach(design, boxes=[(0.15, 0.03)]).reachable[0]
+    assert [run_trial(design, "box:150x30", seed=s).outcome for s in (0, 1)] == ["power", "power"]

@@ -320,3 +320,26 @@ def test_same_design_same_figure_bytes():
         S.build_transmission(S.ReportContext(design=d, label="p"), sec)
         pngs.append(sec.figures[0].png)
     assert pngs[0] == pngs[1]
+
+
+def test_box_reach_table_follows_the_statics():
+    # Reference: tendon_model.statics.box_reach. Table I's design reaches none of the boxes; a 40 mm DP
+    # brings the 150x30 box within the crawler's travel (needs 9 mm of 15), and the table says so.
+    from tendon_model.statics import box_reach
+
+    for d, want in (
+        (GripperDesign.paper_optimum(), [False] * 4),
+        (GripperDesign.paper_optimum(l_D=0.04), None),
+    ):
+        ctx = S.ReportContext(design=d, label="x")
+        sec = Section("ejection", "e")
+        S.build_ejection(ctx, sec)
+        table = next(t for t in sec.tables if t.key == "box-reach")
+        reach = box_reach(d)
+        assert len(table.rows) == 4
+        assert [r[-1] == "yes" for r in table.rows] == list(reach.reachable)
+        assert table.flags == ["good" if ok else "bad" for ok in reach.reachable]
+        assert [r[1] for r in table.rows] == [f"{1e3 * v:.0f}" for v in reach.rise_needed]
+        if want is not None:
+            assert list(reach.reachable) == want
+    assert box_reach(GripperDesign.paper_optimum(l_D=0.04)).reachable[3]
