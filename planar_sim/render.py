@@ -15,18 +15,15 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Polygon  # noqa: E402
+from tendon_model.design import GripperDesign
+from tendon_model.errors import CrawlergripError
+from tendon_model.kinematics import finger_points
 
-from tendon_model.design import GripperDesign  # noqa: E402
-from tendon_model.errors import CrawlergripError  # noqa: E402
-from tendon_model.kinematics import finger_points  # noqa: E402
-
-from .objects import ObjectSpec  # noqa: E402
+from .objects import ObjectSpec
 
 __all__ = ["filmstrip", "animate", "draw_frame"]
 
@@ -168,8 +165,10 @@ def filmstrip(
     idx = [int(np.argmin(np.abs(t - tt))) for tt in times]
     xlim, ylim = _window(result, design, idx[0])
     w = (xlim[1] - xlim[0]) / (ylim[1] - ylim[0])
-    fig, axes = plt.subplots(1, len(idx), figsize=(2.4 * len(idx) * w, 2.4 + 0.6))
-    axes = np.atleast_1d(axes)
+    # A bare Figure, not pyplot: drawing a filmstrip neither opens a window nor switches the
+    # caller's backend (a notebook keeps its inline plots).
+    fig = Figure(figsize=(2.4 * len(idx) * w, 2.4 + 0.6))
+    axes = np.atleast_1d(fig.subplots(1, len(idx)))
     for ax, i in zip(axes, idx, strict=False):
         draw_frame(ax, result, i, design, obj, *_window(result, design, i))
     fig.suptitle(
@@ -180,7 +179,6 @@ def filmstrip(
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=dpi)
-    plt.close(fig)
     return path
 
 
@@ -218,7 +216,8 @@ def animate(result: Any, path: str | Path, fps: int = 25, max_frames: int = 200,
     )
     n = len(tr["t"])
     idx = sorted(set(np.linspace(0, n - 1, min(n, max_frames)).astype(int).tolist()))
-    fig, ax = plt.subplots(figsize=(4, 4))
+    fig = Figure(figsize=(4, 4))
+    ax = fig.subplots()
 
     def update(k: int) -> list:
         ax.clear()
@@ -233,5 +232,4 @@ def animate(result: Any, path: str | Path, fps: int = 25, max_frames: int = 200,
         if path.suffix != ".gif":
             path = path.with_suffix(".gif")
         anim.save(path, writer=PillowWriter(fps=fps), dpi=dpi)
-    plt.close(fig)
     return path

@@ -45,16 +45,15 @@ class _Flow:
 
     # -- pages -----------------------------------------------------------------
     def new_page(self) -> None:
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure
 
         self.finish_page()
-        self.fig = plt.figure(figsize=(_PAGE_W, _PAGE_H))
+        # A bare Figure (no pyplot): pages never show up in a notebook or a window.
+        self.fig = Figure(figsize=(_PAGE_W, _PAGE_H))
         self.page += 1
         self.y = _MARGIN
 
     def finish_page(self) -> None:
-        import matplotlib.pyplot as plt
-
         if self.fig is None:
             return
         self.fig.text(_MARGIN / _PAGE_W, 0.4 / _PAGE_H, self.footer, fontsize=7.5, color=_MUTED)
@@ -62,7 +61,6 @@ class _Flow:
             1 - _MARGIN / _PAGE_W, 0.4 / _PAGE_H, f"page {self.page}", fontsize=7.5, color=_MUTED, ha="right"
         )
         self.pdf.savefig(self.fig)
-        plt.close(self.fig)
         self.fig = None
 
     def ensure(self, height_in: float) -> None:
@@ -244,9 +242,8 @@ def write_pdf(report: Report, path: str | Path) -> Path:
     pathlib.Path
         ``path``.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
+    # PdfPages draws every page with the PDF backend whatever the current backend is: no
+    # matplotlib.use() here, so a notebook that writes a report keeps its inline plots.
     from matplotlib.backends.backend_pdf import PdfPages
 
     path = Path(path)
