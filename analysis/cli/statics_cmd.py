@@ -7,7 +7,8 @@ widths at the given tension. ``--tension`` replaces the design's ``T_max``
 (the metrics are defined at ``T_max``); it must lie in
 ``(0, TENSION_FACTOR_MAX * T_max]`` = (0 N, 1000 N] for the paper's 100 N: far
 beyond that the quasi-static model of a printed hand means nothing. ``--plot FILE`` draws the free-closing
-path, the force-width curve and the mode diagram (matplotlib, Agg backend).
+path, the force-width curve and the mode diagram (matplotlib). It also prints whether the
+crawler can draw each of the paper's boxes up to a PP (:func:`tendon_model.statics.box_reach`).
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ from tendon_model.errors import CrawlergripError
 from tendon_model.statics import (
     METRIC_WIDTHS,
     METRICS,
+    PAPER_BOXES,
+    box_reach,
     design_metrics,
     free_closing,
     mode_curve,
@@ -75,7 +78,10 @@ def statics_report(design: GripperDesign, tension: float | None = None) -> dict[
     -------
     dict
         ``{"T_max_N", "metrics": {name: {"value", "unit", "description"}},
-        "parallel_grasp": [{"width_mm", "force_N", "stopper_holds"}]}``; ``inf`` as the string "inf".
+        "parallel_grasp": [{"width_mm", "force_N", "stopper_holds"}],
+        "box_reach": [{"box", "rise_needed_mm", "touches", "travel_mm", "transmittable", "balanced",
+        "reachable"}]}`` (the paper's boxes, :func:`tendon_model.statics.box_reach`); ``inf`` as the
+        string "inf".
     """
     if tension is not None:
         if not (tension > 0 and math.isfinite(tension)):
@@ -96,25 +102,38 @@ def statics_report(design: GripperDesign, tension: float | None = None) -> dict[
         {"width_mm": w * 1e3, "force_N": float(f), "stopper_holds": bool(h)}
         for w, f, h in zip(METRIC_WIDTHS, pg.force, pg.stopper_holds, strict=True)
     ]
-    return {"T_max_N": design.T_max, "metrics": metrics, "parallel_grasp": table}
+    br = box_reach(design, boxes=PAPER_BOXES)
+    reach = [
+        {
+            "box": f"box:{w * 1e3:.0f}x{h * 1e3:.0f}",
+            "rise_needed_mm": float(br.rise_needed[j]) * 1e3,
+            "touches": str(br.touches[j]),
+            "travel_mm": float(br.travel[j]) * 1e3,
+            "transmittable": bool(br.transmittable[j]),
+            "balanced": bool(br.balanced[j]),
+            "reachable": bool(br.reachable[j]),
+        }
+        for j, (w, h) in enumerate(PAPER_BOXES)
+    ]
+    return {"T_max_N": design.T_max, "metrics": metrics, "parallel_grasp": table, "box_reach": reach}
 
 
 def plot_statics(design: GripperDesign, path: str) -> None:
     """Draw the closing path, the force-width curve and the mode diagram to ``path`` (PNG/PDF/SVG)."""
     import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from tendon_model import kinematics
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
+    # A bare Figure (no pyplot): callers keep their backend, nothing opens a window.
+    fig = Figure(figsize=(15, 4.8))
+    axes = fig.subplots(1, 3)
     # Closing path: finger outlines (joint lines) at a few tensions, palm fixed.
     ax = axes[0]
     T = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0, 30.0, design.T_max])
     fc = free_closing(design, T)
     pts = kinematics.finger_points(design, fc.q)
-    cmap = plt.get_cmap("viridis")
+    cmap = matplotlib.colormaps["viridis"]
     for i, t in enumerate(T):
         c = cmap(i / max(len(T) - 1, 1))
         for mp, ip, tip in ((pts.mp1, pts.ip1, pts.tip1), (pts.mp2, pts.ip2, pts.tip2)):
@@ -159,7 +178,6 @@ def plot_statics(design: GripperDesign, path: str) -> None:
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -183,6 +201,27 @@ def _run(args: argparse.Namespace) -> int:
         print(
             f"  width {row['width_mm']:6.1f} mm   force {row['force_N']:7.2f} N   "
             f"stopper holds: {'yes' if row['stopper_holds'] else 'no'}"
+        )
+    print(
+        f"draw-in reach at {rep['T_max_N']:g} N (box flat in the centred parallel pinch; "
+        "necessary for a power grasp):"
+    )
+    for row in rep["box_reach"]:
+        why = (
+            "yes"
+            if row["reachable"]
+            else "no, "
+            + (
+                "belt slips"
+                if not row["transmittable"]
+                else "no lateral balance"
+                if not row["balanced"]
+                else "travel too short"
+            )
+        )
+        print(
+            f"  {row['box']:<11} needs {row['rise_needed_mm']:5.1f} mm to reach {row['touches'] or '-':<4}  "
+            f"crawler travel {row['travel_mm']:5.1f} mm   reachable: {why}"
         )
     if args.plot:
         print(f"plot written to {args.plot}")

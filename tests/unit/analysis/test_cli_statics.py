@@ -63,3 +63,21 @@ def test_tension_above_ten_times_t_max_is_refused_naming_the_bound(tension, caps
 def test_tension_on_the_bound_is_accepted(capsys):
     assert main(["statics", "--json", "--tension", "1000"]) == 0
     assert json.loads(capsys.readouterr().out)["T_max_N"] == 1000
+
+
+def test_box_reach_is_printed_and_in_the_json(capsys, tmp_path):
+    # Reference: tendon_model.statics.box_reach; a 40 mm DP brings the 150x30 box within reach.
+    from tendon_model.statics import box_reach
+
+    f = tmp_path / "short.toml"
+    d = GripperDesign.paper_optimum(l_D=0.04)
+    save_design(d, f)
+    assert main(["statics", "--design", str(f), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["box_reach"]
+    ref = box_reach(d)
+    assert [r["box"] for r in rows] == ["box:50x10", "box:50x30", "box:150x10", "box:150x30"]
+    assert [r["reachable"] for r in rows] == list(ref.reachable) and rows[3]["reachable"]
+    assert rows[3]["rise_needed_mm"] == pytest.approx(1e3 * ref.rise_needed[3])
+    assert main(["statics", "--design", str(f)]) == 0
+    out = capsys.readouterr().out
+    assert "box:150x30" in out and "reachable: yes" in out and "reachable: no, no lateral balance" in out
