@@ -182,6 +182,20 @@ class ObjectSpec:
             "mass": self.mass,
         }
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> ObjectSpec:
+        """The object back from :meth:`to_dict` (derived entries such as ``mass`` are ignored)."""
+        return cls(
+            kind=d["kind"],
+            width=d["width"],
+            thickness=d["thickness"],
+            vertices=tuple(tuple(v) for v in d.get("vertices", ())),
+            density=d["density"],
+            depth=d["depth"],
+            friction=d["friction"],
+            name=d.get("spec", ""),
+        )
+
 
 def _mm(v: float) -> str:
     return f"{v * 1e3:.6g}"

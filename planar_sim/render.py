@@ -151,13 +151,7 @@ def filmstrip(
     """
     tr = _need_traces(result)
     design = GripperDesign.from_dict(result.design)
-    obj = ObjectSpec(
-        **{
-            k: (tuple(tuple(v) for v in result.object[k]) if k == "vertices" else result.object[k])
-            for k in ("kind", "width", "thickness", "vertices", "density", "depth", "friction")
-        },
-        name=result.object.get("spec", ""),
-    )
+    obj = ObjectSpec.from_dict(result.object)
     t = np.asarray(tr["t"])
     if times is None:
         t_end = min(float(t[-1]), result.closing_time + 0.6) if result.closing_time > 0 else float(t[-1])
@@ -207,13 +201,7 @@ def animate(result: Any, path: str | Path, fps: int = 25, max_frames: int = 200,
 
     tr = _need_traces(result)
     design = GripperDesign.from_dict(result.design)
-    obj = ObjectSpec(
-        **{
-            k: (tuple(tuple(v) for v in result.object[k]) if k == "vertices" else result.object[k])
-            for k in ("kind", "width", "thickness", "vertices", "density", "depth", "friction")
-        },
-        name=result.object.get("spec", ""),
-    )
+    obj = ObjectSpec.from_dict(result.object)
     n = len(tr["t"])
     idx = sorted(set(np.linspace(0, n - 1, min(n, max_frames)).astype(int).tolist()))
     fig = Figure(figsize=(4, 4))

@@ -99,3 +99,12 @@ def test_sizes_on_the_bounds_are_accepted():
     assert parse_object("box:1000x1").width == pytest.approx(1.0)
     with pytest.raises(CrawlergripError, match="1 mm <= size"):
         ObjectSpec("box", 0.0005, 0.01)  # the bound holds for specs built directly, too
+
+
+@pytest.mark.parametrize("spec", ["box:50x10", "cyl:20", "poly:-20,0;20,0;0,30"])
+def test_dict_round_trip(spec):
+    import json
+
+    o = parse_object(spec, density=800.0, friction=0.7)
+    back = ObjectSpec.from_dict(json.loads(json.dumps(o.to_dict())))
+    assert back == o
