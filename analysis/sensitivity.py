@@ -339,6 +339,26 @@ def _long_table(outputs: Sequence[str], parameters: Sequence[str], **arrays: np.
     return pd.DataFrame(rows)
 
 
+def _per_output(
+    Y: np.ndarray, d: int, keys: Sequence[str], analyze: Callable[[np.ndarray], Mapping[str, Any]]
+) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Run a SALib ``analyze`` on each output column of ``Y`` (M, K).
+
+    Returns ``({key: (K, d) array}, n_nonfinite per output)``; an output with any
+    non-finite value is skipped and left as nan.
+    """
+    k = Y.shape[1]
+    res = {key: np.full((k, d), np.nan) for key in keys}
+    bad = np.sum(~np.isfinite(Y), axis=0)
+    for i in range(k):
+        if bad[i]:
+            continue
+        si = analyze(Y[:, i])
+        for key in keys:
+            res[key][i] = np.asarray(si[key], dtype=float)
+    return res, bad
+
+
 def _jl(a: np.ndarray) -> list:
     return [[None if not np.isfinite(v) else float(v) for v in row] for row in np.atleast_2d(a)]
 
@@ -399,23 +419,21 @@ def sobol_indices(
         warnings.filterwarnings("ignore", message=".*balance properties.*")
         U = sobol_sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
     Y = _evaluate(fn, space.from_unit(U), vectorized, executor, workers, out, progress)
-    k, d = Y.shape[1], space.dim
-    res = {key: np.full((k, d), np.nan) for key in ("S1", "S1_conf", "ST", "ST_conf")}
-    bad = np.sum(~np.isfinite(Y), axis=0)
-    for i in range(k):
-        if bad[i]:
-            continue
-        si = sobol_analyze.analyze(
+    res, bad = _per_output(
+        Y,
+        space.dim,
+        ("S1", "S1_conf", "ST", "ST_conf"),
+        lambda y: sobol_analyze.analyze(
             problem,
-            Y[:, i],
+            y,
             calc_second_order=False,
             num_resamples=num_resamples,
             conf_level=conf_level,
             print_to_console=False,
             seed=seed,
-        )
-        for key in res:
-            res[key][i] = si[key]
+        ),
+    )
+    k = Y.shape[1]
     return SobolResult(
         parameters=list(space.names),
         outputs=_output_names(fn, k, output_names),
@@ -473,24 +491,22 @@ def morris(
     problem = _problem(space)
     U = morris_sample.sample(problem, trajectories, num_levels=num_levels, seed=seed)
     Y = _evaluate(fn, space.from_unit(U), vectorized, executor, workers, out, progress)
-    k, d = Y.shape[1], space.dim
-    res = {key: np.full((k, d), np.nan) for key in ("mu", "mu_star", "sigma", "mu_star_conf")}
-    bad = np.sum(~np.isfinite(Y), axis=0)
-    for i in range(k):
-        if bad[i]:
-            continue
-        si = morris_analyze.analyze(
+    res, bad = _per_output(
+        Y,
+        space.dim,
+        ("mu", "mu_star", "sigma", "mu_star_conf"),
+        lambda y: morris_analyze.analyze(
             problem,
             U,
-            Y[:, i],
+            y,
             num_resamples=num_resamples,
             conf_level=conf_level,
             num_levels=num_levels,
             print_to_console=False,
             seed=seed,
-        )
-        for key in res:
-            res[key][i] = np.asarray(si[key], dtype=float)
+        ),
+    )
+    k = Y.shape[1]
     return MorrisResult(
         parameters=list(space.names),
         outputs=_output_names(fn, k, output_names),
