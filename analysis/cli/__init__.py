@@ -17,7 +17,7 @@ import sys
 
 from tendon_model.errors import CrawlergripError
 
-__all__ = ["main", "build_parser", "describe"]
+__all__ = ["main", "build_parser", "describe", "add_design_argument"]
 
 # Order is the order of `crawlergrip --help`.
 COMMAND_MODULES = (
@@ -42,13 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name in COMMAND_MODULES:
-        try:
-            mod = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as e:
-            if e.name == f"{__name__}.{name}":
-                continue  # subcommand not written yet
-            raise
-        mod.register(sub)
+        importlib.import_module(f"{__name__}.{name}").register(sub)
     return parser
 
 
@@ -91,6 +85,15 @@ def _os_message(e: OSError) -> str:
     if e.filename is not None:
         return f"{what}: {e.filename}"
     return what.splitlines()[0] if what.strip() else type(e).__name__
+
+
+def add_design_argument(parser: argparse.ArgumentParser, what: str = "the design") -> None:
+    """Add ``--design`` (default ``paper``): a named design or a design file, read by ``named_design``."""
+    parser.add_argument(
+        "--design",
+        default="paper",
+        help=f"{what}: 'paper' or a design file (.toml/.json, mm convention); default paper",
+    )
 
 
 def describe(doc: str | None) -> str:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from analysis.cli import describe
+from analysis.cli import add_design_argument, describe
 
 __all__ = ["register", "run"]
 
@@ -22,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "score", help="simulate grasp trials and score a design (eq. 11)", description=describe(__doc__)
     )
-    p.add_argument("--design", default="paper", help="'paper' or a design file (.toml/.json); default paper")
+    add_design_argument(p)
     p.add_argument(
         "--objects",
         default=None,

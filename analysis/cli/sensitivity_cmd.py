@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from analysis.cli import describe
+from analysis.cli import add_design_argument, describe
 
 __all__ = ["register", "run"]
 
@@ -38,7 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="Sobol base size N (default 512) or Morris trajectories (default 20; score: 4)",
     )
     p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
-    p.add_argument("--design", default="paper", help="design of the local method: paper or FILE")
+    add_design_argument(p, "design of the local method")
     p.add_argument("--trials", type=int, default=2, help="score target: trials per object (default 2)")
     p.add_argument("--workers", type=int, default=None, help="score target: processes (default all cores)")
     p.add_argument("--out", default=None, help="score target: CSV of finished designs (resumable)")

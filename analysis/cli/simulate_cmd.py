@@ -13,6 +13,7 @@ import shutil
 import sys
 from pathlib import Path
 
+from analysis.cli import add_design_argument
 from tendon_model.errors import CrawlergripError
 from tendon_model.io import check_output_file
 
@@ -27,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Simulate one whole grasp trial: close with the tension ramp, hold, lift under "
         "disturbance. Lengths in the output are in mm unless --json (SI).",
     )
-    p.add_argument("--design", default="paper", help="'paper' or a design file (.toml/.json); default paper")
+    add_design_argument(p)
     p.add_argument(
         "--object",
         dest="obj",

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from analysis.cli import describe
+from analysis.cli import add_design_argument, describe
 from tendon_model.design import GripperDesign, named_design
 from tendon_model.errors import CrawlergripError
 from tendon_model.statics import (
@@ -235,7 +235,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="quasi-static metrics of a design (grasp force, modes, ...)",
         description=describe(__doc__),
     )
-    p.add_argument("--design", default="paper", help="'paper' or a .toml/.json design file (default: paper)")
+    add_design_argument(p)
     p.add_argument(
         "--tension",
         type=float,
