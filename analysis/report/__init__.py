@@ -163,11 +163,6 @@ def build_report(
     label = label or ("paper" if design == GripperDesign.paper_optimum() else "design")
     n_workers = workers if workers is not None else max(1, min(2, os.cpu_count() or 1))
 
-    import matplotlib
-
-    if "ipykernel" not in __import__("sys").modules:
-        matplotlib.use("Agg")
-
     executor = cf.ProcessPoolExecutor(n_workers) if n_workers > 1 else None
     try:
         ctx = ReportContext(

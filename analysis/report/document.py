@@ -231,8 +231,8 @@ class Report:
 
 
 def figure_to_png(fig: Any, dpi: int = FIGURE_DPI) -> bytes:
-    """Render a matplotlib figure to PNG bytes and close it."""
-    import matplotlib.pyplot as plt
+    """Render a matplotlib figure to PNG bytes (and release it from pyplot if it was made there)."""
+    import sys
 
     buf = io.BytesIO()
     try:
@@ -246,7 +246,8 @@ def figure_to_png(fig: Any, dpi: int = FIGURE_DPI) -> bytes:
             metadata={"Software": None},
         )
     finally:
-        plt.close(fig)
+        if "matplotlib.pyplot" in sys.modules:  # a caller's pyplot figure; bare ones need nothing
+            sys.modules["matplotlib.pyplot"].close(fig)
     return buf.getvalue()
 
 

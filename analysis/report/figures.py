@@ -66,34 +66,38 @@ _RC = {
 }
 
 
-def _plt():
-    import matplotlib
+def _subplots(*args: Any, figsize: tuple[float, float], **kw: Any):
+    """``(figure, axes)`` on a bare :class:`matplotlib.figure.Figure` (no pyplot).
 
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "cairo") and not _interactive():
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Report figures never go through pyplot: they do not show up in a notebook or
+    a window, and drawing them never switches the caller's backend.
+    """
+    from matplotlib.figure import Figure
 
-    return plt
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*args, **kw)
 
 
-def _interactive() -> bool:
-    import sys
+def _figure(figsize: tuple[float, float]):
+    """A bare figure, as :func:`_subplots`."""
+    from matplotlib.figure import Figure
 
-    return "ipykernel" in sys.modules
+    return Figure(figsize=figsize)
 
 
 @contextmanager
 def house_style():
-    """Context manager applying the report's matplotlib rc settings."""
-    plt = _plt()
-    with plt.rc_context(_RC):
-        yield plt
+    """Context manager applying the report's matplotlib rc settings to figures made inside it."""
+    import matplotlib
+
+    with matplotlib.rc_context(_RC):
+        yield
 
 
 def empty_figure(message: str, size: tuple[float, float] = (7.0, 2.0)):
     """A placeholder figure carrying a message (used when a part has no data)."""
-    with house_style() as plt:
-        fig, ax = plt.subplots(figsize=size)
+    with house_style():
+        fig, ax = _subplots(figsize=size)
         ax.set_axis_off()
         ax.text(0.5, 0.5, message, ha="center", va="center", color=COLORS["ref"], wrap=True)
     return fig
@@ -154,8 +158,8 @@ def moment_arms_figure(
         Label -> constant reference value, m, drawn dashed.
     """
     deg = np.degrees(np.asarray(theta, dtype=float))
-    with house_style() as plt:
-        fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.3), sharex=True)
+    with house_style():
+        fig, axes = _subplots(1, 2, figsize=(9.0, 3.3), sharex=True)
         styles = {"1": ("-", COLORS["finger1"]), "2": ("-", COLORS["finger2"]), "s": ("--", COLORS["slider"])}
         for ax, joint in zip(axes, ("MP", "IP"), strict=True):
             for label, a in arms.items():
@@ -213,8 +217,8 @@ def mode_curve_figure(
         The motor's maximum tension, N.
     """
     T = np.asarray(T, dtype=float)
-    with house_style() as plt:
-        fig, grid = plt.subplots(2, 2, figsize=(9.5, 5.6))
+    with house_style():
+        fig, grid = _subplots(2, 2, figsize=(9.5, 5.6))
         axes = grid.ravel()
         for ax, joint in zip(axes[:2], ("MP", "IP"), strict=True):
             for label, tau in torques.items():
@@ -281,8 +285,8 @@ def closing_path_figure(
         Palm rise that keeps the lower tip clear, m (dashed on the right panel).
     """
     T = np.asarray(T, dtype=float)
-    with house_style() as plt:
-        fig = plt.figure(figsize=(10.5, 3.9))
+    with house_style():
+        fig = _figure(figsize=(10.5, 3.9))
         gs = fig.add_gridspec(1, 3, width_ratios=[1.35, 1, 1])
         ax = fig.add_subplot(gs[0])
         n = max(len(poses), 1)
@@ -360,8 +364,8 @@ def grasp_force_figure(
         The paper's measured lower bound, N ("flat, above 20 N").
     """
     w = 1e3 * np.asarray(width, dtype=float)
-    with house_style() as plt:
-        fig, ax = plt.subplots(figsize=(7.0, 3.4))
+    with house_style():
+        fig, ax = _subplots(figsize=(7.0, 3.4))
         ymax = max(
             [reference * 1.6]
             + [
@@ -424,8 +428,8 @@ def grasp_state_figure(maps: Sequence[tuple[str, Any]], labels: Mapping[int, str
     codes = sorted(labels)
     cmap = ListedColormap([palette.get(c, "#9aa4b1") for c in codes])
     norm = BoundaryNorm(np.arange(len(codes) + 1) - 0.5, len(codes))
-    with house_style() as plt:
-        fig, axes = plt.subplots(
+    with house_style():
+        fig, axes = _subplots(
             len(maps),
             2,
             figsize=(9.5, 3.3 * len(maps)),
@@ -488,8 +492,8 @@ def crawler_band_figure(
     lo = np.asarray(T_low, dtype=float)
     hi = np.minimum(np.asarray(T_high, dtype=float), T_max)
     ok = np.isfinite(lo) & (lo < hi)
-    with house_style() as plt:
-        fig, axes = plt.subplots(
+    with house_style():
+        fig, axes = _subplots(
             1,
             2 if travel is not None else 1,
             figsize=(10.0, 3.4),
@@ -559,8 +563,8 @@ def elasticity_figure(table: Mapping[str, Mapping[str, float]], title: str = "lo
     E = np.array([[table[m].get(p, np.nan) for p in params] for m in metrics], dtype=float)
     lim = float(np.nanmax(np.abs(E))) if np.any(np.isfinite(E)) else 1.0
     lim = min(max(lim, 0.1), 5.0)
-    with house_style() as plt:
-        fig, ax = plt.subplots(figsize=(1.1 + 0.72 * len(params), 0.9 + 0.42 * len(metrics)))
+    with house_style():
+        fig, ax = _subplots(figsize=(1.1 + 0.72 * len(params), 0.9 + 0.42 * len(metrics)))
         im = ax.imshow(np.clip(E, -lim, lim), cmap="RdBu_r", vmin=-lim, vmax=lim, aspect="auto")
         ax.set_xticks(range(len(params)), params, rotation=0)
         ax.set_yticks(range(len(metrics)), metrics)
@@ -595,8 +599,8 @@ def sobol_figure(indices: Mapping[str, Mapping[str, tuple[float, ...]]], title: 
     metrics = list(indices)
     ncol = min(3, max(len(metrics), 1))
     nrow = int(np.ceil(len(metrics) / ncol)) or 1
-    with house_style() as plt:
-        fig, axes = plt.subplots(nrow, ncol, figsize=(3.5 * ncol, 2.3 * nrow), squeeze=False)
+    with house_style():
+        fig, axes = _subplots(nrow, ncol, figsize=(3.5 * ncol, 2.3 * nrow), squeeze=False)
         for k, m in enumerate(metrics):
             ax = axes[k // ncol][k % ncol]
             params = list(indices[m])
@@ -662,8 +666,8 @@ def lift_heights_figure(
         "invalid": "#000000",
     }
     names = list(heights)
-    with house_style() as plt:
-        fig, ax = plt.subplots(figsize=(8.0, 3.4))
+    with house_style():
+        fig, ax = _subplots(figsize=(8.0, 3.4))
         seen = set()
         for i, n in enumerate(names):
             h = np.asarray(heights[n], dtype=float)
@@ -712,12 +716,15 @@ def history_figure(
     n = np.asarray(history["number"], dtype=float)
     v = np.asarray(history["value"], dtype=float)
     best = np.asarray(history["best_so_far"], dtype=float)
-    with house_style() as plt:
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(8.0, 5.2), sharex=True)
+    import matplotlib
+
+    tab10 = matplotlib.colormaps["tab10"]
+    with house_style():
+        fig, (a1, a2) = _subplots(2, 1, figsize=(8.0, 5.2), sharex=True)
         for k, o in enumerate(objects):
             h = np.asarray(history.get(f"h_{o}_m", np.full(n.shape, np.nan)), dtype=float)
             ok = np.isfinite(h) & np.isfinite(v)
-            a1.plot(n[ok], h[ok], ".", ms=4, color=plt.cm.tab10(k % 10), label=o)
+            a1.plot(n[ok], h[ok], ".", ms=4, color=tab10(k % 10), label=o)
         a1.set_ylabel("mean lift height (m)")
         a1.set_title(title)
         if objects:
@@ -744,8 +751,8 @@ def effects_figure(effects: Sequence[Mapping[str, Any]], title: str = "parameter
         Each with ``feature``, ``rho``, ``ci_low``, ``ci_high`` (dimensionless).
     """
     eff = [e for e in effects if np.isfinite(e.get("rho", np.nan))][::-1]
-    with house_style() as plt:
-        fig, ax = plt.subplots(figsize=(6.4, 0.8 + 0.3 * max(len(eff), 1)))
+    with house_style():
+        fig, ax = _subplots(figsize=(6.4, 0.8 + 0.3 * max(len(eff), 1)))
         y = np.arange(len(eff))
         rho = np.array([e["rho"] for e in eff], dtype=float)
         lo = np.array([e.get("ci_low", np.nan) for e in eff], dtype=float)
@@ -764,8 +771,8 @@ def effects_figure(effects: Sequence[Mapping[str, Any]], title: str = "parameter
 def importance_figure(importances: Mapping[str, float], title: str = "parameter importances (fANOVA)"):
     """Horizontal bars of parameter importances (fraction of explained variance)."""
     items = sorted(importances.items(), key=lambda kv: kv[1])
-    with house_style() as plt:
-        fig, ax = plt.subplots(figsize=(6.0, 0.6 + 0.32 * max(len(items), 1)))
+    with house_style():
+        fig, ax = _subplots(figsize=(6.0, 0.6 + 0.32 * max(len(items), 1)))
         ax.barh([k for k, _ in items], [v for _, v in items], color=COLORS["finger1"])
         ax.set_xlabel("importance (-)")
         ax.set_title(title)
