@@ -216,6 +216,7 @@ def _simulate(
     b_c = P.belt_drag
     mg_b = m_b * GRAVITY if P.gravity else 0.0
     feedback = P.palm_feedback
+    movable = not P.static_object
     until_contact = P.palm_feedback_until_contact
     tangential = P.belt_tip_tangential and not blocked
     arc = hand.belt_arc
@@ -379,15 +380,14 @@ def _simulate(
                 v_palm = v
                 y_palm += v * dt
         else:
-            j = (k - k_phase) // n_per_draw
-            if (k - k_phase) % n_per_draw == 0:
-                h_m = (y_palm - y_lift0) * 1e-3
+            j, r = divmod(k - k_phase, n_per_draw)
+            if r == 0:
                 a = d_angle[j]
                 fxd = gF * cos(a) * NEWTON
                 fyd = gF * sin(a) * NEWTON
                 tqd = gT * d_sign[j] * NEWTON_METRE
             h_m = (y_palm - y_lift0) * 1e-3
-            if not P.static_object:
+            if movable:
                 ob.force = (fxd * h_m, fyd * h_m)
                 ob.torque = tqd * h_m
             y_palm += v_lift * dt
