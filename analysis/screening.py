@@ -857,9 +857,3 @@ def refine(
         accepted=accepted,
         constants=constants,
     )
-
-
-def _check_names(names: Sequence[str], valid: Sequence[str], what: str) -> None:
-    for nm in names:
-        if nm not in valid:
-            raise UnknownKeyError(what, nm, list(valid))

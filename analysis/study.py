@@ -409,13 +409,6 @@ def _journal_backend(path: str) -> Any:
     return optuna.storages.JournalFileStorage(path)  # Optuna < 4.0
 
 
-def _is_rdb(storage: Any) -> bool:
-    import optuna
-
-    inner = getattr(storage, "_backend", storage)
-    return isinstance(storage, optuna.storages.RDBStorage) or isinstance(inner, optuna.storages.RDBStorage)
-
-
 def open_study(
     study_name: str,
     storage: str | None = None,

@@ -70,10 +70,6 @@ def _mm(name: str, v: float) -> float:
     return v * 1e3 if name in MM_FIELDS else (v * 1e-3 if name in N_PER_MM_FIELDS else v)
 
 
-def _unit(name: str) -> str:
-    return "mm" if name in MM_FIELDS else ("N/mm" if name in N_PER_MM_FIELDS else "N")
-
-
 def _fmt(v: float, digits: int = 3) -> str:
     if v is None or not np.isfinite(v):
         return "-" if v is None or np.isnan(v) else ("inf" if v > 0 else "-inf")
