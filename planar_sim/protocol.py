@@ -306,6 +306,28 @@ class TrialProtocol:
                 raise UnknownKeyError("protocol field", k, names)
         return dataclasses.replace(self, **changes)
 
+    def reference(self) -> TrialProtocol:
+        """The tighter solver settings a default-settings score is checked against.
+
+        A quarter of the time step and five times the solver iterations, with the
+        same correction fraction per step (so four times as many corrections per
+        second: a stiffer correction of joints and contacts). Every step-counted
+        interval (checks, trace samples) is scaled so it covers the same time.
+        Scores at these settings cost about eight times as much; they are used to
+        re-score a study's best designs and in ``bench/bench_convergence.py``.
+
+        Returns
+        -------
+        TrialProtocol
+        """
+        return self.replace(
+            dt=self.dt / 4,
+            iterations=min(5 * self.iterations, 200),
+            check_every=4 * self.check_every,
+            trace_every=4 * self.trace_every,
+            palm_gain_time=max(self.palm_gain_time, self.dt / 4),
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """All fields as a dict (SI)."""
         return {f.name: getattr(self, f.name) for f in fields(self)}

@@ -101,6 +101,14 @@ class GripperDesign:
         Thickness of PP and DP links, m.
     tip_radius : float
         Radius of the crawler belt around the DP tip, m.
+    theta_M_max : float
+        Largest MP flexion the mechanism allows, rad (default 150 degrees): the
+        parallel DPs of Table I designs meet at about 126-152 degrees, and past
+        150 degrees a PP sweeps into the palm's body. The MP also has its hard
+        stop at ``theta_M = 0``. Simulator and statics use the same range.
+    theta_I_max : float
+        Largest IP flexion, rad (default 170 degrees, where the DP meets its own
+        PP). The IP starts at ``theta_ofs``, so it must exceed ``theta_ofs``.
     K : float
         Imaginary stiff compliance between tendon and slider (paper's K), N/m.
     K_stop : float
@@ -132,6 +140,8 @@ class GripperDesign:
     x_max: float = 0.020
     link_thickness: float = 0.016
     tip_radius: float = 0.008
+    theta_M_max: float = 5 * math.pi / 6
+    theta_I_max: float = 17 * math.pi / 18
     K: float = 1.0e5
     K_stop: float = 50.0
     K_damp: float = 0.002
@@ -265,6 +275,18 @@ def _physical_rules(p: Mapping[str, Any]) -> Iterator[tuple[str, Any, Any, str]]
         p["theta_ofs"],
         (p["theta_ofs"] > 0) & (p["theta_ofs"] < np.pi),
         "0 < theta_ofs < pi rad",
+    )
+    yield (
+        "theta_M_max",
+        p["theta_M_max"],
+        (p["theta_M_max"] > 0) & (p["theta_M_max"] <= p["theta_ofs"] + np.pi / 2),
+        "0 < theta_M_max <= theta_ofs + pi/2 rad (the PP lies along the palm there)",
+    )
+    yield (
+        "theta_I_max",
+        p["theta_I_max"],
+        (p["theta_I_max"] > p["theta_ofs"]) & (p["theta_I_max"] < np.pi),
+        "theta_ofs < theta_I_max < pi rad (the IP starts at theta_ofs)",
     )
     # The paper's own optimum sits at R_I - r_I = delta and r_M = R_M - delta by
     # definition, so the margin is inclusive (a small tolerance absorbs rounding).
