@@ -42,6 +42,8 @@ from .batch import _check_workers, map_tasks, versions
 
 __all__ = [
     "Randomization",
+    "ROBUST_RANDOMIZATION",
+    "apply_randomization",
     "ObjectScore",
     "DesignScore",
     "ScoreFunction",
@@ -87,120 +89,197 @@ def _check_range(name: str, r: tuple[float, float] | None, lo: float, hi: float)
         raise DesignError(name, r, f"must lie inside [{lo}, {hi}]")
 
 
+#: Randomization ranges in the order their uniforms are drawn (one uniform each, always).
+#: New ranges go at the end, so the draws of the older ones stay what they were.
+_DRAW_ORDER: tuple[str, ...] = (
+    "friction_scale",
+    "mass_scale",
+    "placement_offset",
+    "friction_belt_scale",
+    "friction_finger_scale",
+    "friction_ground_scale",
+)
+
+#: Per-pair friction factor -> the ``TrialProtocol`` coefficient it multiplies.
+_FRICTION_PAIRS: dict[str, str] = {
+    "friction_belt_scale": "friction_belt",
+    "friction_finger_scale": "friction_finger",
+    "friction_ground_scale": "friction_ground",
+}
+
+
 @dataclass(frozen=True)
 class Randomization:
     """Domain randomization of a trial: ranges drawn uniformly, per trial, from its seed.
 
     Every range is ``(low, high)``; ``None`` leaves that quantity at the
-    protocol's value.
+    protocol's (or the object's) value. Each trial draws one uniform per
+    range, always all six and always in the same order (``friction_scale``,
+    ``mass_scale``, ``placement_offset``, ``friction_belt_scale``,
+    ``friction_finger_scale``, ``friction_ground_scale``) from the trial's
+    seed sequence, so adding or removing one range never shifts another's draw.
 
     Parameters
     ----------
     friction_scale : (float, float), optional
-        Factor on every friction coefficient of the protocol (belt, finger and
-        ground contacts alike), dimensionless, > 0.
+        Factor on all three friction coefficients of the protocol together
+        (``friction_belt``, ``friction_finger``, ``friction_ground``),
+        dimensionless, > 0. Multiplies with the per-pair factors below.
     mass_scale : (float, float), optional
-        Factor on the object's density, i.e. on its mass, dimensionless, > 0.
+        Factor on the object's density (:attr:`planar_sim.objects.ObjectSpec.density`),
+        i.e. on its mass, dimensionless, > 0.
     placement_offset : (float, float), optional
-        Horizontal offset of the object from the palm centre, m.
+        Horizontal offset of the object's start position, m, added to
+        :attr:`planar_sim.protocol.TrialProtocol.placement_offset` (0 by
+        default; positive towards finger 1), inside [-0.1, 0.1] m.
+    friction_belt_scale, friction_finger_scale, friction_ground_scale : (float, float), optional
+        Independent factors on ``TrialProtocol.friction_belt`` (belt-object),
+        ``friction_finger`` (finger and palm-object) and ``friction_ground``
+        (ground-object), dimensionless, > 0.
     """
 
     friction_scale: tuple[float, float] | None = None
     mass_scale: tuple[float, float] | None = None
     placement_offset: tuple[float, float] | None = None
+    friction_belt_scale: tuple[float, float] | None = None
+    friction_finger_scale: tuple[float, float] | None = None
+    friction_ground_scale: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        _check_range("friction_scale", self.friction_scale, 1e-6, 1e6)
-        _check_range("mass_scale", self.mass_scale, 1e-6, 1e6)
-        _check_range("placement_offset", self.placement_offset, -1.0, 1.0)
+        for name in _DRAW_ORDER:
+            r = getattr(self, name)
+            if name == "placement_offset":
+                _check_range(name, r, -0.1, 0.1)
+            else:
+                _check_range(name, r, 1e-6, 1e6)
+            if r is not None:
+                object.__setattr__(self, name, (float(r[0]), float(r[1])))
+
+    @classmethod
+    def robust(cls) -> Randomization:
+        """The randomization of the robust study objective (:data:`ROBUST_RANDOMIZATION`).
+
+        Each friction pair (belt, finger, ground) independently x0.7..1.3
+        (+-30 %), the object's mass x0.8..1.2 (+-20 %), the placement
+        -5..+5 mm (-0.005..0.005 m).
+        """
+        return cls(
+            mass_scale=(0.8, 1.2),
+            placement_offset=(-0.005, 0.005),
+            friction_belt_scale=(0.7, 1.3),
+            friction_finger_scale=(0.7, 1.3),
+            friction_ground_scale=(0.7, 1.3),
+        )
+
+    @property
+    def active(self) -> bool:
+        """True when at least one range is given."""
+        return any(getattr(self, n) is not None for n in _DRAW_ORDER)
 
     def draw(self, seq: np.random.SeedSequence) -> dict[str, float]:
         """Draw the randomized quantities of one trial from its seed sequence.
 
-        Returns a dict with the keys that have a range (``friction_scale``,
-        ``mass_scale``, ``placement_offset``), always drawn in that order.
+        Parameters
+        ----------
+        seq : numpy.random.SeedSequence
+            The trial's randomization seed sequence (:func:`trial_seeds`).
+
+        Returns
+        -------
+        dict
+            The drawn value of every range that is given (factors
+            dimensionless, ``placement_offset`` in m), keyed by the range's name.
         """
-        rng = np.random.default_rng(seq)
+        u = np.random.default_rng(seq).random(len(_DRAW_ORDER))  # all drawn, used or not
         out = {}
-        for name in ("friction_scale", "mass_scale", "placement_offset"):
+        for name, ui in zip(_DRAW_ORDER, u.tolist(), strict=True):
             r = getattr(self, name)
-            u = rng.random()  # drawn even when unused, so one range never shifts another
             if r is not None:
-                out[name] = float(r[0] + u * (r[1] - r[0]))
+                out[name] = float(r[0] + ui * (r[1] - r[0]))
         return out
 
     def apply(self, protocol: Any, obj: Any, drawn: Mapping[str, float]) -> tuple[Any, Any]:
-        """The trial's (protocol, object) with the drawn values applied (see :func:`_apply_randomization`)."""
-        return _apply_randomization(protocol, obj, drawn)
+        """The trial's (protocol, object) with the drawn values applied (see :func:`apply_randomization`)."""
+        return apply_randomization(protocol, obj, drawn)
 
     def to_dict(self) -> dict[str, Any]:
-        """The ranges as a JSON-able dict."""
+        """The ranges as a JSON-able dict (every field, ``None`` where not randomized)."""
         return {k: (list(v) if v is not None else None) for k, v in dataclasses.asdict(self).items()}
 
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Randomization:
+        """The randomization back from :meth:`to_dict`; unknown keys raise."""
+        names = [f.name for f in dataclasses.fields(cls)]
+        for k in d:
+            if k not in names:
+                raise UnknownKeyError("randomization range", k, names)
+        return cls(**{k: (tuple(v) if v is not None else None) for k, v in d.items()})
 
-_MASS_FIELDS = ("density", "object_density")
-_PLACEMENT_FIELDS = ("placement_offset", "object_offset", "object_x", "x_offset")
+
+#: The robust objective's randomization (:meth:`Randomization.robust`): frictions x0.7..1.3
+#: per pair, mass x0.8..1.2, placement +-5 mm.
+ROBUST_RANDOMIZATION: Randomization = Randomization.robust()
 
 
-def _apply_randomization(protocol: Any, obj: Any, drawn: Mapping[str, float]) -> tuple[Any, Any]:
+def apply_randomization(protocol: Any, obj: Any, drawn: Mapping[str, float]) -> tuple[Any, Any]:
     """The protocol and object of one trial with the drawn randomization applied.
 
-    Friction factors multiply every protocol field named ``friction_*`` (or
-    ``mu_*``): belt, finger and ground contacts alike. The mass factor
-    multiplies the density of the protocol if it has one, else of the object
-    (:class:`planar_sim.ObjectSpec`). The placement offset sets the protocol's
-    or the object's horizontal-offset field. A randomization that finds no
-    field to act on raises, so it is never silently ignored.
+    Parameters
+    ----------
+    protocol : planar_sim.protocol.TrialProtocol
+        The trial's protocol. Friction factors multiply its ``friction_belt``,
+        ``friction_finger`` and ``friction_ground`` (``friction_scale`` all
+        three, the per-pair factors one each, the product when both are
+        drawn); ``placement_offset`` (m) is added to its ``placement_offset``.
+        The changed protocol is validated again (:meth:`TrialProtocol.replace`),
+        so a value outside a protocol bound raises naming the field.
+    obj : str or planar_sim.objects.ObjectSpec
+        The object; ``mass_scale`` multiplies the ``density`` of its parsed
+        :class:`~planar_sim.objects.ObjectSpec` (``dataclasses.replace``; its
+        name stays the spec string).
+    drawn : mapping
+        Output of :meth:`Randomization.draw`.
+
+    Returns
+    -------
+    (TrialProtocol, str or ObjectSpec)
+        Unchanged when nothing was drawn.
+
+    Raises
+    ------
+    UnknownKeyError
+        A drawn name that is not a randomization range.
+    DesignError
+        Something was drawn for a protocol that is not a ``TrialProtocol``.
     """
     if not drawn:
         return protocol, obj
-    pnames = {f.name for f in dataclasses.fields(protocol)} if dataclasses.is_dataclass(protocol) else set()
-    changes: dict[str, Any] = {}
-    obj_changes: dict[str, Any] = {}
-    if "friction_scale" in drawn:
-        mus = [n for n in sorted(pnames) if n.startswith(("friction_", "mu_"))]
-        if not mus:
-            raise UnknownKeyError("protocol friction field", "friction_*", sorted(pnames))
-        for n in mus:
-            changes[n] = getattr(protocol, n) * drawn["friction_scale"]
-    spec = None
-    if "mass_scale" in drawn or "placement_offset" in drawn:
-        spec = _object_spec(obj)
-    onames = {f.name for f in dataclasses.fields(spec)} if spec is not None else set()
-    if "mass_scale" in drawn:
-        n = next((n for n in _MASS_FIELDS if n in pnames), None)
-        if n is not None:
-            changes[n] = getattr(protocol, n) * drawn["mass_scale"]
-        elif "density" in onames:
-            obj_changes["density"] = spec.density * drawn["mass_scale"]
-        else:
-            raise UnknownKeyError("density field of protocol or object", "density", sorted(pnames | onames))
-    if "placement_offset" in drawn:
-        n = next((n for n in _PLACEMENT_FIELDS if n in pnames), None)
-        m = next((n for n in _PLACEMENT_FIELDS if n in onames), None)
-        if n is not None:
-            changes[n] = drawn["placement_offset"]
-        elif m is not None:
-            obj_changes[m] = drawn["placement_offset"]
-        else:
-            raise UnknownKeyError(
-                "placement field of protocol or object (the simulator has no placement offset yet)",
-                "placement_offset",
-                sorted(pnames | onames),
-            )
-    if changes:
-        protocol = dataclasses.replace(protocol, **changes)
-    if obj_changes:
-        obj = dataclasses.replace(spec, **obj_changes)
-    return protocol, obj
-
-
-def _object_spec(obj: Any) -> Any:
-    if dataclasses.is_dataclass(obj):
-        return obj
     from planar_sim.objects import parse_object
+    from planar_sim.protocol import TrialProtocol
 
-    return parse_object(obj)
+    for k in drawn:
+        if k not in _DRAW_ORDER:
+            raise UnknownKeyError("randomization range", k, _DRAW_ORDER)
+    protocol_keys = [k for k in drawn if k != "mass_scale"]
+    if protocol_keys and not isinstance(protocol, TrialProtocol):
+        raise DesignError(
+            "protocol",
+            type(protocol).__name__,
+            f"must be a planar_sim TrialProtocol to randomize {', '.join(protocol_keys)}",
+        )
+    changes: dict[str, float] = {}
+    common = drawn.get("friction_scale", 1.0)
+    for scale_name, field_name in _FRICTION_PAIRS.items():
+        if "friction_scale" in drawn or scale_name in drawn:
+            changes[field_name] = getattr(protocol, field_name) * common * drawn.get(scale_name, 1.0)
+    if "placement_offset" in drawn:
+        changes["placement_offset"] = protocol.placement_offset + drawn["placement_offset"]
+    if changes:
+        protocol = protocol.replace(**changes)
+    if "mass_scale" in drawn:
+        spec = parse_object(obj)
+        obj = dataclasses.replace(spec, density=spec.density * drawn["mass_scale"])
+    return protocol, obj
 
 
 @dataclass
@@ -434,7 +513,7 @@ def _run_one(
     """One trial, run wherever the executor puts it; returns a small picklable dict."""
     fn = trial_fn or _default_trial_fn()
     drawn = randomization.draw(rand_seq) if randomization is not None else {}
-    proto, obj_arg = _apply_randomization(protocol, obj, drawn) if drawn else (protocol, obj)
+    proto, obj_arg = apply_randomization(protocol, obj, drawn)
     kw = {"protocol": proto} if proto is not None else {}
     r = fn(design, obj_arg, seed=sim_seed, **kw)
     outcome = str(r.outcome)
@@ -497,11 +576,13 @@ def score_design(
     seed : int
         Base seed (>= 0); see the module notes for how trial seeds derive from it.
     protocol : planar_sim.TrialProtocol, optional
-        Trial protocol; default ``TrialProtocol()``.
+        Trial protocol; default ``TrialProtocol()`` (with a ``trial_fn`` and no
+        randomization, ``None`` is passed on as no protocol at all).
     executor : concurrent.futures.Executor, optional
         Where to run the trials (e.g. a process pool or a dask client's executor).
     randomize : Randomization, optional
-        Domain randomization drawn per trial from the trial's seed.
+        Domain randomization drawn per trial from the trial's seed (e.g.
+        :data:`ROBUST_RANDOMIZATION`); applied with :func:`apply_randomization`.
     workers : int
         Without an executor: 1 runs the trials in this process (the default,
         since a score is often one row of a larger batch); more starts a
@@ -525,7 +606,7 @@ def score_design(
         raise DesignError("seed", seed, "seed >= 0 (an integer)")
     _check_workers(workers)
     objs = _resolve_objects(objects)
-    if protocol is None and trial_fn is None:
+    if protocol is None and (trial_fn is None or randomize is not None):
         from planar_sim.protocol import TrialProtocol
 
         protocol = TrialProtocol()

@@ -27,15 +27,6 @@ def toy_trial(design, obj, protocol=None, seed=0):
     return FakeTrial(h, "power" if h > 0.3 else "pinch")
 
 
-@dataclass(frozen=True)
-class ToyProtocol:
-    friction_belt: float = 1.0
-    friction_finger: float = 0.5
-    friction_ground: float = 0.5
-    density: float = 500.0
-    placement_offset: float = 0.0
-
-
 def quadratic(x):
     """Two outputs of a row: sum of squares and the first entry."""
     x = np.asarray(x, dtype=float)

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
 import numpy as np
 import pytest
-from analysis_fakes import ToyProtocol, density_trial, toy_trial
+from analysis_fakes import FakeTrial, density_trial, toy_trial
 
 from analysis.scoring import (
     DesignScore,
@@ -19,6 +20,7 @@ from analysis.scoring import (
     trial_seeds,
 )
 from tendon_model.design import GripperDesign
+from tendon_model.errors import DesignError, UnknownKeyError
 
 OBJS = ["box:50x10", "cyl:20", "cyl:8"]
 
@@ -80,9 +82,12 @@ def test_json_shape():
 
 
 def test_randomization_is_drawn_per_trial_and_applied():
+    from planar_sim.protocol import TrialProtocol
+
     r = Randomization(friction_scale=(0.5, 1.5), mass_scale=(0.8, 1.2), placement_offset=(-0.005, 0.005))
     d = GripperDesign.paper_optimum()
-    s = score_design(d, OBJS[:2], trials=3, seed=0, protocol=ToyProtocol(), randomize=r, trial_fn=toy_trial)
+    p = TrialProtocol()
+    s = score_design(d, OBJS[:2], trials=3, seed=0, protocol=p, randomize=r, trial_fn=toy_trial)
     drawn = [x for o in s.objects for x in o.randomized]
     f = [x["friction_scale"] for x in drawn]
     assert len(set(f)) == 6 and all(0.5 <= v <= 1.5 for v in f)
@@ -90,10 +95,129 @@ def test_randomization_is_drawn_per_trial_and_applied():
     # the toy's height scales with mu_belt: the friction draw must have reached the protocol
     o = s.objects[0]
     for h, sd, x in zip(o.lift_heights, o.seeds, o.randomized, strict=True):
-        expected = toy_trial(d, o.object, ToyProtocol(friction_belt=x["friction_scale"]), sd).lift_height
+        expected = toy_trial(d, o.object, p.replace(friction_belt=x["friction_scale"]), sd).lift_height
         assert h == pytest.approx(expected)
-    s2 = score_design(d, OBJS[:2], trials=3, seed=0, protocol=ToyProtocol(), randomize=r, trial_fn=toy_trial)
+    s2 = score_design(d, OBJS[:2], trials=3, seed=0, protocol=p, randomize=r, trial_fn=toy_trial)
     assert s2.to_dataframe().equals(s.to_dataframe())
+
+
+def _recording_trial(calls):
+    """A fake trial_fn that records the protocol and object each trial receives."""
+
+    def trial(design, obj, protocol=None, seed=0):
+        calls.append({"obj": obj, "protocol": protocol, "seed": seed})
+        return FakeTrial(0.1, "pinch")
+
+    return trial
+
+
+def test_per_pair_friction_mass_and_placement_reach_the_trial():
+    from planar_sim.objects import ObjectSpec
+    from planar_sim.protocol import TrialProtocol
+
+    r = Randomization(
+        friction_scale=(0.9, 1.1),
+        mass_scale=(0.8, 1.2),
+        placement_offset=(-0.005, 0.005),
+        friction_belt_scale=(0.7, 1.3),
+        friction_finger_scale=(0.7, 1.3),
+        friction_ground_scale=(0.7, 1.3),
+    )
+    p = TrialProtocol(friction_belt=0.8, friction_finger=0.4, friction_ground=0.6, placement_offset=0.002)
+    calls = []
+    s = score_design(
+        GripperDesign.paper_optimum(),
+        ["box:50x10", "cyl:20"],
+        trials=3,
+        seed=4,
+        protocol=p,
+        randomize=r,
+        trial_fn=_recording_trial(calls),
+    )
+    drawn = [x for o in s.objects for x in o.randomized]
+    assert len(calls) == len(drawn) == 6
+    for c, x in zip(calls, drawn, strict=True):  # workers=1: trials run in order
+        q, obj = c["protocol"], c["obj"]
+        assert isinstance(q, TrialProtocol) and isinstance(obj, ObjectSpec)
+        assert q.friction_belt == pytest.approx(0.8 * x["friction_scale"] * x["friction_belt_scale"])
+        assert q.friction_finger == pytest.approx(0.4 * x["friction_scale"] * x["friction_finger_scale"])
+        assert q.friction_ground == pytest.approx(0.6 * x["friction_scale"] * x["friction_ground_scale"])
+        assert q.placement_offset == pytest.approx(0.002 + x["placement_offset"])
+        assert obj.density == pytest.approx(500.0 * x["mass_scale"])
+        assert q.dt == p.dt and q.iterations == p.iterations  # nothing else changes
+    # the three pairs are drawn independently
+    pairs = np.array([[x[f"friction_{k}_scale"] for k in ("belt", "finger", "ground")] for x in drawn])
+    assert len({tuple(row) for row in pairs}) == 6 and not np.allclose(pairs[:, 0], pairs[:, 1])
+    assert [o.object for o in s.objects] == ["box:50x10", "cyl:20"]  # names stay the spec strings
+
+
+def test_draws_are_deterministic_in_range_and_never_shift_each_other():
+    seqs = [trial_seeds(7, i, j)[1] for i in range(3) for j in range(40)]
+    full = Randomization.robust()
+    a = [full.draw(q) for q in seqs]
+    b = [full.draw(trial_seeds(7, i, j)[1]) for i in range(3) for j in range(40)]
+    assert a == b  # same seed, same draws
+    assert a[0] != a[1]
+    for x in a:
+        assert set(x) == {
+            "mass_scale",
+            "placement_offset",
+            "friction_belt_scale",
+            "friction_finger_scale",
+            "friction_ground_scale",
+        }
+        assert 0.8 <= x["mass_scale"] <= 1.2 and -0.005 <= x["placement_offset"] <= 0.005
+        assert all(0.7 <= x[f"friction_{k}_scale"] <= 1.3 for k in ("belt", "finger", "ground"))
+    # one range alone gets the same value as in the full set: a fixed number of uniforms, fixed order
+    belt_only = Randomization(friction_belt_scale=(0.7, 1.3))
+    assert [belt_only.draw(q) for q in seqs] == [{"friction_belt_scale": x["friction_belt_scale"]} for x in a]
+    # the first three ranges draw what they drew before the per-pair ranges existed
+    old = Randomization(friction_scale=(0.5, 1.5))
+    u0 = np.random.default_rng(seqs[0]).random()
+    assert old.draw(seqs[0]) == {"friction_scale": 0.5 + u0}
+
+
+def test_robust_default_and_round_trip():
+    from analysis.scoring import ROBUST_RANDOMIZATION
+
+    r = ROBUST_RANDOMIZATION
+    assert r == Randomization.robust() and r.active and not Randomization().active
+    assert r.friction_scale is None and r.mass_scale == (0.8, 1.2)
+    assert r.placement_offset == (-0.005, 0.005)
+    assert r.friction_belt_scale == r.friction_finger_scale == r.friction_ground_scale == (0.7, 1.3)
+    assert Randomization.from_dict(json.loads(json.dumps(r.to_dict()))) == r
+    with pytest.raises(UnknownKeyError, match="randomization range 'friction_palm_scale'"):
+        Randomization.from_dict({"friction_palm_scale": [1, 2]})
+
+
+def test_unknown_or_missing_targets_raise():
+    from analysis.scoring import apply_randomization
+    from planar_sim.protocol import TrialProtocol
+
+    p = TrialProtocol()
+    with pytest.raises(UnknownKeyError, match="randomization range 'density_scale'"):
+        apply_randomization(p, "box:50x10", {"density_scale": 1.1})
+
+    @dataclasses.dataclass(frozen=True)
+    class NotAProtocol:
+        friction_belt: float = 1.0
+
+    with pytest.raises(DesignError, match="protocol=.*TrialProtocol"):
+        apply_randomization(NotAProtocol(), "box:50x10", {"friction_belt_scale": 1.1})
+    with pytest.raises(DesignError, match="friction_belt <= 10"):  # the protocol's own bound, named
+        apply_randomization(p.replace(friction_belt=9.0), "box:50x10", {"friction_belt_scale": 1.2})
+    with pytest.raises(DesignError, match="placement_offset"):
+        Randomization(placement_offset=(-0.2, 0.0))
+    # a trial_fn without a protocol still gets one when something is randomized
+    calls = []
+    score_design(
+        GripperDesign.paper_optimum(),
+        ["box:50x10"],
+        trials=1,
+        randomize=Randomization(friction_ground_scale=(2.0, 2.0)),
+        trial_fn=_recording_trial(calls),
+    )
+    assert calls[0]["protocol"].friction_ground == pytest.approx(2.0 * p.friction_ground)
 
 
 def test_randomization_rejects_bad_ranges():
