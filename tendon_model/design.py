@@ -21,7 +21,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import tomllib
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -29,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DesignError, UnknownKeyError
+from .errors import DesignError, InputFileError, UnknownKeyError
 
 __all__ = [
     "OPTIMIZED",
@@ -40,6 +39,7 @@ __all__ = [
     "MM_FIELDS",
     "N_PER_MM_FIELDS",
     "load_design",
+    "design_from_table",
     "save_design",
     "named_design",
     "NAMED_DESIGNS",
@@ -404,36 +404,114 @@ def load_design(path: str | Path) -> GripperDesign:
     ``units`` key, ``"mm"`` (mm convention) or ``"SI"``. A flat file without
     a ``design`` table is read as the table itself, in mm unless it says
     ``units = "SI"``. Unknown keys raise :class:`~tendon_model.errors.UnknownKeyError`.
+
+    The suffix, the file type (a regular file, not a FIFO or a device) and
+    the size (at most :data:`tendon_model.io.MAX_INPUT_BYTES`, 1 MB) are
+    checked before the file is read (:func:`tendon_model.io.read_input_file`).
+    Numeric fields must be real numbers (an integer or a float, not a bool,
+    a string or null); the two model-variant flags must be booleans.
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    InputFileError
+        Not a regular file, too large, not UTF-8, not valid JSON/TOML, or
+        nested too deeply (one line naming the file).
+    DesignError, UnknownKeyError
+        A value or key that is not a valid design (one line naming the field).
     """
+    from .io import parse_data_file, read_input_file
+
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"design file not found: {path}")
-    raw = path.read_bytes()
-    if path.suffix == ".json":
-        try:
-            data = json.loads(raw)
-        except json.JSONDecodeError as e:
-            raise DesignError("file", str(path), f"must be valid JSON ({e})") from None
-    elif path.suffix == ".toml":
-        try:
-            data = tomllib.loads(raw.decode())
-        except tomllib.TOMLDecodeError as e:
-            raise DesignError("file", str(path), f"must be valid TOML ({e})") from None
-    else:
-        raise UnknownKeyError("design file suffix", path.suffix, [".toml", ".json"])
+    raw = read_input_file(path, "design file", (".toml", ".json"))
+    data = parse_data_file(raw, path, "design file")
     if not isinstance(data, dict):
-        raise DesignError("file", str(path), "must hold a table of design fields")
+        raise InputFileError("design file", path, f"must hold a table of design fields, not {_kind(data)}")
     units = data.get("units", "mm")
-    if units not in ("mm", "SI"):
+    if not isinstance(units, str) or units not in ("mm", "SI"):
         raise UnknownKeyError("units", units, ["mm", "SI"])
     if "design" in data:
         extra = [k for k in data if k not in ("units", "design")]
         if extra:
             raise UnknownKeyError("top-level key", extra[0], ["units", "design"])
         d = data["design"]
+        if not isinstance(d, dict):
+            raise InputFileError(
+                "design file", path, f"must hold 'design' as a table of fields, not {_kind(d)}"
+            )
     else:
         d = {k: v for k, v in data.items() if k != "units"}
-    return GripperDesign.from_dict(_from_mm_dict(d) if units == "mm" else d)
+    return design_from_table(d, units)
+
+
+def _kind(v: Any) -> str:
+    """How a parsed value is named in errors: ``a list``, ``a string``, ``null``, ..."""
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, (int, float)):
+        return "a number"
+    if isinstance(v, str):
+        return "a string"
+    if isinstance(v, list):
+        return "a list"
+    if isinstance(v, dict):
+        return "a table"
+    return f"a {type(v).__name__}"
+
+
+def design_from_table(d: Mapping[str, Any], units: str = "mm") -> GripperDesign:
+    """A design from a table of parsed file values (mm convention or SI), values checked for type first.
+
+    Parameters
+    ----------
+    d : mapping
+        Field name -> value as a JSON/TOML parser gives it.
+    units : {"mm", "SI"}
+        Convention of the values (``"mm"``: lengths mm, ``k_s``/``K`` N/mm).
+
+    Returns
+    -------
+    GripperDesign
+
+    Raises
+    ------
+    DesignError
+        A numeric field that is not a real number (a bool, a string, null, a
+        list or a table) or an integer too large for a float, or a flag that
+        is not a boolean; then every bound of :class:`GripperDesign`.
+    UnknownKeyError
+        An unknown field.
+    """
+    if units not in ("mm", "SI"):
+        raise UnknownKeyError("units", units, ["mm", "SI"])
+    names = [f.name for f in fields(GripperDesign)]
+    for k, v in d.items():
+        if k not in names:
+            raise UnknownKeyError("design field", k, names)
+        if k in _BOOL_FIELDS:
+            if not isinstance(v, bool):
+                raise DesignError(k, v, f"must be true or false, not {_kind(v)}", shown=_short(v))
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise DesignError(k, v, f"must be a real number, not {_kind(v)}", shown=_short(v))
+        try:
+            float(v)
+        except OverflowError:
+            raise DesignError(
+                k, v, "must be a real number that fits a float (|x| < 1.8e308)", shown=_short(v)
+            ) from None
+    return GripperDesign.from_dict(_from_mm_dict(d) if units == "mm" else dict(d))
+
+
+def _short(v: Any) -> str:
+    """``repr(v)``, cut to 40 characters (a value from a file can be a megabyte long)."""
+    if isinstance(v, int) and abs(v) >= 10**30:
+        return f"an integer of about {int(abs(v).bit_length() * 0.30103) + 1} digits"
+    r = repr(v)
+    return r if len(r) <= 40 else r[:37] + "..."
 
 
 #: Reference designs by name, each citing its source.

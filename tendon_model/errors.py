@@ -6,7 +6,7 @@ command line can print it as one readable line.
 
 from __future__ import annotations
 
-__all__ = ["CrawlergripError", "DesignError", "UnknownKeyError"]
+__all__ = ["CrawlergripError", "DesignError", "UnknownKeyError", "InputFileError"]
 
 
 class CrawlergripError(ValueError):
@@ -55,3 +55,32 @@ class UnknownKeyError(CrawlergripError, KeyError):
 
     def __str__(self) -> str:  # KeyError would otherwise repr() the message
         return self.args[0]
+
+
+class InputFileError(DesignError):
+    """An input file (a design file, a warm-start list) cannot be read or parsed.
+
+    Raised for a path that is not a regular file, is too large, is not valid
+    UTF-8, is not valid JSON or TOML, nests too deeply or does not hold a
+    table: every way a file can fail before its values are checked, as one
+    line ``<what> <path>: <reason>``. A :class:`DesignError` with ``field``
+    ``"file"``, so callers that catch design errors catch it too.
+
+    Attributes
+    ----------
+    what : str
+        What the file is (e.g. ``"design file"``).
+    path : str
+        The file as given (also ``value``).
+    reason : str
+        What is wrong with it (also ``bound``).
+    """
+
+    def __init__(self, what: str, path: object, reason: str):
+        self.what = what
+        self.path = str(path)
+        self.reason = reason
+        self.field = "file"
+        self.value = self.path
+        self.bound = reason
+        CrawlergripError.__init__(self, f"{what} {self.path}: {reason}")

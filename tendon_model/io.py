@@ -10,18 +10,38 @@ error leaves no temporary file behind.
 :func:`check_output_file` and :func:`check_output_dir` let a command refuse
 an unusable output path (missing or read-only folder, a folder where a file
 is needed, ...) before it spends minutes computing.
+
+:func:`read_input_file` and :func:`parse_data_file` are the one way an input
+file (a design file, a list of designs) is read: the suffix, the file type
+(regular file) and the size are checked before a byte is read, and every way
+parsing can fail becomes one :class:`~tendon_model.errors.InputFileError`.
 """
 
 from __future__ import annotations
 
+import json
 import os
+import stat
 import tempfile
+import tomllib
 from collections.abc import Callable
 from pathlib import Path
 
-from .errors import CrawlergripError
+from .errors import CrawlergripError, InputFileError, UnknownKeyError
 
-__all__ = ["atomic_write_text", "atomic_write", "temp_beside", "check_output_file", "check_output_dir"]
+__all__ = [
+    "atomic_write_text",
+    "atomic_write",
+    "temp_beside",
+    "check_output_file",
+    "check_output_dir",
+    "read_input_file",
+    "parse_data_file",
+    "MAX_INPUT_BYTES",
+]
+
+#: Largest input file read (design files, warm-start lists), bytes: 1 MB.
+MAX_INPUT_BYTES: int = 1_000_000
 
 
 def temp_beside(path: str | Path) -> Path:
@@ -109,7 +129,9 @@ def _writable_dir(d: Path, what: str) -> None:
         raise CrawlergripError(f"{what}: folder {d} is not writable")
 
 
-def check_output_file(path: str | Path, what: str = "output file") -> Path:
+def check_output_file(
+    path: str | Path, what: str = "output file", suffixes: tuple[str, ...] | None = None
+) -> Path:
     """Check that a file can be written at ``path``, without creating it.
 
     Parameters
@@ -118,6 +140,9 @@ def check_output_file(path: str | Path, what: str = "output file") -> Path:
         The file to be written later.
     what : str
         How the path is named in the error (e.g. ``"--out"``).
+    suffixes : tuple of str, optional
+        The suffixes the writer produces (e.g. ``(".png", ".pdf", ".svg")``);
+        any other suffix, or none, is refused. Default: any.
 
     Returns
     -------
@@ -127,10 +152,16 @@ def check_output_file(path: str | Path, what: str = "output file") -> Path:
     Raises
     ------
     CrawlergripError
-        ``path`` is an existing folder, an existing read-only file, or its
-        folder is missing or not writable (one readable line).
+        ``path`` is an existing folder, an existing read-only file, its
+        folder is missing or not writable, or its suffix is not one of
+        ``suffixes`` (one readable line).
     """
     p = Path(path)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise CrawlergripError(
+            f"{what} {p}: writes {', '.join(suffixes)} files, not "
+            f"{repr(p.suffix) if p.suffix else 'a file without suffix'}"
+        )
     if p.is_dir():
         raise CrawlergripError(f"{what}: {p} is a folder; give a file name")
     if p.exists() and not os.access(p, os.W_OK):
@@ -173,3 +204,117 @@ def check_output_dir(path: str | Path, what: str = "output folder") -> Path:
         raise CrawlergripError(f"{what}: cannot create folder {p}: {anc} is a file")
     _writable_dir(anc, what)
     return p
+
+
+def read_input_file(
+    path: str | Path, what: str, suffixes: tuple[str, ...], max_bytes: int = MAX_INPUT_BYTES
+) -> bytes:
+    """The bytes of a small input file, checked before they are read.
+
+    The order matters: the suffix first, then the file type and size from
+    the open file descriptor (opened without blocking, so a FIFO or a device
+    named ``x.json`` is refused instead of blocking or being read whole), and
+    at most ``max_bytes + 1`` bytes are ever read.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    what : str
+        How the file is named in errors (e.g. ``"design file"``).
+    suffixes : tuple of str
+        Accepted suffixes, e.g. ``(".toml", ".json")``.
+    max_bytes : int
+        Largest accepted size, bytes (default 1 MB).
+
+    Returns
+    -------
+    bytes
+        The whole content.
+
+    Raises
+    ------
+    UnknownKeyError
+        The suffix is not one of ``suffixes``.
+    FileNotFoundError
+        The file does not exist.
+    InputFileError
+        Not a regular file, larger than ``max_bytes``, or unreadable.
+    """
+    p = Path(path)
+    if p.suffix not in suffixes:
+        raise UnknownKeyError(f"{what} suffix", p.suffix, list(suffixes))
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{what} not found: {p}") from None
+    except IsADirectoryError:
+        raise InputFileError(what, p, "must be a file, not a folder") from None
+    except OSError as e:
+        raise InputFileError(what, p, f"cannot be opened: {e.strerror or type(e).__name__}") from None
+    try:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise InputFileError(what, p, "must be a file, not a folder")
+        if not stat.S_ISREG(st.st_mode):
+            raise InputFileError(what, p, "must be a regular file, not a device, FIFO or socket")
+        if st.st_size > max_bytes:
+            raise InputFileError(what, p, f"must be at most {max_bytes} bytes, not {st.st_size}")
+        chunks, n = [], 0
+        while n <= max_bytes:
+            b = os.read(fd, max_bytes + 1 - n)
+            if not b:
+                break
+            chunks.append(b)
+            n += len(b)
+        if n > max_bytes:  # grew while being read
+            raise InputFileError(what, p, f"must be at most {max_bytes} bytes (it grew while read)")
+        return b"".join(chunks)
+    except OSError as e:
+        raise InputFileError(what, p, f"cannot be read: {e.strerror or type(e).__name__}") from None
+    finally:
+        os.close(fd)
+
+
+def parse_data_file(raw: bytes, path: str | Path, what: str) -> object:
+    """Parse the bytes of a ``.json`` or ``.toml`` file (by ``path``'s suffix) into Python values.
+
+    Parameters
+    ----------
+    raw : bytes
+        The file's content (see :func:`read_input_file`).
+    path : str or Path
+        The file, for its suffix and for error messages.
+    what : str
+        How the file is named in errors.
+
+    Returns
+    -------
+    object
+        The parsed document (a dict for TOML; any JSON value for JSON).
+
+    Raises
+    ------
+    InputFileError
+        Not UTF-8, not valid JSON/TOML, nested too deeply, or an integer with
+        too many digits; one line naming the file.
+    """
+    p = Path(path)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise InputFileError(what, p, f"must be UTF-8 text (invalid byte at offset {e.start})") from None
+    kind = "JSON" if p.suffix == ".json" else "TOML"
+    try:
+        return json.loads(text) if kind == "JSON" else tomllib.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputFileError(
+            what, p, f"must be valid JSON ({e.msg}: line {e.lineno}, column {e.colno})"
+        ) from None
+    except tomllib.TOMLDecodeError as e:
+        raise InputFileError(what, p, f"must be valid TOML ({e})") from None
+    except RecursionError:
+        raise InputFileError(what, p, f"must be valid {kind} (nested too deeply to parse)") from None
+    except (ValueError, OverflowError, MemoryError) as e:  # e.g. an integer of more than 4300 digits
+        first = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise InputFileError(what, p, f"must be valid {kind} ({first})") from None
