@@ -7,6 +7,14 @@ asks for an object it accepts a spec string:
 * ``cyl:D`` -- a cylinder (a disc in the plane) of diameter D mm;
 * ``poly:x1,y1;x2,y2;...`` -- a convex polygon, vertices in mm, counter-clockwise.
 
+A polygon must be simple and convex: at least 3 distinct vertices, every
+turn counter-clockwise, no two edges crossing, one winding around its
+centre (a pentagram or an outline given twice is refused) and an area of at
+least 1 mm^2. Pymunk collides with the convex hull of the vertices it is
+given; for such a polygon the hull is the polygon itself, and the mass is
+computed from that hull, so the shape that collides and the shape that
+weighs are the same.
+
 Every size (box width and thickness, cylinder diameter, polygon x and y
 extent) must lie in [:data:`MIN_SIZE`, :data:`MAX_SIZE`] = [1 mm, 1 m]: smaller
 objects are below the contact resolution of the world (mm units, 1 mm
@@ -15,6 +23,10 @@ clearances), larger ones are far outside any hand of the design space.
 All three have the same depth (out of plane, default 100 mm, the paper's) and
 density (default 500 kg/m^3: the paper gives none), so the mass is
 ``area * depth * density``. :data:`PAPER_OBJECTS` are the paper's seven.
+
+:func:`check_fits` refuses an object wider than a design's open hand (the
+fingertips would start inside it); callers that know both the design and the
+object (the command line, before any simulation) call it.
 """
 
 from __future__ import annotations
@@ -30,14 +42,18 @@ __all__ = [
     "parse_object",
     "PAPER_OBJECTS",
     "paper_objects",
+    "check_fits",
     "OBJECT_KINDS",
     "MIN_SIZE",
     "MAX_SIZE",
+    "MIN_AREA",
 ]
 
 #: Smallest and largest object size (box width/thickness, cylinder diameter, polygon extent), m.
 MIN_SIZE: float = 1e-3
 MAX_SIZE: float = 1.0
+#: Smallest polygon area, m^2 (1 mm^2): below it a polygon is a sliver the contact solver cannot hold.
+MIN_AREA: float = MIN_SIZE**2
 
 #: What ``width`` and ``thickness`` are called for each kind, for error messages.
 _SIZE_NAMES: dict[str, tuple[str, str]] = {
@@ -128,12 +144,12 @@ class ObjectSpec:
 
     @property
     def area(self) -> float:
-        """In-plane area, m^2."""
+        """In-plane area of the shape Pymunk collides with, m^2 (a polygon: its convex hull)."""
         if self.kind == "box":
             return self.width * self.thickness
         if self.kind == "cyl":
             return math.pi * self.width**2 / 4
-        return _poly_area(self.vertices)
+        return _poly_area(_convex_hull(self.vertices))
 
     @property
     def mass(self) -> float:
@@ -215,10 +231,75 @@ def _poly_centroid(vs: tuple[tuple[float, float], ...]) -> tuple[float, float]:
     return cx / (6 * a), cy / (6 * a)
 
 
+def _convex_hull(vs: tuple[tuple[float, float], ...]) -> tuple[tuple[float, float], ...]:
+    """Convex hull of points, counter-clockwise (Andrew's monotone chain), as Pymunk builds its polygons."""
+    pts = sorted(set(vs))
+    if len(pts) < 3:
+        return tuple(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for q in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
+            lower.pop()
+        lower.append(q)
+    upper: list[tuple[float, float]] = []
+    for q in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
+            upper.pop()
+        upper.append(q)
+    return tuple(lower[:-1] + upper[:-1])
+
+
+def _segments_cross(p1, p2, q1, q2) -> bool:
+    """Whether the closed segments p1-p2 and q1-q2 share a point."""
+
+    def orient(a, b, c):
+        v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        return (v > 0) - (v < 0)
+
+    def on(a, b, c):  # c on segment a-b, given collinear
+        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
+
+    o1, o2, o3, o4 = orient(p1, p2, q1), orient(p1, p2, q2), orient(q1, q2, p1), orient(q1, q2, p2)
+    if o1 != o2 and o3 != o4:
+        return True
+    return (
+        (o1 == 0 and on(p1, p2, q1))
+        or (o2 == 0 and on(p1, p2, q2))
+        or (o3 == 0 and on(q1, q2, p1))
+        or (o4 == 0 and on(q1, q2, p2))
+    )
+
+
+def _xy(v: tuple[float, float]) -> str:
+    return f"({v[0] * 1e3:.6g}, {v[1] * 1e3:.6g}) mm"
+
+
 def _check_convex_ccw(vs: tuple[tuple[float, float], ...]) -> None:
+    """Refuse anything but a simple convex counter-clockwise polygon of non-negligible area."""
     if len(vs) < 3:
         raise CrawlergripError(f"polygon needs at least 3 vertices, got {len(vs)}")
     n = len(vs)
+    seen: dict[tuple[float, float], int] = {}
+    for i, v in enumerate(vs):
+        if v in seen:
+            raise CrawlergripError(
+                f"polygon vertex {i} {_xy(v)} repeats vertex {seen[v]}: a polygon must be simple "
+                "(each vertex once, one winding)"
+            )
+        seen[v] = i
+    for i in range(n):  # non-adjacent edges must not meet
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue
+            if _segments_cross(vs[i], vs[(i + 1) % n], vs[j], vs[(j + 1) % n]):
+                raise CrawlergripError(
+                    f"polygon edges {i} and {j} cross (near {_xy(vs[j])}): a polygon must be simple, "
+                    "not self-intersecting"
+                )
     for i in range(n):
         (x0, y0), (x1, y1), (x2, y2) = vs[i], vs[(i + 1) % n], vs[(i + 2) % n]
         cross = (x1 - x0) * (y2 - y1) - (y1 - y0) * (x2 - x1)
@@ -227,8 +308,20 @@ def _check_convex_ccw(vs: tuple[tuple[float, float], ...]) -> None:
                 f"polygon must be convex with vertices counter-clockwise; the turn at vertex {(i + 1) % n} "
                 f"({x1 * 1e3:.6g}, {y1 * 1e3:.6g}) mm is {'clockwise' if cross < 0 else 'straight'}"
             )
-    if _poly_area(vs) <= 0:
-        raise CrawlergripError("polygon has no area")
+    turning = 0.0
+    for i in range(n):
+        (x0, y0), (x1, y1), (x2, y2) = vs[i], vs[(i + 1) % n], vs[(i + 2) % n]
+        turning += math.atan2(
+            (x1 - x0) * (y2 - y1) - (y1 - y0) * (x2 - x1), (x1 - x0) * (x2 - x1) + (y1 - y0) * (y2 - y1)
+        )
+    windings = round(turning / (2 * math.pi))
+    if windings != 1:
+        raise CrawlergripError(f"polygon winds {windings} times around its centre; a polygon must wind once")
+    area = _poly_area(vs)
+    if area < MIN_AREA:
+        raise CrawlergripError(
+            f"polygon area {area * 1e6:.3g} mm^2 is below {MIN_AREA * 1e6:g} mm^2 (almost no area)"
+        )
 
 
 def _number(text: str, what: str, spec: str) -> float:
@@ -317,3 +410,42 @@ def parse_object(
 def paper_objects() -> list[ObjectSpec]:
     """The paper's seven objects as :class:`ObjectSpec` (500 kg/m^3, 100 mm deep)."""
     return [parse_object(s) for s in PAPER_OBJECTS]
+
+
+def check_fits(design: Any, obj: str | ObjectSpec, hand: str = "the open hand") -> ObjectSpec:
+    """Refuse an object wider than a design's open hand.
+
+    The hand starts open above the object, its distal phalanges parallel
+    and :func:`tendon_model.kinematics.aperture` apart; an object wider than
+    that gap would have the fingertips start inside it.
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The hand (SI).
+    obj : str or ObjectSpec
+        The object (a spec string in mm, or a spec).
+    hand : str
+        How the hand is named in the error (e.g. ``"the open hand of every design in the search box"``).
+
+    Returns
+    -------
+    ObjectSpec
+        The parsed object.
+
+    Raises
+    ------
+    CrawlergripError
+        The object's width (box width, cylinder diameter, polygon x extent)
+        is larger than the aperture; the message names both widths in mm.
+    """
+    from tendon_model.kinematics import aperture, initial_pose
+
+    o = parse_object(obj)
+    gap = float(aperture(design, initial_pose(design)))
+    if o.width > gap:
+        raise CrawlergripError(
+            f"object {o.name} is {o.width * 1e3:.6g} mm wide, wider than {hand} "
+            f"({gap * 1e3:.4g} mm between the distal phalanges): the fingertips would start inside it"
+        )
+    return o
