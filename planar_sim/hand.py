@@ -8,11 +8,22 @@ thick, centred on the joint line; a DP ends in a semicircle of radius
 ``tip_radius`` ``l_D`` from the IP.
 
 Joints: pivot joints at the MPs (palm-PP) and IPs (PP-DP); rotary limit joints
-for the MP hard stop (``0 <= theta_M <= mp_flex_max(design)``) and for the parallel-link stopper,
+for the mechanism's ranges, ``0 <= theta_M <= design.theta_M_max`` at the MPs and
+``theta_I <= design.theta_I_max`` at the IPs, and for the parallel-link stopper,
 written between the DP and the palm (the DP cannot turn outwards past
 vertical, ``theta_M + theta_I >= theta_ofs``): SPEC measured stiff penalty
 torques failing where constraints hold. The belt body of the crawler rides on
 finger 2's DP (see :mod:`planar_sim.crawler`).
+
+Collisions: every pair of parts that can touch in the hardware touches here.
+The two fingers' links collide with each other; every link, the belt and the
+palm collide with the object and the ground; the DPs and the belt collide
+with the palm. A PP overlaps the palm at its own MP joint, so the PP meets the
+palm through a *guard*, a copy of the PP's capsule that starts far enough from
+the joint to clear the palm at every flexion up to ``theta_M_max`` and collides
+with the palm only: a PP pushed past its range stop runs into the palm's body.
+A link does not collide with its neighbour on the same finger (they overlap at
+the joint; the IP range stop is where the DP would meet its own PP).
 
 Link masses come from ``TrialProtocol.finger_density`` (600 kg/m^3: PLA,
 1240 kg/m^3, printed at roughly half infill) times the link's area and the
@@ -35,55 +46,68 @@ __all__ = [
     "Hand",
     "build_hand",
     "LINK_NAMES",
-    "MP_FLEX_MAX",
-    "mp_flex_max",
-    "PALM_FILTER",
-    "FINGER1_FILTER",
-    "FINGER2_FILTER",
+    "GROUND_FILTER",
+    "OBJECT_FILTER",
+    "guard_start",
 ]
 
 #: Names of the hand's parts, as used in contact reports.
 LINK_NAMES: tuple[str, ...] = ("palm", "PP1", "DP1", "PP2", "DP2", "belt")
 
-_CAT_PALM, _CAT_F1, _CAT_F2 = 0b001, 0b010, 0b100
+_PALM, _PP1, _DP1, _PP2, _DP2, _GUARD, _OBJECT, _GROUND = (1 << i for i in range(8))
 _ALL = pymunk.ShapeFilter.ALL_MASKS()
-#: Shape filters of the hand: a finger's links never collide with each other or with the palm (they
-#: overlap at the joints), but the two fingers do collide with each other (the DPs meet when the
-#: hand closes on nothing or on a thin object), and everything collides with the object and ground.
-PALM_FILTER = pymunk.ShapeFilter(categories=_CAT_PALM, mask=_ALL ^ (_CAT_PALM | _CAT_F1 | _CAT_F2))
-FINGER1_FILTER = pymunk.ShapeFilter(categories=_CAT_F1, mask=_ALL ^ (_CAT_PALM | _CAT_F1))
-FINGER2_FILTER = pymunk.ShapeFilter(categories=_CAT_F2, mask=_ALL ^ (_CAT_PALM | _CAT_F2))
+
+
+def _filter(category: int, *no: int) -> pymunk.ShapeFilter:
+    mask = _ALL
+    for c in no:
+        mask &= ~c
+    return pymunk.ShapeFilter(categories=category, mask=mask)
+
+
+_PALM_FILTER = _filter(_PALM, _PALM, _PP1, _PP2)
+_PP1_FILTER = _filter(_PP1, _PALM, _PP1, _DP1, _GUARD)
+_DP1_FILTER = _filter(_DP1, _PP1, _DP1, _GUARD)
+_PP2_FILTER = _filter(_PP2, _PALM, _PP2, _DP2, _GUARD)
+_DP2_FILTER = _filter(_DP2, _PP2, _DP2, _GUARD)
+_GUARD_FILTER = pymunk.ShapeFilter(categories=_GUARD, mask=_PALM)
+#: Filter of the object's shape: it touches every part of the hand but the PP guards.
+OBJECT_FILTER = _filter(_OBJECT, _GUARD)
+#: Filter of the ground: like the object.
+GROUND_FILTER = _filter(_GROUND, _GUARD)
 
 _MM = 1e3
 _KG = 1e3
 _BIG = 1e3  # rad: an effectively open side of a rotary limit
-#: Largest MP flexion of the default ``theta_ofs = 2 pi/3``: ``mp_flex_max`` of such a design, 7 pi/6
-#: rad. The simulator uses :func:`mp_flex_max` of the design it builds; this constant is that value
-#: for every design that keeps the default attach angle (all designs of the paper's Table I).
-MP_FLEX_MAX: float = 7.0 * math.pi / 6.0
+_GUARD_MARGIN = math.radians(1.0)  # the guard meets the palm 1 degree past theta_M_max
 
 
-def mp_flex_max(design: GripperDesign) -> float:
-    """Largest MP flexion theta_M of a design, rad: ``design.theta_ofs + pi/2``.
+def guard_start(design: GripperDesign) -> float:
+    """Distance from the MP joint at which a PP's palm guard starts, m.
 
-    At this flexion the PP lies along the palm's underside (``alpha_P1 = -pi``),
-    the physical end of its travel. The PP does not collide with the palm (they
-    overlap at the joint), so without this stop a design with a weak slider
-    spring wound its fingers round the palm (theta_M = 7.7 rad seen). A stop at
-    pi was too tight: the paper design folds finger 1 to 3.1 rad round the
-    upright 50x10 box.
+    The palm and the PP are capsules of thickness ``t = link_thickness`` meeting
+    at the MP joint. At flexion ``theta_M`` the PP makes the angle
+    ``phi = theta_ofs + pi/2 - theta_M`` with the palm's inward direction, and a
+    point of its axis at distance ``s`` from the joint lies ``s*sin(phi)`` from
+    the palm's axis while ``phi < 90`` degrees (a PP pointing outwards cannot
+    reach the palm, which lies between the MP joints). The guard starts at
+    ``t / sin(phi_max - 1 deg)``, so it meets the palm 1 degree past the range
+    stop, or at ``phi = 89`` degrees when the stop leaves the PP pointing outwards.
 
     Parameters
     ----------
     design : GripperDesign
-        The design (its ``theta_ofs``, rad).
 
     Returns
     -------
     float
-        rad; 7 pi/6 (:data:`MP_FLEX_MAX`) for the default ``theta_ofs = 2 pi/3``.
+        m; ``inf`` when the guard would start beyond the PP's end (no guard).
     """
-    return float(design.theta_ofs) + math.pi / 2
+    phi = design.theta_ofs + math.pi / 2 - design.theta_M_max - _GUARD_MARGIN
+    if phi <= 0.0:
+        return math.inf
+    s = design.link_thickness / math.sin(min(phi, math.pi / 2 - _GUARD_MARGIN))
+    return s if s < design.l_P else math.inf
 
 
 @dataclass
@@ -107,7 +131,9 @@ class Hand:
     belt_joints : list of pymunk.Constraint
         The belt body's groove and gear joints (and its pin when blocked).
     mp_flex_max : float
-        Upper end of the MP hard stop of this hand, rad (:func:`mp_flex_max`).
+        Upper end of the MP range of this hand, ``design.theta_M_max``, rad.
+    ip_flex_max : float
+        Upper end of the IP range, ``design.theta_I_max``, rad.
     belt_arc : pymunk.Circle or None
         The belt's tip-circle shape (on the belt body), whose ``surface_velocity`` the trial sets
         when ``TrialProtocol.belt_tip_tangential`` is on.
@@ -125,7 +151,8 @@ class Hand:
     tip_centre: float = 0.0
     alpha0: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     belt_joints: list = field(default_factory=list)
-    mp_flex_max: float = MP_FLEX_MAX
+    mp_flex_max: float = 5 * math.pi / 6
+    ip_flex_max: float = 17 * math.pi / 18
     belt_arc: pymunk.Circle | None = None
 
 
@@ -188,7 +215,8 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
     Hand
     """
     th = design.theta_ofs
-    flex_max = mp_flex_max(design)
+    flex_max = design.theta_M_max
+    ip_max = design.theta_I_max
     l_M, l_P, l_D = design.l_M * _MM, design.l_P * _MM, design.l_D * _MM
     t = design.link_thickness * _MM
     rho = design.tip_radius * _MM
@@ -199,7 +227,7 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
     palm.position = (0.0, y)
     palm_shape = pymunk.Segment(palm, (-l_M / 2, 0.0), (l_M / 2, 0.0), t / 2)
     palm_shape.friction = mu
-    palm_shape.filter = PALM_FILTER
+    palm_shape.filter = _PALM_FILTER
     space.add(palm, palm_shape)
 
     aP1, aD1 = th - math.pi / 2, -math.pi / 2
@@ -207,25 +235,38 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
     mp1, mp2 = (l_M / 2, y), (-l_M / 2, y)
     ip1 = (mp1[0] + l_P * math.cos(aP1), y + l_P * math.sin(aP1))
     ip2 = (mp2[0] + l_P * math.cos(aP2), y + l_P * math.sin(aP2))
-    pp1, s_pp1 = _link(space, design, protocol, l_P, False, mp1, aP1, mu, FINGER1_FILTER)
-    dp1, s_dp1 = _link(space, design, protocol, l_D, True, ip1, aD1, mu, FINGER1_FILTER)
-    pp2, s_pp2 = _link(space, design, protocol, l_P, False, mp2, aP2, mu, FINGER2_FILTER)
-    dp2, s_dp2 = _link(space, design, protocol, l_D, True, ip2, aD2, mu, FINGER2_FILTER)
+    pp1, s_pp1 = _link(space, design, protocol, l_P, False, mp1, aP1, mu, _PP1_FILTER)
+    dp1, s_dp1 = _link(space, design, protocol, l_D, True, ip1, aD1, mu, _DP1_FILTER)
+    pp2, s_pp2 = _link(space, design, protocol, l_P, False, mp2, aP2, mu, _PP2_FILTER)
+    dp2, s_dp2 = _link(space, design, protocol, l_D, True, ip2, aD2, mu, _DP2_FILTER)
+    s_g = guard_start(design) * _MM
+    if math.isfinite(s_g):
+        for body in (pp1, pp2):
+            guard = pymunk.Segment(body, (s_g, 0.0), (l_P, 0.0), t / 2)
+            guard.friction = mu
+            guard.elasticity = 0.0
+            guard.filter = _GUARD_FILTER
+            space.add(guard)
 
     cons = [
         pymunk.PivotJoint(palm, pp1, (l_M / 2, 0.0), (0.0, 0.0)),
         pymunk.PivotJoint(pp1, dp1, (l_P, 0.0), (0.0, 0.0)),
         pymunk.PivotJoint(palm, pp2, (-l_M / 2, 0.0), (0.0, 0.0)),
         pymunk.PivotJoint(pp2, dp2, (l_P, 0.0), (0.0, 0.0)),
-        # MP hard stops (theta_M >= 0) and parallel-link stoppers (DP not outwards of vertical).
+        # MP ranges (0 <= theta_M <= theta_M_max), IP ranges (theta_I <= theta_I_max) and
+        # parallel-link stoppers (DP not outwards of vertical).
         pymunk.RotaryLimitJoint(palm, pp1, aP1 - flex_max, aP1),
         pymunk.RotaryLimitJoint(palm, pp2, aP2, aP2 + flex_max),
+        pymunk.RotaryLimitJoint(pp1, dp1, -ip_max, _BIG),
+        pymunk.RotaryLimitJoint(pp2, dp2, -_BIG, ip_max),
         pymunk.RotaryLimitJoint(palm, dp1, -_BIG, aD1),
         pymunk.RotaryLimitJoint(palm, dp2, aD2, _BIG),
     ]
     bias = (1.0 - protocol.joint_correction) ** (1.0 / protocol.dt)
     for c in cons:
-        c.collide_bodies = False
+        # The shape filters keep the overlapping neighbours apart; the palm's joints must not switch
+        # off the palm's contacts with the PP guards and the DPs.
+        c.collide_bodies = c.a is palm
         c.error_bias = bias
     space.add(*cons)
 
@@ -249,7 +290,7 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
     for s in belt_shapes:
         s.friction = protocol.friction_belt
         s.elasticity = 0.0
-        s.filter = FINGER2_FILTER
+        s.filter = _DP2_FILTER
     bj = [
         pymunk.GrooveJoint(dp2, belt, (s0 - l_D, 0.0), (s0 + l_D, 0.0), (0.0, 0.0)),
         pymunk.GearJoint(dp2, belt, 0.0, 1.0),
@@ -278,5 +319,19 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
         (pp2, (l_P, 0.0), dp2),
     ]
     return Hand(
-        palm, pp1, dp1, pp2, dp2, belt, links, pivots, s0, c_tip, (aP1, aD1, aP2, aD2), bj, flex_max, arc
+        palm,
+        pp1,
+        dp1,
+        pp2,
+        dp2,
+        belt,
+        links,
+        pivots,
+        s0,
+        c_tip,
+        (aP1, aD1, aP2, aD2),
+        bj,
+        flex_max,
+        ip_max,
+        arc,
     )

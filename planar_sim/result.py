@@ -64,6 +64,16 @@ class TrialResult:
         lift), ``"not_grasped"`` or ``"invalid"``.
     mode_times : dict
         First time (s) each slider mode ``"b"`` and ``"c"`` was reached (absent if never).
+    joint_extremes : dict
+        ``{"theta_M1": (min, max), "theta_I1": ..., "theta_M2": ..., "theta_I2": ...}``: the
+        extreme angles of each joint over the trial, rad, read every step. A maximum at
+        ``design.theta_M_max`` (or ``theta_I_max``) means the design lives on its range stop.
+    max_joint_gap_held : float
+        Largest stretch of a pivot joint (MP or IP) seen while the object was held in the lift,
+        m (read every ``check_every`` steps).
+    max_penetration_held : float
+        Deepest the object sank into the ground while it was held in the lift, m (0 when it never
+        touched the ground then).
     mode_switches : list of (float, str, str)
         Every change of the slider mode (time s, from, to), at most 64 kept.
     slider_travel : float
@@ -102,6 +112,9 @@ class TrialResult:
     invalid_reason: str = ""
     ended_by: str = ""
     mode_times: dict = field(default_factory=dict)
+    joint_extremes: dict = field(default_factory=dict)
+    max_joint_gap_held: float = 0.0
+    max_penetration_held: float = 0.0
     mode_switches: list = field(default_factory=list)
     slider_travel: float = 0.0
     crawler_travel: float = 0.0
@@ -133,6 +146,7 @@ class TrialResult:
         """A JSON-ready dict; traces as lists (or None with ``traces=False``)."""
         d = {f.name: copy.deepcopy(getattr(self, f.name)) for f in fields(self) if f.name != "traces"}
         d["mode_switches"] = [list(m) for m in self.mode_switches]
+        d["joint_extremes"] = {k: list(v) for k, v in self.joint_extremes.items()}
         d["traces"] = None
         if traces and self.traces is not None:
             d["traces"] = {k: np.asarray(v).tolist() for k, v in self.traces.items()}
@@ -155,6 +169,7 @@ class TrialResult:
                 tr[k] = np.asarray(v, dtype=str if k == "mode" else float)
             d["traces"] = tr
         d["mode_switches"] = [tuple(m) for m in d.get("mode_switches", [])]
+        d["joint_extremes"] = {k: tuple(v) for k, v in d.get("joint_extremes", {}).items()}
         return cls(**d)
 
     def fingerprint(self) -> dict[str, Any]:

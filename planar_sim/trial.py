@@ -278,6 +278,17 @@ def _simulate(
     hold2 = (P.hold_margin * MM) ** 2
     pivots = hand.pivots
     T_m = 0.0
+    # Extreme joint angles over the trial (rad), tracked every step so a transient is not missed.
+    loM1 = hiM1 = loM2 = hiM2 = 0.0
+    loI1 = hiI1 = loI2 = hiI2 = th
+    mp_max = design.theta_M_max
+    ip_max = design.theta_I_max
+    # Largest pivot gap (mm) and object penetration into the ground (mm) while the object was held.
+    gap_held = 0.0
+    pen_held = 0.0
+    held = False
+    # Bounding radius of the object about its centre, mm: its lowest point is above oy - r_obj.
+    r_obj = max(math.hypot(x, y) for x, y in obj.outline()) * MM
 
     while phase < 3:
         aP1 = pp1.angle
@@ -296,6 +307,22 @@ def _simulate(
         dqI1 = wP1 - wD1
         dqM2 = wP2
         dqI2 = wD2 - wP2
+        if qM1 > hiM1:
+            hiM1 = qM1
+        elif qM1 < loM1:
+            loM1 = qM1
+        if qM2 > hiM2:
+            hiM2 = qM2
+        elif qM2 < loM2:
+            loM2 = qM2
+        if qI1 > hiI1:
+            hiI1 = qI1
+        elif qI1 < loI1:
+            loI1 = qI1
+        if qI2 > hiI2:
+            hiI2 = qI2
+        elif qI2 < loI2:
+            loI2 = qI2
 
         if phase == 0:
             T_m = fixed if fixed is not None else T_max * (k / n_ramp if k < n_ramp else 1.0)
@@ -395,7 +422,33 @@ def _simulate(
         step(dt)
         k += 1
 
-        if phase == 1:
+        if phase == 2:
+            # Every step, so the trial ends at the step the object leaves the hand: nothing that
+            # happens after (a finger snapping shut on nothing) can void a score already earned.
+            ox, oy = ob.position
+            dxr = ox - rel0x
+            dyr = (oy - y_palm) - rel0y
+            d2 = dxr * dxr + dyr * dyr
+            h = y_palm - y_lift0
+            held = d2 <= hold2
+            if held:
+                lifted = oy - obj_y0
+                cand = lifted if lifted < h else h
+                if cand > score:
+                    score = cand
+            if d2 > fall2:
+                phase, ended_by = 3, "fell"
+            elif oy - r_obj >= 2.0:
+                left_ground = True
+            elif world.ground is not None:
+                bottom = oshape.bb.bottom
+                if bottom > 2.0:
+                    left_ground = True
+                elif left_ground and bottom < 0.5:
+                    phase, ended_by = 3, "ground"
+            if phase == 2 and (k - k_phase >= n_lift_max or h >= P.lift_cap * MM):
+                phase, ended_by = 3, "cap"
+        elif phase == 1:
             if abs(dqM1) < settle and abs(dqI1) < settle and abs(dqM2) < settle and abs(dqI2) < settle:
                 n_quiet += 1
             else:
@@ -444,12 +497,15 @@ def _simulate(
                         mode,
                     )
                 )
-            bad = _check(
+            bad, gap, pen = _check(
                 ox,
                 oy,
                 vx,
                 vy,
                 max_v,
+                loM1 if loM1 < loM2 else loM2,
+                hiM1 - mp_max if hiM1 > hiM2 else hiM2 - mp_max,
+                hiI1 - ip_max if hiI1 > hiI2 else hiI2 - ip_max,
                 qM1,
                 qI1,
                 qM2,
@@ -465,29 +521,15 @@ def _simulate(
                 dqM2,
                 dqI2,
             )
+            if held:
+                if gap > gap_held:
+                    gap_held = gap
+                if pen > pen_held:
+                    pen_held = pen
             if bad:
-                invalid = f"{bad} ({_PHASE_NAMES[phase]}, t = {k * dt:.3f} s)"
+                invalid = f"{bad} ({_PHASE_NAMES[phase if phase < 3 else 2]}, t = {k * dt:.3f} s)"
                 ended_by, phase = "invalid", 3
                 break
-            if phase == 2:
-                dxr = ox - rel0x
-                dyr = (oy - y_palm) - rel0y
-                d2 = dxr * dxr + dyr * dyr
-                h = y_palm - y_lift0
-                if d2 <= hold2:
-                    lifted = oy - obj_y0
-                    cand = lifted if lifted < h else h
-                    if cand > score:
-                        score = cand
-                bottom = oshape.bb.bottom
-                if bottom > 2.0:
-                    left_ground = True
-                if d2 > fall2:
-                    phase, ended_by = 3, "fell"
-                elif left_ground and bottom < 0.5 and world.ground is not None:
-                    phase, ended_by = 3, "ground"
-                elif k - k_phase >= n_lift_max or h >= P.lift_cap * MM:
-                    phase, ended_by = 3, "cap"
 
     score_m = min(score * 1e-3, P.lift_cap)
     if invalid:
@@ -517,6 +559,14 @@ def _simulate(
         invalid_reason=invalid,
         ended_by=ended_by,
         mode_times=mode_times,
+        joint_extremes={
+            "theta_M1": (float(loM1), float(hiM1)),
+            "theta_I1": (float(loI1), float(hiI1)),
+            "theta_M2": (float(loM2), float(hiM2)),
+            "theta_I2": (float(loI2), float(hiI2)),
+        },
+        max_joint_gap_held=float(gap_held * 1e-3),
+        max_penetration_held=float(pen_held * 1e-3),
         mode_switches=switches,
         slider_travel=float(x_s_max),
         crawler_travel=float(theta_c),
@@ -578,6 +628,9 @@ def _check(
     vx: float,
     vy: float,
     max_v: float,
+    mp_low: float,
+    mp_over: float,
+    ip_over: float,
     qM1: float,
     qI1: float,
     qM2: float,
@@ -589,25 +642,45 @@ def _check(
     world: World,
     max_pen: float,
     *dq: float,
-) -> str:
-    """Why the state is unphysical, or "" (Pymunk units)."""
+) -> tuple[str, float, float]:
+    """Why the state is unphysical ("" if it is not), the largest pivot gap and the penetration.
+
+    Pymunk units (mm). ``mp_low`` is the lowest MP angle and ``mp_over``/``ip_over`` the
+    largest overshoot of an MP/IP past its range since the start (rad), so a range stop
+    overrun between two checks is caught. Returns ``(reason, gap_mm, ground_penetration_mm)``.
+    """
     vals = (ox, oy, vx, vy, qM1, qI1, qM2, qI2, *dq)
     if not all(math.isfinite(v) for v in vals):
-        return "NaN or infinite state"
-    if vx * vx + vy * vy > max_v * max_v:
-        return f"object speed {math.hypot(vx, vy) * 1e-3:.3g} m/s above the limit"
-    if max(abs(d) for d in dq) > 500.0:
-        return "joint speed above 500 rad/s (runaway)"
-    if min(qM1, qM2) < -stop_tol:
-        return f"MP stop violated by {-min(qM1, qM2):.3g} rad"
-    if min(qM1 + qI1, qM2 + qI2) - th < -stop_tol:
-        f = 1 if qM1 + qI1 <= qM2 + qI2 else 2
-        return f"parallel-link stopper {f} violated by {th - min(qM1 + qI1, qM2 + qI2):.3g} rad"
-    for name, (parent, anchor, child) in zip(_PIVOT_NAMES, pivots, strict=True):
+        return "NaN or infinite state", 0.0, 0.0
+    gap = 0.0
+    for parent, anchor, child in pivots:
         px, py = parent.local_to_world(anchor)
         cx, cy = child.position
-        if (px - cx) ** 2 + (py - cy) ** 2 > max_gap * max_gap:
-            return f"{name} joint separated by {math.hypot(px - cx, py - cy):.3g} mm"
-    if world.ground is not None and world.shape.bb.bottom < -max_pen:
-        return f"object {-world.shape.bb.bottom:.3g} mm into the ground"
-    return ""
+        g = (px - cx) ** 2 + (py - cy) ** 2
+        if g > gap:
+            gap = g
+    gap = math.sqrt(gap)
+    pen = -world.shape.bb.bottom if world.ground is not None else 0.0
+    pen = pen if pen > 0.0 else 0.0
+    if vx * vx + vy * vy > max_v * max_v:
+        return f"object speed {math.hypot(vx, vy) * 1e-3:.3g} m/s above the limit", gap, pen
+    if max(abs(d) for d in dq) > 500.0:
+        return "joint speed above 500 rad/s (runaway)", gap, pen
+    if mp_low < -stop_tol:
+        return f"MP stop violated by {-mp_low:.3g} rad", gap, pen
+    if mp_over > stop_tol:
+        return f"MP range stop violated by {mp_over:.3g} rad", gap, pen
+    if ip_over > stop_tol:
+        return f"IP range stop violated by {ip_over:.3g} rad", gap, pen
+    if min(qM1 + qI1, qM2 + qI2) - th < -stop_tol:
+        f = 1 if qM1 + qI1 <= qM2 + qI2 else 2
+        return f"parallel-link stopper {f} violated by {th - min(qM1 + qI1, qM2 + qI2):.3g} rad", gap, pen
+    if gap > max_gap:
+        for name, (parent, anchor, child) in zip(_PIVOT_NAMES, pivots, strict=True):
+            px, py = parent.local_to_world(anchor)
+            cx, cy = child.position
+            if (px - cx) ** 2 + (py - cy) ** 2 > max_gap * max_gap:
+                return f"{name} joint separated by {math.hypot(px - cx, py - cy):.3g} mm", gap, pen
+    if pen > max_pen:
+        return f"object {pen:.3g} mm into the ground", gap, pen
+    return "", gap, pen

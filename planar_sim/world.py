@@ -23,7 +23,7 @@ import pymunk
 from tendon_model.design import GripperDesign
 from tendon_model.kinematics import initial_pose, palm_height_for_tip_clearance
 
-from .hand import Hand, build_hand
+from .hand import GROUND_FILTER, OBJECT_FILTER, Hand, build_hand
 from .objects import ObjectSpec
 from .protocol import TrialProtocol
 
@@ -119,6 +119,7 @@ def build_world(design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol)
         r = _GROUND_RADIUS
         ground = pymunk.Segment(space.static_body, (-_GROUND_HALF_WIDTH, -r), (_GROUND_HALF_WIDTH, -r), r)
         ground.friction = protocol.friction_ground
+        ground.filter = GROUND_FILTER
         space.add(ground)
 
     if protocol.static_object:
@@ -141,6 +142,7 @@ def build_world(design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol)
         shape = pymunk.Poly(body, [(x * MM, y * MM) for x, y in obj.outline()])
     shape.friction = obj.friction
     shape.elasticity = 0.0
+    shape.filter = OBJECT_FILTER
     space.add(body, shape)
 
     y_palm0, tip_target = start_palm_height(design, obj, protocol)

@@ -54,13 +54,14 @@ def test_options_on_are_deterministic():
     assert a.protocol["belt_tip_tangential"] and a.protocol["palm_feedback_until_contact"]
 
 
-def test_tangential_belt_changes_the_50x10_trial():
-    a = run_trial("paper", "box:50x10", seed=0, trace=True)
-    b = run_trial("paper", "box:50x10", TrialProtocol(belt_tip_tangential=True), seed=0, trace=True)
+def test_tangential_belt_changes_a_trial_where_the_tip_arc_holds_the_object():
+    a = run_trial("paper", "cyl:20", seed=0, trace=True)
+    b = run_trial("paper", "cyl:20", TrialProtocol(belt_tip_tangential=True), seed=0, trace=True)
     assert a.fingerprint() != b.fingerprint()
     n = min(a.traces["t"].size, b.traces["t"].size)
-    # The arc touches the box from 0.17 s on: the belt coordinate's history differs (by ~0.8 mm
-    # in the measured trace; 0.05 mm is far above round-off and far below that).
+    # The 20 mm cylinder sits against the belt's tip arc: the belt coordinate's history differs (by
+    # 0.17 mm in the measured trace; 0.05 mm is far above round-off and far below that). The 50x10
+    # box of earlier versions no longer reaches the arc since the hand got its joint ranges.
     assert np.max(np.abs(a.traces["theta_c"][:n] - b.traces["theta_c"][:n])) > 5e-5
 
 

@@ -4,7 +4,7 @@ The three vectors are designs an Optuna study over ``DESIGN_SPACE`` sampled that
 invalid on the 50x10 box in every seed: the IP1 pivot stretched 6.4 mm, the stopper overshot
 0.21 rad, the fingers wound round the palm (theta_M = 7.7 rad) and flung the box off the ground's
 end. Causes: Pymunk's default joint correction (0.63% of the error per 1 ms step) and no MP flexion
-stop (see docs/simulation.md). Short protocol (0.2 m lift cap): the failures were in the closing.
+range stop (see docs/simulation.md). Short protocol (0.2 m lift cap): the failures were in the closing.
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ import warnings
 
 import pytest
 
-from planar_sim.hand import MP_FLEX_MAX
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import run_trial
 from tendon_model.design import DESIGN_SPACE, GripperDesign
@@ -31,9 +30,10 @@ STUDY_DESIGNS = {
 def test_formerly_invalid_study_designs_are_valid(name):
     r = run_trial(GripperDesign.from_vector(STUDY_DESIGNS[name]), "box:50x10", SHORT, seed=0, trace=True)
     assert r.valid, r.invalid_reason
-    # The MP flexion stop holds within the validity check's stop tolerance.
-    assert r.traces["theta_M1"].max() <= MP_FLEX_MAX + SHORT.max_stop_violation
-    assert r.traces["theta_M2"].max() <= MP_FLEX_MAX + SHORT.max_stop_violation
+    # The MP range stop holds within the validity check's stop tolerance.
+    d = GripperDesign.from_vector(STUDY_DESIGNS[name])
+    assert r.joint_extremes["theta_M1"][1] <= d.theta_M_max + SHORT.max_stop_violation
+    assert r.joint_extremes["theta_M2"][1] <= d.theta_M_max + SHORT.max_stop_violation
 
 
 @pytest.mark.slow
@@ -50,29 +50,3 @@ def test_sampled_designs_have_no_invalid_trials():
             if not r.valid:
                 bad.append((tuple(x), obj, r.invalid_reason))
     assert not bad
-
-
-@pytest.mark.parametrize("theta_ofs", [1.2, 2 * 3.141592653589793 / 3, 2.6])
-def test_mp_flexion_stop_is_where_the_pp_lies_along_the_palm(theta_ofs):
-    """The upper MP stop follows the design: at it the PP points along the palm (alpha_P1 = -pi)."""
-    import math
-
-    import pymunk
-
-    from planar_sim.hand import build_hand, mp_flex_max
-
-    d = GripperDesign.paper_optimum(theta_ofs=theta_ofs)
-    space = pymunk.Space()
-    hand = build_hand(space, d, TrialProtocol(), 0.2)
-    assert hand.mp_flex_max == pytest.approx(mp_flex_max(d))
-    limits = [
-        c
-        for c in space.constraints
-        if isinstance(c, pymunk.RotaryLimitJoint) and c.a is hand.palm and c.b is hand.pp1
-    ]
-    assert len(limits) == 1
-    # finger 1 flexes towards negative body angles; the palm's angle is 0
-    assert limits[0].min == pytest.approx(-math.pi, abs=1e-12)
-    assert limits[0].max == pytest.approx(theta_ofs - math.pi / 2, abs=1e-12)  # theta_M = 0: open
-    if abs(theta_ofs - 2 * math.pi / 3) < 1e-12:
-        assert mp_flex_max(d) == pytest.approx(MP_FLEX_MAX)
