@@ -93,6 +93,8 @@ import numpy as np
 from tendon_model.design import DESIGN_SPACE, OPTIMIZED, DesignSpace, GripperDesign, load_design
 from tendon_model.errors import CrawlergripError, DesignError, UnknownKeyError
 
+from .storage_guard import names_storage
+
 __all__ = [
     "SAMPLERS",
     "STUDY_PARAMS",
@@ -274,13 +276,10 @@ def make_sampler(name: str = "tpe", seed: int | None = 0, n_startup_trials: int 
 
 
 def _redact(url: str) -> str:
-    """The storage URL without its password."""
-    if "://" in url and "@" in url:
-        scheme, rest = url.split("://", 1)
-        cred, host = rest.rsplit("@", 1)
-        user = cred.split(":", 1)[0]
-        return f"{scheme}://{user}:***@{host}" if ":" in cred else url
-    return url
+    """The storage URL without its secrets (:func:`analysis.redact.redact_url`)."""
+    from .redact import redact_url
+
+    return redact_url(url)
 
 
 def check_study_file_name(study_name: str) -> str:
@@ -363,13 +362,18 @@ def resolve_storage(
             raise StudyError(f"storage {spec}: journal file {p} does not exist")
         if not p.parent.exists():
             raise StudyError(f"storage {spec}: folder {p.parent} does not exist")
+        from .storage_guard import check_journal_file
+
+        check_journal_file(p, spec, repair=create)  # a torn last record is dropped before any append
         return optuna.storages.JournalStorage(_journal_backend(str(p)))
     if "://" not in spec:
-        raise StudyError(f"storage {spec!r} is not understood; use one of: {', '.join(_STORAGE_FORMS)}")
-    if spec.startswith("sqlite:///") and not create:
-        p = Path(spec[len("sqlite:///") :])
-        if not p.exists():
-            raise StudyError(f"storage {spec}: database file {p} does not exist")
+        raise StudyError(
+            f"storage {_redact(spec)!r} is not understood; use one of: {', '.join(_STORAGE_FORMS)}"
+        )
+    if spec.startswith("sqlite:"):
+        from .storage_guard import check_sqlite_file
+
+        check_sqlite_file(spec, create=create)  # not a database: refused, never turned into one
     spec = _postgres_driver(spec)
     kwargs: dict[str, Any] = {}
     if spec.startswith("sqlite"):
@@ -383,7 +387,10 @@ def resolve_storage(
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
             return optuna.storages.RDBStorage(spec, **kwargs)
     except Exception as e:  # driver missing, server down, bad URL: say so in one line
+        from .redact import redact_text
+
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        first = redact_text(first, spec)
         raise StudyError(f"cannot open storage {_redact(spec)}: {type(e).__name__}: {first}") from None
 
 
@@ -409,6 +416,7 @@ def _journal_backend(path: str) -> Any:
     return optuna.storages.JournalFileStorage(path)  # Optuna < 4.0
 
 
+@names_storage
 def open_study(
     study_name: str,
     storage: str | None = None,
@@ -1094,6 +1102,7 @@ def _objective_from(
     return objective, str(name)
 
 
+@names_storage
 def optimize(
     study_name: str,
     storage: str | None = None,

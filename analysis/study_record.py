@@ -292,7 +292,8 @@ class StudyRecord:
         seed : int
             Seed of the forests and the bootstrap.
         """
-        from .study import _ATTR_CONFIG, _redact
+        from .redact import redact_url
+        from .study import _ATTR_CONFIG
 
         if importance not in IMPORTANCE_METHODS:
             raise UnknownKeyError("importance method", importance, IMPORTANCE_METHODS)
@@ -301,7 +302,7 @@ class StudyRecord:
         imps, note = _importances(study, importance, seed)
         rec = cls(
             study_name=study.study_name,
-            storage=_redact(storage) if storage else None,
+            storage=redact_url(storage) if storage else None,
             config=dict(study.user_attrs.get(_ATTR_CONFIG, {})),
             rows=rows,
             importances=imps,

@@ -6,11 +6,15 @@ command line can print it as one readable line.
 
 from __future__ import annotations
 
-__all__ = ["CrawlergripError", "DesignError", "UnknownKeyError", "InputFileError"]
+__all__ = ["CrawlergripError", "CrawlergripWarning", "DesignError", "UnknownKeyError", "InputFileError"]
 
 
 class CrawlergripError(ValueError):
     """Base class of every input error crawlergrip raises on purpose."""
+
+
+class CrawlergripWarning(UserWarning):
+    """Something crawlergrip repaired or worked around and says so (the CLI prints it as one line)."""
 
 
 class DesignError(CrawlergripError):

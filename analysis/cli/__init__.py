@@ -14,8 +14,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
-from tendon_model.errors import CrawlergripError
+from tendon_model.errors import CrawlergripError, CrawlergripWarning
 
 __all__ = ["main", "build_parser", "describe", "add_design_argument"]
 
@@ -50,6 +51,24 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line_warning(warnings.showwarning)
+        return _run(args)
+
+
+def _one_line_warning(previous):
+    """A ``warnings.showwarning`` that prints crawlergrip's own warnings as one line on stderr."""
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, CrawlergripWarning):
+            print(f"crawlergrip: warning: {message}", file=sys.stderr)
+        else:
+            previous(message, category, filename, lineno, file, line)
+
+    return show
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

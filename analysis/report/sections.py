@@ -835,12 +835,10 @@ def build_study(ctx: ReportContext, sec: Section) -> None:
 
 
 def _redact(url: str | None) -> str:
-    if not url:
-        return "the default storage"
-    if "@" in url and "://" in url:
-        scheme, rest = url.split("://", 1)
-        return f"{scheme}://***@{rest.split('@', 1)[1]}"
-    return url
+    """The storage as the report names it: user and secrets hidden (:func:`analysis.redact.redact_url`)."""
+    from analysis.redact import redact_url
+
+    return redact_url(url, hide_user=True) if url else "the default storage"
 
 
 # --------------------------------------------------------------------------------------
