@@ -41,11 +41,14 @@ A study's configuration (user attribute ``crawlergrip_config``) records how
 scores are made: objective, objects, trials per object, scoring seed,
 constants and the simulation protocol (``protocol``: every field of
 :class:`planar_sim.protocol.TrialProtocol`, dt, solver iterations, joint
-correction, validity thresholds, ...). A run that joins the study with any of
-these different is refused with a :class:`StudyError` naming what differs, so
-a study resumed after a simulator change cannot silently mix scores. Studies
-created before the protocol was recorded have no ``protocol`` entry and are
-joined as compatible (their protocol is unknown, not known to differ). Each
+correction, validity thresholds, ...) and the domain randomization of the
+robust objective (``randomization``, null without one). A run that joins the
+study with any of these different is refused with a :class:`StudyError`
+naming what differs, so a study resumed after a simulator change cannot
+silently mix scores. Studies created before the protocol was recorded have
+no ``protocol`` entry and are joined as compatible (their protocol is
+unknown, not known to differ); studies created before the randomization was
+recorded were scored without one, and are joined as such. Each
 trial also records ``protocol`` = ``{"dt": s, "hash": ...}`` (a short SHA-256
 of the protocol's fields) next to ``versions``. The analytic stand-in
 objective uses no simulator: its studies record ``protocol`` as null.
@@ -145,6 +148,12 @@ _ATTR_CONFIG = "crawlergrip_config"
 _COMPARED_CONFIG = ("objective", "objects", "trials_per_object", "eval_seed", "constants_mm")
 #: Config key of the simulation protocol (absent in studies created before it was recorded).
 _PROTOCOL_KEY = "protocol"
+#: Config key of the domain randomization of the scores (absent: none, as before it existed).
+_RANDOMIZATION_KEY = "randomization"
+#: Whether a new study uses the robust objective (scores under
+#: :data:`analysis.scoring.ROBUST_RANDOMIZATION`) when ``optimize`` is not told
+#: (``randomize=None``; ``crawlergrip optimize`` without ``--robust``/``--no-robust``).
+ROBUST_BY_DEFAULT: bool = False
 #: Characters a study name may have when it names the default SQLite file.
 _FILE_NAME_RE = re.compile(r"[A-Za-z0-9_.\-]+")
 
@@ -571,12 +580,18 @@ class _SimulationObjective:
     trials: int
     seed: int
     protocol: Any = None
+    randomize: Any = None
 
     def __call__(self, design: GripperDesign) -> Any:
         from .scoring import score_design
 
         return score_design(
-            design, objects=self.objects, trials=self.trials, seed=self.seed, protocol=self.protocol
+            design,
+            objects=self.objects,
+            trials=self.trials,
+            seed=self.seed,
+            protocol=self.protocol,
+            randomize=self.randomize,
         )
 
 
@@ -1077,6 +1092,51 @@ def _check_protocol(study_name: str, old_config: Mapping[str, Any], protocol: di
     )
 
 
+def _resolve_randomize(randomize: Any, objective: Any) -> Any:
+    """The Randomization a study's scores use (or None) from ``optimize(randomize=...)``."""
+    from .scoring import ROBUST_RANDOMIZATION, Randomization
+
+    simulation = objective is None or objective == "simulation"
+    if randomize is None:  # not asked: the default, for the simulation objective only
+        return ROBUST_RANDOMIZATION if ROBUST_BY_DEFAULT and simulation else None
+    if randomize is False:
+        return None
+    if randomize is True or randomize == "robust":
+        randomize = ROBUST_RANDOMIZATION
+    if not isinstance(randomize, Randomization):
+        raise DesignError(
+            "randomize", type(randomize).__name__, "must be None, True/False, 'robust' or a Randomization"
+        )
+    if not randomize.active:
+        return None
+    if not simulation:
+        raise DesignError(
+            "randomize", True, "needs the simulation objective (it randomizes the simulator's trials)"
+        )
+    return randomize
+
+
+def _check_randomization(study_name: str, old_config: Mapping[str, Any], new: dict[str, Any] | None) -> None:
+    """Refuse to join a study scored with another randomization (absent in the config: none)."""
+    old = old_config.get(_RANDOMIZATION_KEY)
+    if old == new:
+        return
+
+    def word(d: Any) -> str:
+        if d is None:
+            return "none"
+        from .scoring import ROBUST_RANDOMIZATION
+
+        return "robust" if d == _json_safe(ROBUST_RANDOMIZATION.to_dict()) else json.dumps(d)
+
+    hint = "; resume it with --robust (randomize=True)" if word(old) == "robust" and new is None else ""
+    hint = "; resume it with --no-robust (randomize=False)" if old is None else hint
+    raise StudyError(
+        f"study {study_name!r} was scored with randomization {word(old)}; this run asks "
+        f"{word(new)} (scores would not be comparable{hint})"
+    )
+
+
 def _check_int(name: str, v: Any, lo: int) -> int:
     if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
         raise DesignError(name, v, f"must be an integer >= {lo}")
@@ -1084,11 +1144,16 @@ def _check_int(name: str, v: Any, lo: int) -> int:
 
 
 def _objective_from(
-    objective: Any, objects: Sequence[str] | None, trials_per_object: int, seed: int, protocol: Any = None
+    objective: Any,
+    objects: Sequence[str] | None,
+    trials_per_object: int,
+    seed: int,
+    protocol: Any = None,
+    randomize: Any = None,
 ) -> tuple[Callable[[GripperDesign], Any], str]:
     if objective is None or objective == "simulation":
         return _SimulationObjective(
-            tuple(objects) if objects is not None else None, trials_per_object, seed, protocol
+            tuple(objects) if objects is not None else None, trials_per_object, seed, protocol, randomize
         ), "simulation"
     if objective == "analytic":
         return AnalyticObjective(
@@ -1127,6 +1192,7 @@ def optimize(
     stale_after: float | None = None,
     space: DesignSpace = DESIGN_SPACE,
     protocol: Any = None,
+    randomize: Any = None,
 ) -> StudySummary:
     """Create or join a study and run trials until it holds ``n_trials`` budgeted trials.
 
@@ -1185,6 +1251,13 @@ def optimize(
         Recorded in the study's configuration; joining a study that recorded
         another protocol raises :class:`StudyError` naming the differing
         fields (a study that recorded none is joined; see the module notes).
+    randomize : bool, "robust" or analysis.scoring.Randomization, optional
+        The robust objective: each trial of the simulation objective is
+        scored under this domain randomization, drawn from the trial's seeds
+        (``True`` or ``"robust"``: :data:`analysis.scoring.ROBUST_RANDOMIZATION`;
+        ``False``: none; ``None``: :data:`ROBUST_BY_DEFAULT`). Recorded in the
+        study's configuration (``randomization``); joining a study recorded
+        with another setting raises :class:`StudyError`.
 
     Returns
     -------
@@ -1207,6 +1280,8 @@ def optimize(
         raise StudyError("workers > 1 need a storage that processes share (sqlite, journal or a database)")
     make_sampler(sampler, seed)  # fails early when the sampler cannot be built
     eval_seed = seed if eval_seed is None else _check_int("eval_seed", eval_seed, 0)
+    randomize = _resolve_randomize(randomize, objective)
+    randomization_cfg = None if randomize is None else _json_safe(randomize.to_dict())
     constants = dict(constants or {})
     st = resolve_storage(
         storage, study_name, heartbeat_interval=heartbeat_interval, grace_period=grace_period
@@ -1214,7 +1289,9 @@ def optimize(
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(study_name=study_name, storage=st, direction="maximize", load_if_exists=True)
 
-    evaluate, obj_name = _objective_from(objective, objects, trials_per_object, eval_seed, protocol)
+    evaluate, obj_name = _objective_from(
+        objective, objects, trials_per_object, eval_seed, protocol, randomize
+    )
     protocol_cfg = _protocol_config(evaluate, protocol)
     config = {
         "objective": obj_name,
@@ -1244,6 +1321,7 @@ def optimize(
                     "created": datetime.now(UTC).isoformat(timespec="seconds"),
                     "versions": versions(),
                     _PROTOCOL_KEY: protocol_cfg,
+                    _RANDOMIZATION_KEY: randomization_cfg,
                 }
             ),
         )
@@ -1257,9 +1335,12 @@ def optimize(
                     f"{k}={_json_safe(config[k])!r} (scores would not be comparable)"
                 )
         _check_protocol(study_name, old, protocol_cfg)
+        _check_randomization(study_name, old, randomization_cfg)
         if old.get("eval_seed") != eval_seed:
             eval_seed = int(old["eval_seed"])
-            evaluate, obj_name = _objective_from(objective, objects, trials_per_object, eval_seed, protocol)
+            evaluate, obj_name = _objective_from(
+                objective, objects, trials_per_object, eval_seed, protocol, randomize
+            )
 
     stale = fail_stale_trials(study, stale_after)
     n_enq = 0

@@ -3,13 +3,19 @@
 Usage::
 
     python studies/summarize.py --study NAME --storage URL [--out-dir studies] [--plot-dir DIR]
+                                [--workers W] [--no-rescore]
 
-The summary holds the trial counts, the best design against the paper's
-Table I, whether R_M and l_M go to their upper bounds and R_I to its lower
-bound, the effective IP moment arm ``R_I*sqrt(1+sin theta_I) - r_I``, the
-parameter importances (fANOVA) and the rank correlations of the score with
-each parameter and ratio (bootstrap intervals), plus the study's
-configuration and versions.
+The summary holds the trial counts, the re-scoring of the study's 10 best
+designs at reference settings (``analysis.rescore``: the recorded protocol's
+``reference()``, 16 trials per object; cached in the study) with the best
+design and the robust best design at those settings and their per-object
+outcomes, the best design against the paper's Table I, whether R_M and l_M
+go to their upper bounds and R_I to its lower bound, the effective IP moment
+arm ``R_I*sqrt(1+sin theta_I) - r_I``, the parameter importances (fANOVA) and
+the rank correlations of the score with each parameter and ratio (bootstrap
+intervals), plus the study's configuration and versions. File storages and
+plot paths are written relative to the working directory, so no machine path
+ends up in the repository.
 """
 
 from __future__ import annotations
@@ -17,21 +23,132 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 from pathlib import Path
 
+from analysis import rescore
+from analysis.redact import redact_url
+from analysis.study import open_study
 from analysis.study_record import StudyRecord, paper_comparison
+from tendon_model.design import GripperDesign
 
 
 def _f(v, fmt=".3g") -> str:
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
 
 
-def summarize(study: str, storage: str, out_dir: Path, plot_dir: Path | None = None) -> tuple[Path, Path]:
-    """Write the JSON and markdown summaries; returns their paths."""
-    rec = StudyRecord.load(study, storage)
-    d = rec.to_dict()
-    best = rec.best_design()
+def _relative(path: str | Path) -> str:
+    p = str(path)
+    return os.path.relpath(p) if os.path.isabs(p) else p
+
+
+def relative_storage(storage: str) -> str:
+    """The storage text with a file path made relative to the working directory (password redacted).
+
+    ``sqlite:///PATH`` and ``journal:PATH`` get a relative ``PATH``; database URLs
+    (``postgresql://...``) are only redacted.
+    """
+    for prefix in ("sqlite:///", "journal:"):
+        if storage.startswith(prefix):
+            return prefix + _relative(storage[len(prefix) :])
+    return redact_url(storage)
+
+
+def _design(mm: dict | None, constants_mm: dict) -> GripperDesign | None:
+    return None if mm is None else GripperDesign.from_mm(**{**constants_mm, **mm})
+
+
+def _outcome_text(counts: dict) -> str:
+    return ", ".join(f"{k} {n}" for k, n in counts.items() if n) or "-"
+
+
+def _rescore_lines(d: dict) -> list[str]:
+    r = d["rescore"]
+    if r["status"] != "done":
+        return [f"Re-scoring at reference settings: {r.get('note')}.", ""]
+    st = r["settings"]
+    lines = [
+        "## Re-scoring at reference settings",
+        "",
+        f"The {r['n_designs']} best complete trials (by the study's score) scored again at the study "
+        f"protocol's reference settings (dt {1e3 * st['dt']:g} ms, {st['iterations']} solver iterations), "
+        f"{st['trials_per_object']} trials per object, seed {st['seed']}"
+        + (", under the study's randomization" if st["randomization"] else "")
+        + ". Scores are eq. 11 (dimensionless); the worst object is the smallest per-object mean "
+        "lift height at reference settings.",
+        "",
+        "| rank | trial | score (study settings) | score (reference) | ratio | worst object (mm) | invalid |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in r["table"]:
+        m = row["reference_minimum_m"]
+        lines.append(
+            f"| {row['rank']} | {row['trial']} | {_f(row['default_score'], '.4g')} | "
+            f"{_f(row['reference_score'], '.4g')} | {_f(row['ratio'], '.3f')} | "
+            f"{_f(None if m is None else 1e3 * m, '.0f')} | {row['n_invalid']} |"
+        )
+    best, rb = r["best"], r["robust_best"]
+    lines.append("")
+    if best is not None:
+        lines.append(
+            f"Best at reference settings: trial {best['trial']} (rank {best['rank']} by the study's "
+            f"score), score {_f(best['value'], '.4g')}."
+        )
+    if rb is not None:
+        lines.append(
+            f"Robust best ({r['robust_statistic']['description']}): trial {rb['trial']} "
+            f"(rank {rb['rank']}), {_f(rb['value'], '.4g')}."
+        )
+    lines += ["", "Per-object outcomes at reference settings:", ""]
+    lines += [
+        "| object | best: mean lift (m) | best: outcomes | robust best: mean lift (m) | "
+        "robust best: outcomes |",
+        "|---|---|---|---|---|",
+    ]
+    bo, ro = r["best_outcomes"] or {}, r["robust_best_outcomes"] or {}
+    bh, rh = r["best_objects_mean_lift_height_m"] or {}, r["robust_best_objects_mean_lift_height_m"] or {}
+    for o in bo:
+        lines.append(
+            f"| {o} | {_f(bh.get(o))} | {_outcome_text(bo[o])} | {_f(rh.get(o))} | "
+            f"{_outcome_text(ro.get(o, {}))} |"
+        )
+    return [*lines, ""]
+
+
+def summarize(
+    study: str,
+    storage: str,
+    out_dir: Path,
+    plot_dir: Path | None = None,
+    *,
+    rescore_designs: bool = True,
+    workers: int | None = None,
+) -> tuple[Path, Path]:
+    """Write the JSON and markdown summaries; returns their paths.
+
+    Parameters
+    ----------
+    study, storage : str
+        The study and its storage.
+    out_dir : Path
+        Where ``<study>_summary.json`` and ``.md`` go.
+    plot_dir : Path, optional
+        Also write the history, importance and effect figures there.
+    rescore_designs : bool
+        Re-score the best designs at reference settings (:func:`analysis.rescore.rescore_study`;
+        cached in the study).
+    workers : int, optional
+        Processes for the re-scoring (default :data:`analysis.rescore.RESCORE_WORKERS`).
+    """
+    st = open_study(study, storage, create=False, heartbeat_interval=None)
+    res = rescore.rescore_study(st, workers=workers) if rescore_designs else None
+    rec = StudyRecord.from_study(st, storage=storage)
+    d = rescore.merge_rescore(rec.to_dict(), res, None if rescore_designs else "skipped (--no-rescore)")
+    d["storage"] = relative_storage(storage)
+    constants = d["config"].get("constants_mm") or {}
+    best = _design(d["best_params"], constants)
     d["paper_comparison"] = paper_comparison(best) if best is not None else None
+    d["paper_comparison_of"] = "best_params" if best is not None else None
     first_best = None
     if rec.best is not None:
         first_best = rec.best["number"]
@@ -42,7 +159,7 @@ def summarize(study: str, storage: str, out_dir: Path, plot_dir: Path | None = N
     starts = sorted(r["datetime_start"] for r in rec.rows if r["datetime_start"])
     d["first_trial_start"], d["last_trial_start"] = (starts[0], starts[-1]) if starts else (None, None)
     if plot_dir is not None:
-        d["plots"] = [str(p) for p in rec.plot(plot_dir)]
+        d["plots"] = [_relative(p) for p in rec.plot(plot_dir)]
     out_dir.mkdir(parents=True, exist_ok=True)
     jp = out_dir / f"{study}_summary.json"
     jp.write_text(json.dumps(d, indent=2) + "\n")
@@ -55,21 +172,36 @@ def summarize(study: str, storage: str, out_dir: Path, plot_dir: Path | None = N
         f"{d['pruned_reasons']}, {d['n_failed']} failed, {d['n_running']} running). "
         f"Objective: {cfg.get('objective')}, objects {cfg.get('objects') or 'paper seven'}, "
         f"{cfg.get('trials_per_object')} trials per object, sampler {cfg.get('sampler')}, "
-        f"seed {cfg.get('seed')}. Trials started {d['first_trial_start']} .. {d['last_trial_start']}.",
+        f"seed {cfg.get('seed')}"
+        + (", robust objective (randomized trials)" if cfg.get("randomization") else "")
+        + f". Storage {d['storage']}. Trials started {d['first_trial_start']} .. {d['last_trial_start']}.",
         "",
+        f"Best score at the study's settings {_f(d['best_value_default_settings'], '.4g')} at trial "
+        f"{d['best_trial_default_settings']} (paper: best at trial 976 of 2000; scores are not comparable "
+        "across simulators).",
+        "",
+        *_rescore_lines(d),
     ]
     if best is not None:
         pc = d["paper_comparison"]
+        reference = d["best_params_source"] == "reference"
+        cols = [("best (reference)" if reference else "best (study settings)", d["best_params"])]
+        if reference:
+            cols += [
+                ("robust best (reference)", d["robust_best_params"]),
+                ("best (study settings)", d["best_params_default_settings"]),
+            ]
+        head = " | ".join(c for c, _ in cols)
         lines += [
-            f"Best score {_f(d['best_value'], '.4g')} at trial {d['best_trial']} "
-            "(paper: best at trial 976 of 2000; scores are not comparable across simulators).",
+            "Designs against the paper's Table I (mm convention):",
             "",
-            "| parameter | this study | paper (Table I) | lower | upper | unit |",
-            "|---|---|---|---|---|---|",
+            f"| parameter | {head} | paper (Table I) | lower | upper | unit |",
+            "|---|" + "---|" * len(cols) + "---|---|---|---|",
         ]
         for r in pc["table"]:
+            vals = " | ".join(_f((mm or {}).get(r["parameter"])) for _, mm in cols)
             lines.append(
-                f"| {r['parameter']} | {_f(r['design'])} | {_f(r['paper'])} | "
+                f"| {r['parameter']} | {vals} | {_f(r['paper'])} | "
                 f"{_f(r['lower'])} | {_f(r['upper'])} | {r['unit']} |"
             )
         f = pc["findings"]
@@ -78,7 +210,7 @@ def summarize(study: str, storage: str, out_dir: Path, plot_dir: Path | None = N
         heights = d["best_objects_mean_lift_height_m"] or {}
         lines += [
             "",
-            f"Paper's findings, checked on this study's best design ({f['tolerance']}):",
+            f"Paper's findings, checked on this study's {cols[0][0]} design ({f['tolerance']}):",
             "",
             f"- R_M at its upper bound: {f['R_M_at_upper_bound']['design']} (paper: yes)",
             f"- l_M at its upper bound: {f['l_M_at_upper_bound']['design']} (paper: yes)",
@@ -89,7 +221,7 @@ def summarize(study: str, storage: str, out_dir: Path, plot_dir: Path | None = N
             f"{_f(arm['paper']['theta_90deg'])} mm; "
             f"possible range at theta_I = 0: {lo_arm:.0f}..{hi_arm:.0f} mm)",
             "",
-            "Per-object mean lift height of the best design (m): "
+            f"Per-object mean lift height of the {cols[0][0]} design (m): "
             + ", ".join(f"{k} {_f(v)}" for k, v in heights.items()),
             "",
         ]
@@ -123,8 +255,18 @@ def main() -> None:
     ap.add_argument("--storage", required=True)
     ap.add_argument("--out-dir", default=str(Path(__file__).parent))
     ap.add_argument("--plot-dir", default=None)
+    ap.add_argument("--workers", type=int, default=None, help="processes for the re-scoring (default 2)")
+    ap.add_argument("--no-rescore", action="store_true", help="skip re-scoring at reference settings")
     a = ap.parse_args()
-    for p in summarize(a.study, a.storage, Path(a.out_dir), Path(a.plot_dir) if a.plot_dir else None):
+    paths = summarize(
+        a.study,
+        a.storage,
+        Path(a.out_dir),
+        Path(a.plot_dir) if a.plot_dir else None,
+        rescore_designs=not a.no_rescore,
+        workers=a.workers,
+    )
+    for p in paths:
         print(f"wrote {p}")
 
 

@@ -1,13 +1,16 @@
 """``crawlergrip optimize``: create or join an Optuna study of designs and run trials.
 
 ``crawlergrip optimize --study NAME [--storage URL] --trials N [--workers W] [--sampler tpe|cmaes|random]
-[--seed S] [--warm-start FILE] [--enqueue-paper] [--timeout S] [--json]``
+[--seed S] [--warm-start FILE] [--enqueue-paper] [--timeout S] [--robust | --no-robust] [--json]``
 runs ``W`` local worker processes until the study holds ``N`` budgeted trials
 (complete, pruned, running or errored), whoever runs them: the same command
 started on several machines against one database joins one study and shares
 the budget. Storage: ``sqlite:///FILE.db`` (default ``sqlite:///NAME.db``),
 ``journal:PATH`` (several processes on one machine), ``postgresql://...``
-(several machines). See docs/study.md.
+(several machines). ``--robust`` scores every trial under the robust domain
+randomization (each friction pair x0.7..1.3, object mass x0.8..1.2, placement
++-5 mm, drawn from the trial's seeds); the study records it and refuses a run
+with another setting. See docs/study.md.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import argparse
 import json
 
 from analysis.cli import describe
+from analysis.study import ROBUST_BY_DEFAULT
 
 __all__ = ["register", "run"]
 
@@ -80,6 +84,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="on start, fail RUNNING trials older than this many seconds (journal, other hosts)",
     )
+    p.add_argument(
+        "--robust",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="robust objective: score each trial under the robust randomization (frictions x0.7..1.3 "
+        "per pair, mass x0.8..1.2, placement +-5 mm); default "
+        + ("on" if ROBUST_BY_DEFAULT else "off")
+        + "; a study must be resumed with the setting it was created with",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -107,6 +120,8 @@ def run(args: argparse.Namespace) -> int:
     kw = {}
     if objective is not None:
         kw["objective"] = objective
+    if args.robust is not None:
+        kw["randomize"] = args.robust
     s = optimize(
         args.study,
         storage=args.storage,
@@ -128,9 +143,11 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(s.to_dict(), indent=2))
         return 0
+    robust = bool(s.study.user_attrs.get("crawlergrip_config", {}).get("randomization"))
     print(
-        f"study {s.study_name} ({s.storage}), objective {objective_name}, sampler {s.sampler}, "
-        f"{s.workers} worker(s), {s.wall_time_s:.1f} s"
+        f"study {s.study_name} ({s.storage}), objective {objective_name}"
+        + (" (robust: randomized trials)" if robust else "")
+        + f", sampler {s.sampler}, {s.workers} worker(s), {s.wall_time_s:.1f} s"
     )
     print(
         f"trials: {s.n_complete} complete, {s.n_pruned} pruned, {s.n_failed} failed, "

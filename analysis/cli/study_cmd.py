@@ -1,13 +1,22 @@
 """``crawlergrip study show``: the record of a study (counts, best design, importances, effects).
 
 ``crawlergrip study show --study NAME [--storage URL] [--plot DIR] [--json]
-[--importance fanova|mdi|ped-anova|none]``
+[--importance fanova|mdi|ped-anova|none] [--workers W] [--no-rescore]``
 prints the study's trial counts, its best design (mm convention) and score,
 parameter importances and the rank correlations of the score with each
 parameter and ratio (with bootstrap intervals); ``--plot DIR`` writes the
 history, importance and effect figures; ``--json`` prints the record as JSON
 (keys ``n_complete``, ``n_pruned``, ``n_failed``, ``best_value``,
 ``best_params`` in mm, ...).
+
+The study's 10 best designs are re-scored at reference settings (the
+recorded protocol's ``reference()``: dt/4, 5x the solver iterations; 16
+trials per object, on ``--workers`` processes, default 2) and shown as a
+table against their study scores; ``best_params`` is then the best design at
+reference settings, ``robust_best_params`` the one with the best worst-object
+lift, and ``best_params_default_settings`` the study's own best. The results
+are cached in the study, so the next ``show`` is quick; ``--no-rescore``
+skips the re-scoring. See docs/study.md.
 """
 
 from __future__ import annotations
@@ -30,7 +39,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     actions = p.add_subparsers(dest="action", metavar="ACTION")
     actions.required = True
-    s = actions.add_parser("show", help="counts, best design, importances and effects of a study")
+    s = actions.add_parser(
+        "show", help="counts, best designs (re-scored at reference settings), importances and effects"
+    )
     s.add_argument("--study", required=True, help="study name")
     s.add_argument("--storage", default=None, help="storage (default sqlite:///STUDY.db)")
     s.add_argument("--plot", default=None, help="write history/importances/effects PNGs to this folder")
@@ -38,6 +49,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--importance", default="fanova", help="fanova (default), mdi, ped-anova or none")
     s.add_argument("--n-boot", type=int, default=1000, help="bootstrap resamples for effect intervals")
     s.add_argument("--seed", type=int, default=0, help="seed of importance forests and bootstrap")
+    s.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="processes for re-scoring the best designs at reference settings (default 2)",
+    )
+    s.add_argument(
+        "--no-rescore",
+        action="store_true",
+        help="do not re-score the best designs at reference settings (nor read the cache)",
+    )
     s.set_defaults(func=run_show)
 
 
@@ -45,8 +67,20 @@ def _f(v: float | None, fmt: str = ".4g") -> str:
     return "-" if v is None or not math.isfinite(v) else format(v, fmt)
 
 
+def _params(p: dict) -> str:
+    return "  " + "  ".join(f"{k}={_f(v)}" for k, v in p.items()) + "   (mm; k_s N/mm; T_pt N)"
+
+
+def _outcomes(per_object: dict) -> str:
+    return "; ".join(
+        f"{o} " + " ".join(f"{k} {n}" for k, n in c.items() if n) for o, c in (per_object or {}).items()
+    )
+
+
 def run_show(args: argparse.Namespace) -> int:
     """Print the study record; exit 0."""
+    from analysis import rescore
+    from analysis.study import open_study
     from analysis.study_record import IMPORTANCE_METHODS, StudyRecord
     from tendon_model.errors import DesignError, UnknownKeyError
 
@@ -54,10 +88,17 @@ def run_show(args: argparse.Namespace) -> int:
         raise UnknownKeyError("importance method", args.importance, IMPORTANCE_METHODS)
     if args.n_boot < 0:
         raise DesignError("--n-boot", args.n_boot, "must be >= 0")
-    rec = StudyRecord.load(
-        args.study, args.storage, importance=args.importance, n_boot=args.n_boot, seed=args.seed
+    if args.workers is not None and args.workers < 1:
+        raise DesignError("--workers", args.workers, "must be >= 1")
+    study = open_study(args.study, args.storage, create=False, heartbeat_interval=None)
+    if args.no_rescore:
+        res, note = None, "skipped (--no-rescore)"
+    else:
+        res, note = rescore.rescore_study(study, workers=args.workers), None
+    rec = StudyRecord.from_study(
+        study, storage=args.storage, importance=args.importance, n_boot=args.n_boot, seed=args.seed
     )
-    d = rec.to_dict()
+    d = rescore.merge_rescore(rec.to_dict(), res, note)
     if args.plot:
         d["plots"] = [str(p) for p in rec.plot(args.plot)]
     if args.json:
@@ -68,14 +109,42 @@ def run_show(args: argparse.Namespace) -> int:
         f"study {rec.study_name}: {d['n_trials']} trials: {d['n_complete']} complete, "
         f"{d['n_pruned']} pruned{why}, {d['n_failed']} failed, {d['n_running']} running, "
         f"{d['n_waiting']} waiting"
+        + (" (robust objective: randomized trials)" if d["config"].get("randomization") else "")
     )
-    if d["best_value"] is not None:
-        print(f"best: trial {d['best_trial']}, score {_f(d['best_value'])}")
+    if d["best_value_default_settings"] is not None:
         print(
-            "  "
-            + "  ".join(f"{k}={_f(v)}" for k, v in d["best_params"].items())
-            + "   (mm; k_s N/mm; T_pt N)"
+            f"best at the study's settings: trial {d['best_trial_default_settings']}, "
+            f"score {_f(d['best_value_default_settings'])}"
         )
+        print(_params(d["best_params_default_settings"]))
+    r = d["rescore"]
+    if r["status"] == "done":
+        st = r["settings"]
+        print(
+            f"re-scored at reference settings (dt {_f(1e3 * st['dt'])} ms, {st['iterations']} iterations, "
+            f"{st['trials_per_object']} trials/object, seed {st['seed']}"
+            + (", randomized" if st["randomization"] else "")
+            + f"): {r['n_designs']} designs, {r['n_cached']} from the cache, {r['wall_time_s']:.1f} s"
+        )
+        for line in res.table_lines():
+            print("  " + line)
+        if d["best_params_source"] == "reference":
+            print(
+                f"best at reference settings: trial {d['best_trial']} (rank {r['best']['rank']}), "
+                f"score {_f(d['best_value'])}"
+            )
+            print(_params(d["best_params"]))
+            print("  outcomes: " + _outcomes(r["best_outcomes"]))
+        rb = r["robust_best"]
+        if rb is not None:
+            print(
+                f"robust best ({r['robust_statistic']['description']}): trial {rb['trial']} "
+                f"(rank {rb['rank']}), {_f(rb['value'])}"
+            )
+            print(_params(d["robust_best_params"]))
+            print("  outcomes: " + _outcomes(r["robust_best_outcomes"]))
+    if r.get("note"):
+        print(f"re-scoring: {r['note']}")
     if d["importances"]:
         print(
             f"importances ({d['importance_method']}): "

@@ -78,3 +78,23 @@ def toy_metrics(batch):
 def density_trial(design, obj, protocol=None, seed=0):
     """A trial whose height is the object's density / 1000 (m): shows what the trial received."""
     return FakeTrial(getattr(obj, "density", 500.0) / 1000.0, "power")
+
+
+def dt_trial(design, obj, protocol=None, seed=0):
+    """A trial whose height depends on the time step: long DPs lift at dt >= 1 ms, short ones below.
+
+    At the default 1 ms the height is ``5 l_D`` (m); at a smaller dt (the
+    reference settings) it is ``10 (0.08 m - l_D)``, so the ranking of designs
+    by l_D reverses. Boxes end ``pinch``, other objects ``power``.
+    """
+    dt = protocol.dt if protocol is not None else 1e-3
+    h = 5.0 * design.l_D if dt >= 1e-3 else 10.0 * (0.08 - design.l_D)
+    name = getattr(obj, "name", obj)
+    return FakeTrial(h, "pinch" if str(name).startswith("box") else "power")
+
+
+def dt_objective(design):
+    """A study objective: the score of ``dt_trial`` at the default protocol, 1 trial on two objects."""
+    from analysis.scoring import score_design
+
+    return score_design(design, ["box:50x10", "cyl:20"], trials=1, seed=0, trial_fn=dt_trial, protocol=None)

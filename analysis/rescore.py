@@ -1,0 +1,642 @@
+"""Re-scoring a study's best designs at reference settings.
+
+A study ranks designs by a score made at its own solver settings (the
+recorded ``TrialProtocol``, usually ``dt = 1 ms`` and 20 iterations) and with
+few trials per object (the paper's 4). Both favour designs whose score
+belongs partly to the solver or to the seeds: the optimizer is good at
+finding those. :func:`rescore_study` therefore takes the study's best
+complete trials (:data:`RESCORE_TOP`, by value) and scores each design again
+
+- at ``protocol.reference()`` of the study's recorded protocol (a quarter of
+  the time step and five times the solver iterations, about 8x the cost of a
+  trial; :meth:`planar_sim.protocol.TrialProtocol.reference`),
+- with :data:`RESCORE_TRIALS` trials per object on the study's objects,
+- under the study's domain randomization if it was run with the robust
+  objective,
+- with a scoring seed other than the study's (``eval_seed + 1`` by default),
+  so that the re-score is not biased by the selection on the study's own
+  trial seeds,
+
+in parallel over a process pool. The results are cached in the study itself
+(a study user attribute keyed by a digest of the reference protocol, the
+objects, trials, seed, randomization and trial function), so a second
+``crawlergrip study show`` only scores designs that are new in the top list.
+
+Two designs are reported from the re-scored ones:
+
+- **best**: the highest reference score (eq. 11 over the reference trials;
+  a design with any invalid reference trial has no score and is not chosen);
+- **robust best**: the highest *robust statistic*. For a study run without
+  randomization that is the reference ``minimum``, the worst object's mean
+  lift height at reference settings (m), ties broken by the reference score:
+  a design that holds every object beats one that lifts some objects very
+  high and drops another. For a study run with the robust objective the
+  reference trials are randomized already, so the statistic is the reference
+  score itself (then the two designs coincide).
+
+Units: scores are dimensionless (eq. 11), lift heights m, designs in the mm
+convention (lengths mm, ``k_s`` N/mm, ``T_pt`` N).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sys
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from tendon_model.design import GripperDesign
+from tendon_model.errors import CrawlergripError, DesignError
+
+__all__ = [
+    "RESCORE_TOP",
+    "RESCORE_TRIALS",
+    "RESCORE_WORKERS",
+    "RescoreSettings",
+    "RescoredDesign",
+    "RescoreResult",
+    "rescore_settings",
+    "rescore_study",
+    "merge_rescore",
+]
+
+#: How many of a study's best complete trials are re-scored.
+RESCORE_TOP: int = 10
+#: Trials per object at reference settings.
+RESCORE_TRIALS: int = 16
+#: Worker processes of the re-scoring pool (``crawlergrip study show --workers``).
+RESCORE_WORKERS: int = 2
+
+#: Prefix of the study user attribute that caches one set of re-scoring settings.
+_CACHE_PREFIX = "crawlergrip_rescore:"
+#: Outcome names counted per object, in order.
+_OUTCOMES: tuple[str, ...] = ("power", "pinch", "dropped", "ejected", "invalid")
+
+
+def _finite(v: Any) -> float | None:
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return None
+    return f if math.isfinite(f) else None
+
+
+@dataclass(frozen=True)
+class RescoreSettings:
+    """How the designs of a study are re-scored.
+
+    Attributes
+    ----------
+    protocol : dict
+        The reference protocol, every field (SI): ``TrialProtocol.from_dict(recorded).reference()``.
+    objects : list of str or None
+        The study's objects (``None``: the paper's seven).
+    trials : int
+        Trials per object.
+    seed : int
+        Base scoring seed.
+    randomization : dict or None
+        The study's randomization ranges (``Randomization.to_dict()``), or None.
+    constants_mm : dict
+        The study's non-optimized design fields (mm convention).
+    trial_fn : str or None
+        Qualified name of a replacement trial function (tests), else None.
+    note : str or None
+        How the protocol was found (e.g. not recorded, defaults assumed).
+    """
+
+    protocol: dict[str, Any]
+    objects: list[str] | None
+    trials: int
+    seed: int
+    randomization: dict[str, Any] | None
+    constants_mm: dict[str, Any] = field(default_factory=dict)
+    trial_fn: str | None = None
+    note: str | None = None
+
+    def key_dict(self) -> dict[str, Any]:
+        """The settings that enter the cache digest."""
+        return {
+            "protocol": self.protocol,
+            "objects": self.objects,
+            "trials": self.trials,
+            "seed": self.seed,
+            "randomization": self.randomization,
+            "constants_mm": self.constants_mm,
+            "trial_fn": self.trial_fn,
+        }
+
+    def digest(self) -> str:
+        """SHA-256 (first 16 hex digits) of :meth:`key_dict` as canonical JSON."""
+        text = json.dumps(self.key_dict(), sort_keys=True, separators=(",", ":"), default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able summary: dt (s), iterations, protocol hash, objects, trials, seed, randomization."""
+        from .study import protocol_hash
+
+        return {
+            "dt": self.protocol.get("dt"),
+            "iterations": self.protocol.get("iterations"),
+            "protocol_hash": protocol_hash(self.protocol),
+            "objects": self.objects,
+            "trials_per_object": self.trials,
+            "seed": self.seed,
+            "randomization": self.randomization,
+            "digest": self.digest(),
+            "note": self.note,
+        }
+
+
+@dataclass
+class RescoredDesign:
+    """One re-scored design.
+
+    Attributes
+    ----------
+    rank : int
+        Its rank by the study's (default-settings) value, from 1.
+    number : int
+        Trial number.
+    value : float
+        The study's value of the trial (eq. 11 at the study's settings), dimensionless.
+    design_mm : dict
+        The design's 8 parameters, mm convention.
+    reference : dict
+        The reference score: ``score`` (1), ``mean`` and ``minimum`` (m),
+        ``valid``, ``n_invalid``, ``objects`` (per object: ``object``,
+        ``mean_lift_height`` m, ``lift_heights`` m, ``outcomes``), ``wall_time_s``.
+    cached : bool
+        Read from the study's cache rather than computed now.
+    """
+
+    rank: int
+    number: int
+    value: float
+    design_mm: dict[str, float]
+    reference: dict[str, Any]
+    cached: bool = False
+
+    @property
+    def reference_score(self) -> float | None:
+        """Eq. 11 at reference settings (None when a reference trial was invalid)."""
+        return _finite(self.reference.get("score"))
+
+    @property
+    def reference_minimum(self) -> float | None:
+        """The worst object's mean lift height at reference settings, m (None when invalid)."""
+        return _finite(self.reference.get("minimum"))
+
+    @property
+    def ratio(self) -> float | None:
+        """Reference score / default-settings score (None when either is missing or 0)."""
+        r, v = self.reference_score, _finite(self.value)
+        return None if r is None or not v else r / v
+
+    def outcome_counts(self) -> dict[str, dict[str, int]]:
+        """Per object, how many reference trials ended power, pinch, dropped, ejected, invalid."""
+        out = {}
+        for o in self.reference.get("objects", []):
+            counts = dict.fromkeys(_OUTCOMES, 0)
+            for x in o.get("outcomes", []):
+                counts[x] = counts.get(x, 0) + 1
+            out[str(o["object"])] = counts
+        return out
+
+    def mean_heights(self) -> dict[str, float | None]:
+        """Per object, the mean lift height at reference settings, m (None when invalid)."""
+        return {
+            str(o["object"]): _finite(o.get("mean_lift_height")) for o in self.reference.get("objects", [])
+        }
+
+    def to_row(self, robust_value: float | None) -> dict[str, Any]:
+        """One row of the re-scoring table (JSON-able)."""
+        return {
+            "rank": self.rank,
+            "trial": self.number,
+            "default_score": _finite(self.value),
+            "reference_score": self.reference_score,
+            "ratio": self.ratio,
+            "reference_mean_m": _finite(self.reference.get("mean")),
+            "reference_minimum_m": self.reference_minimum,
+            "robust_value": robust_value,
+            "valid": bool(self.reference.get("valid", False)),
+            "n_invalid": int(self.reference.get("n_invalid", 0)),
+            "cached": self.cached,
+            "design_mm": self.design_mm,
+            "objects": [
+                {"object": k, "mean_lift_height_m": h, "outcomes": self.outcome_counts()[k]}
+                for k, h in self.mean_heights().items()
+            ],
+        }
+
+
+@dataclass
+class RescoreResult:
+    """The re-scored designs of a study.
+
+    Attributes
+    ----------
+    study_name : str
+        The study.
+    settings : RescoreSettings or None
+        How they were re-scored (None when nothing could be re-scored).
+    designs : list of RescoredDesign
+        In rank order (by the study's value).
+    note : str or None
+        Why nothing was re-scored, or how the protocol was found.
+    wall_time_s : float
+        Time spent scoring in this call, s (0 when everything came from the cache).
+    """
+
+    study_name: str
+    settings: RescoreSettings | None
+    designs: list[RescoredDesign]
+    note: str | None = None
+    wall_time_s: float = 0.0
+
+    @property
+    def robust_statistic(self) -> str:
+        """``"score"`` (randomized reference score) or ``"minimum"`` (worst object's reference mean, m)."""
+        return "score" if self.settings is not None and self.settings.randomization else "minimum"
+
+    def robust_value(self, d: RescoredDesign) -> float | None:
+        """The robust statistic of one re-scored design (see the module notes)."""
+        return d.reference_score if self.robust_statistic == "score" else d.reference_minimum
+
+    @property
+    def best(self) -> RescoredDesign | None:
+        """The highest reference score (the better rank among ties), or None."""
+        ok = [d for d in self.designs if d.reference_score is not None]
+        return max(ok, key=lambda d: (d.reference_score, -d.rank)) if ok else None
+
+    @property
+    def robust_best(self) -> RescoredDesign | None:
+        """The highest robust statistic, ties by reference score then rank, or None."""
+        ok = [d for d in self.designs if self.robust_value(d) is not None and d.reference_score is not None]
+        return max(ok, key=lambda d: (self.robust_value(d), d.reference_score, -d.rank)) if ok else None
+
+    @property
+    def n_cached(self) -> int:
+        """Designs read from the cache."""
+        return sum(d.cached for d in self.designs)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict: settings, table, best and robust best with their per-object outcomes."""
+        best, rb = self.best, self.robust_best
+
+        def pick(d: RescoredDesign | None, value: float | None) -> dict[str, Any] | None:
+            if d is None:
+                return None
+            return {"trial": d.number, "rank": d.rank, "value": value, "design_mm": d.design_mm}
+
+        stat = (
+            "reference score (eq. 11) under the study's randomization, 1"
+            if self.robust_statistic == "score"
+            else "minimum over objects of the reference mean lift height, m"
+        )
+        return {
+            "status": "done" if self.designs else "skipped",
+            "note": self.note,
+            "settings": None if self.settings is None else self.settings.to_dict(),
+            "n_designs": len(self.designs),
+            "n_cached": self.n_cached,
+            "wall_time_s": self.wall_time_s,
+            "robust_statistic": {"name": self.robust_statistic, "description": stat},
+            "table": [d.to_row(self.robust_value(d)) for d in self.designs],
+            "best": pick(best, None if best is None else best.reference_score),
+            "robust_best": pick(rb, None if rb is None else self.robust_value(rb)),
+            "best_outcomes": None if best is None else best.outcome_counts(),
+            "robust_best_outcomes": None if rb is None else rb.outcome_counts(),
+            "best_objects_mean_lift_height_m": None if best is None else best.mean_heights(),
+            "robust_best_objects_mean_lift_height_m": None if rb is None else rb.mean_heights(),
+            "units": {
+                "default_score": "1 (eq. 11 at the study's settings)",
+                "reference_score": "1 (eq. 11 at reference settings)",
+                "ratio": "reference_score / default_score",
+                "lift heights": "m",
+                "design_mm": "mm convention: lengths mm, k_s N/mm, T_pt N",
+            },
+        }
+
+    def table_lines(self) -> list[str]:
+        """The re-scoring table as plain-text lines (scores dimensionless, worst object in mm)."""
+        lines = [
+            f"{'rank':>4}  {'trial':>6}  {'default':>9}  {'reference':>9}  {'ratio':>6}  "
+            f"{'worst object (mm)':>17}  {'invalid':>7}"
+        ]
+        for d in self.designs:
+            m = d.reference_minimum
+            lines.append(
+                f"{d.rank:>4}  {d.number:>6}  {_fmt(d.value):>9}  {_fmt(d.reference_score):>9}  "
+                f"{_fmt(d.ratio, '.3f'):>6}  {_fmt(None if m is None else 1e3 * m, '.0f'):>17}  "
+                f"{int(d.reference.get('n_invalid', 0)):>7}"
+            )
+        return lines
+
+
+def _fmt(v: float | None, fmt: str = ".4g") -> str:
+    return "-" if v is None or not math.isfinite(v) else format(v, fmt)
+
+
+def _config(study: Any) -> dict[str, Any]:
+    from .study import _ATTR_CONFIG
+
+    return dict(study.user_attrs.get(_ATTR_CONFIG) or {})
+
+
+def rescore_settings(
+    config: Mapping[str, Any],
+    trials: int | None = None,
+    seed: int | None = None,
+    trial_fn: Callable[..., Any] | None = None,
+) -> tuple[RescoreSettings | None, str | None]:
+    """The re-scoring settings of a study from its recorded configuration.
+
+    Parameters
+    ----------
+    config : mapping
+        The study's ``crawlergrip_config`` user attribute.
+    trials : int, optional
+        Trials per object; default :data:`RESCORE_TRIALS`.
+    seed : int, optional
+        Base scoring seed; default the study's ``eval_seed + 1``.
+    trial_fn : callable, optional
+        Replacement for :func:`planar_sim.run_trial` (its name enters the cache digest).
+
+    Returns
+    -------
+    (RescoreSettings or None, str or None)
+        The settings, or None with the reason when the study cannot be
+        re-scored (no simulator protocol, e.g. the analytic objective, or a
+        recorded protocol this simulator cannot rebuild).
+    """
+    from planar_sim.protocol import TrialProtocol
+
+    trials = RESCORE_TRIALS if trials is None else trials
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise DesignError("trials", trials, "must be an integer >= 1 (trials per object)")
+    note = None
+    if "protocol" not in config:
+        base = TrialProtocol()
+        note = (
+            "the study recorded no protocol (created before protocols were recorded); TrialProtocol() assumed"
+        )
+    elif config["protocol"] is None:
+        return None, "the study has no simulation protocol (analytic objective): nothing to re-score"
+    else:
+        try:
+            base = TrialProtocol.from_dict(dict(config["protocol"]))
+        except CrawlergripError as e:
+            return None, f"the study's recorded protocol cannot be rebuilt by this simulator ({e})"
+    eval_seed = int(config.get("eval_seed") or 0)
+    seed = eval_seed + 1 if seed is None else seed
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise DesignError("seed", seed, "must be an integer >= 0")
+    objects = config.get("objects")
+    return (
+        RescoreSettings(
+            protocol=base.reference().to_dict(),
+            objects=None if objects is None else [str(o) for o in objects],
+            trials=int(trials),
+            seed=int(seed),
+            randomization=config.get("randomization") or None,
+            constants_mm=dict(config.get("constants_mm") or {}),
+            trial_fn=None if trial_fn is None else _qualname(trial_fn),
+            note=note,
+        ),
+        note,
+    )
+
+
+def _qualname(fn: Callable[..., Any]) -> str:
+    name = getattr(fn, "__qualname__", None) or type(fn).__qualname__
+    return f"{getattr(fn, '__module__', '?')}.{name}"
+
+
+def _top_trials(study: Any, top: int) -> list[Any]:
+    from optuna.trial import TrialState
+
+    done = [
+        t
+        for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+        if _finite(t.value) is not None and t.user_attrs.get("design_mm")
+    ]
+    return sorted(done, key=lambda t: (-float(t.value), t.number))[:top]
+
+
+def _reference_dict(score: Any) -> dict[str, Any]:
+    from .study import _json_safe
+
+    d = score.to_dict()
+    return _json_safe(
+        {
+            "score": d["score"],
+            "mean": d["mean"],
+            "minimum": d["minimum"],
+            "valid": d["valid"],
+            "n_invalid": d["n_invalid"],
+            "objects": [
+                {
+                    "object": o["object"],
+                    "mean_lift_height": o["mean_lift_height"],
+                    "lift_heights": o["lift_heights"],
+                    "outcomes": o["outcomes"],
+                }
+                for o in d["objects"]
+            ],
+            "wall_time_s": d["wall_time_s"],
+        }
+    )
+
+
+def rescore_study(
+    study: Any,
+    *,
+    top: int | None = None,
+    trials: int | None = None,
+    seed: int | None = None,
+    workers: int | None = None,
+    executor: Any = None,
+    progress: bool | None = None,
+    use_cache: bool = True,
+    trial_fn: Callable[..., Any] | None = None,
+) -> RescoreResult:
+    """Re-score a study's best complete trials at reference settings (see the module notes).
+
+    Parameters
+    ----------
+    study : optuna.Study
+        The study (its storage must be writable for the cache).
+    top : int, optional
+        How many of the best complete trials (by value); default :data:`RESCORE_TOP`.
+    trials : int, optional
+        Trials per object; default :data:`RESCORE_TRIALS`.
+    seed : int, optional
+        Base scoring seed; default the study's ``eval_seed + 1``.
+    workers : int, optional
+        Processes of the pool; default :data:`RESCORE_WORKERS`; 1 scores in this process.
+    executor : concurrent.futures.Executor, optional
+        Run the trials here instead of a pool of ``workers`` processes.
+    progress : bool, optional
+        A tqdm bar over the designs on stderr; default: only when stderr is a terminal.
+    use_cache : bool
+        Read and write the cache in the study's user attributes.
+    trial_fn : callable, optional
+        Replacement for :func:`planar_sim.run_trial` (tests); picklable for a pool.
+
+    Returns
+    -------
+    RescoreResult
+    """
+    from .batch import _bar, _make_pool
+    from .scoring import Randomization, score_design
+
+    top = RESCORE_TOP if top is None else top
+    if isinstance(top, bool) or not isinstance(top, int) or top < 1:
+        raise DesignError("top", top, "must be an integer >= 1 (designs to re-score)")
+    workers = RESCORE_WORKERS if workers is None else workers
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise DesignError("workers", workers, "must be an integer >= 1")
+    config = _config(study)
+    settings, note = rescore_settings(config, trials, seed, trial_fn)
+    if settings is None:
+        return RescoreResult(study.study_name, None, [], note=note)
+    chosen = _top_trials(study, top)
+    if not chosen:
+        return RescoreResult(study.study_name, settings, [], note="no complete trial to re-score")
+    attr = _CACHE_PREFIX + settings.digest()
+    cache = dict((study.user_attrs.get(attr) or {}).get("designs", {})) if use_cache else {}
+    todo = [t for t in chosen if str(t.number) not in cache]
+    protocol = None
+    randomize = None
+    if todo:
+        from planar_sim.protocol import TrialProtocol
+
+        protocol = TrialProtocol.from_dict(settings.protocol)
+        randomize = Randomization.from_dict(settings.randomization) if settings.randomization else None
+    show = sys.stderr.isatty() if progress is None else bool(progress)
+    t0 = time.perf_counter()
+    pool = None
+    if todo and executor is None and workers > 1:
+        pool = _make_pool(workers)
+    bar = _bar(len(todo), 0, show and bool(todo), "re-scoring at reference settings")
+    finished = False
+    try:
+        for t in todo:
+            design = GripperDesign.from_mm(**{**settings.constants_mm, **t.user_attrs["design_mm"]})
+            ex = executor if executor is not None else pool
+            s = score_design(
+                design,
+                objects=settings.objects,
+                trials=settings.trials,
+                seed=settings.seed,
+                protocol=protocol,
+                randomize=randomize,
+                executor=ex,
+                workers=1,
+                trial_fn=trial_fn,
+            )
+            cache[str(t.number)] = {
+                "design_mm": dict(t.user_attrs["design_mm"]),
+                "reference": _reference_dict(s),
+            }
+            if use_cache:
+                _write_cache(study, attr, settings, cache)
+            bar.update(1)
+        finished = True
+    finally:
+        bar.close()
+        if pool is not None:  # an interrupted run does not wait for the trials still running
+            pool.shutdown(wait=finished, cancel_futures=True)
+    done_now = {str(t.number) for t in todo}
+    designs = [
+        RescoredDesign(
+            rank=k + 1,
+            number=t.number,
+            value=float(t.value),
+            design_mm=dict(t.user_attrs["design_mm"]),
+            reference=cache[str(t.number)]["reference"],
+            cached=str(t.number) not in done_now,
+        )
+        for k, t in enumerate(chosen)
+    ]
+    return RescoreResult(
+        study.study_name, settings, designs, note=note, wall_time_s=time.perf_counter() - t0 if todo else 0.0
+    )
+
+
+def _write_cache(study: Any, attr: str, settings: RescoreSettings, cache: Mapping[str, Any]) -> None:
+    import warnings
+
+    try:
+        study.set_user_attr(attr, {"settings": settings.key_dict(), "designs": dict(cache)})
+    except Exception as e:  # noqa: BLE001 - a read-only storage still shows the result
+        warnings.warn(f"could not cache the re-scoring in the study ({type(e).__name__}: {e})", stacklevel=3)
+
+
+def merge_rescore(record: Mapping[str, Any], result: RescoreResult | None, note: str | None = None) -> dict:
+    """A study record dict (``StudyRecord.to_dict()``) with the re-scoring merged in.
+
+    Parameters
+    ----------
+    record : mapping
+        ``StudyRecord.to_dict()``.
+    result : RescoreResult or None
+        The re-scoring, or None when it was skipped.
+    note : str, optional
+        Why it was skipped (e.g. ``--no-rescore``) when ``result`` is None.
+
+    Returns
+    -------
+    dict
+        ``record`` plus: ``best_params_default_settings``,
+        ``best_value_default_settings``, ``best_trial_default_settings`` and
+        ``best_objects_mean_lift_height_m_default_settings`` (the study's own
+        best by its value); ``best_params``, ``best_trial``, ``best_value`` and
+        ``best_objects_mean_lift_height_m`` of the best re-scored design at
+        reference settings (the default-settings best when nothing was
+        re-scored; ``best_params_source`` says which: ``"reference"`` or
+        ``"default_settings"``); ``robust_best_params`` and
+        ``robust_best_trial`` (None without re-scoring); and ``rescore``
+        (:meth:`RescoreResult.to_dict`, or ``{"status": "skipped", "note": ...}``).
+    """
+    d = dict(record)
+    for k in ("best_params", "best_value", "best_trial", "best_objects_mean_lift_height_m"):
+        d[f"{k}_default_settings"] = record.get(k)
+    units = dict(d.get("units") or {})
+    units["best_value_default_settings"] = "1 (eq. 11 at the study's settings)"
+    d["best_params_source"] = "default_settings"
+    d["robust_best_params"] = None
+    d["robust_best_trial"] = None
+    if result is None or not result.designs or result.best is None:
+        why = (
+            note if result is None else (result.note or "no re-scored design was valid at reference settings")
+        )
+        d["rescore"] = result.to_dict() if result is not None else {"status": "skipped", "note": why}
+        d["rescore"]["note"] = why
+        d["units"] = units
+        return d
+    rd = result.to_dict()
+    best, rb = result.best, result.robust_best
+    d.update(
+        {
+            "best_params": best.design_mm,
+            "best_trial": best.number,
+            "best_value": best.reference_score,
+            "best_objects_mean_lift_height_m": best.mean_heights(),
+            "best_params_source": "reference",
+            "robust_best_params": None if rb is None else rb.design_mm,
+            "robust_best_trial": None if rb is None else rb.number,
+            "rescore": rd,
+        }
+    )
+    s = result.settings
+    units["best_value"] = f"1 (eq. 11 at reference settings, {s.trials} trials per object)"
+    units["robust_best_params"] = "mm convention; chosen by " + rd["robust_statistic"]["description"]
+    d["units"] = units
+    return d
