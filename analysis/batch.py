@@ -15,6 +15,14 @@ never leaves a half row that is read back. A rerun with the same file skips
 the rows already done: the key of a row is a hash of the design vector and of
 the evaluation configuration (see :func:`row_key`). Ctrl-C cancels what has
 not started, keeps what has finished, and raises :class:`KeyboardInterrupt`.
+
+A table records the settings it was written with in a sidecar
+``<table>.settings.json`` (:func:`batch_settings`: the objects, trials,
+seed, a digest of the protocol, the randomization, the invalid-trial rule
+and the constants of a score batch, from the evaluation's ``config``). A
+rerun whose settings differ is refused with a :class:`BatchError` naming
+what differs, so one file never mixes two result sets; a table without a
+sidecar (written before sidecars existed) is resumed as before.
 """
 
 from __future__ import annotations
@@ -41,6 +49,8 @@ __all__ = [
     "map_tasks",
     "row_key",
     "read_batch_table",
+    "batch_settings",
+    "settings_path",
     "default_workers",
     "BatchError",
     "versions",
@@ -283,6 +293,95 @@ class _Table:
         os.close(self.fd)
 
 
+#: Entries of an evaluation config that are the settings of a table (``protocol`` recorded as a digest).
+SETTING_KEYS: tuple[str, ...] = (
+    "objects",
+    "trials",
+    "seed",
+    "protocol",
+    "randomize",
+    "invalid",
+    "constants",
+    "metrics",
+    "fn",
+)
+
+
+def settings_path(table: str | Path) -> Path:
+    """The sidecar of a results table: ``<table>.settings.json``."""
+    table = Path(table)
+    return table.with_name(table.name + ".settings.json")
+
+
+def _digest(v: Any) -> str | None:
+    if v is None:
+        return None
+    text = json.dumps(v, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def batch_settings(config_text: str) -> dict[str, Any]:
+    """The settings a results table is written with, from the evaluation's canonical config text.
+
+    Parameters
+    ----------
+    config_text : str
+        JSON text of the evaluation configuration (as it enters the row keys).
+
+    Returns
+    -------
+    dict
+        The entries of :data:`SETTING_KEYS` present in the config, with
+        ``protocol`` replaced by ``protocol_digest`` (12 hex digits of the
+        SHA-256 of its JSON); empty when the config is not a table.
+    """
+    try:
+        cfg = json.loads(config_text)
+    except ValueError:
+        return {}
+    if not isinstance(cfg, dict):
+        return {}
+    out: dict[str, Any] = {}
+    for k in SETTING_KEYS:
+        if k in cfg:
+            if k == "protocol":
+                out["protocol_digest"] = _digest(cfg[k])
+            else:
+                out[k] = cfg[k]
+    return out
+
+
+def _check_settings(path: Path, settings: dict[str, Any], existing: bool) -> None:
+    """Refuse to resume ``path`` with other settings; record them for a new table."""
+    from tendon_model.io import atomic_write_text
+
+    side = settings_path(path)
+    if existing:
+        if not side.exists():
+            return  # written before sidecars: resumed as before
+        try:
+            old = json.loads(side.read_text()).get("settings", {})
+        except (OSError, ValueError, AttributeError):
+            raise BatchError(
+                f"out {path}: its settings file {side} is unreadable; move one of them away"
+            ) from None
+        diff = [
+            k for k in dict.fromkeys([*old, *settings]) if old.get(k, "absent") != settings.get(k, "absent")
+        ]
+        if diff:
+            shown = "; ".join(
+                f"{k} {old.get(k, 'absent')!r} -> {settings.get(k, 'absent')!r}" for k in diff[:3]
+            )
+            raise BatchError(
+                f"out {path} was written with other settings ({shown}); resuming would mix two result "
+                "sets: use another file, or move this one away"
+            )
+        return
+    atomic_write_text(
+        side, json.dumps({"table": path.name, "settings": settings}, indent=2, default=str) + "\n"
+    )
+
+
 def _load_done(path: Path, d: int) -> tuple[list[str] | None, dict[str, np.ndarray]]:
     if not path.exists() or path.stat().st_size == 0:
         return None, {}
@@ -373,6 +472,7 @@ def evaluate_batch(
     path = Path(out) if out is not None else None
     if path is not None:
         header, done = _load_done(path, d)
+        _check_settings(path, batch_settings(ctext), existing=header is not None)
     results: dict[int, np.ndarray] = {i: done[k] for i, k in enumerate(keys) if k in done}
     todo = [i for i in range(n) if i not in results]
     k_out = len(next(iter(done.values()))) if done else None
