@@ -5,12 +5,23 @@ writes ``bench/results/sim.md``: per paper object the steps, the median wall
 time of a trial, steps/s, outcome and lift over 4 seeds; then the throughput
 of the 28 trials (7 objects x 4 seeds) in one process and in two.
 Timings are never asserted in tests.
+
+``--baseline PATH`` instead compares this checkout with another one (for
+example ``git worktree add ../baseline <commit>``) in the same run: child
+processes alternate (ABAB, ``--rounds`` each), every child warms up and then
+times one trial of each object and seed, and the table gives the per-object
+median wall time of each checkout and their ratio. Only the ratio transfers
+between machines.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
+import subprocess
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -34,11 +45,86 @@ def _warm(_: int = 0) -> int:
     return 0
 
 
+def _child(seeds: int) -> None:
+    """Time one trial of each object and seed in this process (after a warm-up); print JSON."""
+    _warm()
+    out = {}
+    for obj in PAPER_OBJECTS:
+        times = []
+        for seed in range(seeds):
+            t0 = time.perf_counter()
+            run_trial(GripperDesign.paper_optimum(), obj, seed=seed)
+            times.append(time.perf_counter() - t0)
+        out[obj] = times
+    print(json.dumps(out))
+
+
+def compare(baseline: str, rounds: int, seeds: int, out: str) -> None:
+    """Same-run comparison of this checkout against ``baseline`` (a checkout's root folder)."""
+    me = str(Path(__file__).resolve())
+    runs: dict[str, dict[str, list[float]]] = {"this": {}, "baseline": {}}
+    for r in range(rounds):
+        for label in ("this", "baseline") if r % 2 == 0 else ("baseline", "this"):
+            env = dict(os.environ)
+            if label == "baseline":
+                env["PYTHONPATH"] = str(Path(baseline).resolve())
+            else:
+                env.pop("PYTHONPATH", None)
+            res = subprocess.run(
+                [sys.executable, me, "--child", "--seeds", str(seeds)],
+                env=env,
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            for obj, times in json.loads(res.stdout.strip().splitlines()[-1]).items():
+                runs[label].setdefault(obj, []).extend(times)
+        print(f"round {r + 1}/{rounds} done", file=sys.stderr, flush=True)
+    lines = [
+        "# Trial cost against a baseline checkout (paper design, default protocol of each)",
+        "",
+        f"versions: {package_versions()}; baseline: `{Path(baseline).name}`; {rounds} rounds of child "
+        f"processes alternating ABAB, each timing one trial per object and seed 0-{seeds - 1} after a "
+        "warm-up trial. Medians over all rounds and seeds. Ratios transfer between machines; "
+        "absolute times do not.",
+        "",
+        "| object | this (ms) | baseline (ms) | this / baseline |",
+        "|---|---|---|---|",
+    ]
+    tot_a = tot_b = 0.0
+    for obj in PAPER_OBJECTS:
+        a = statistics.median(runs["this"][obj])
+        b = statistics.median(runs["baseline"][obj])
+        tot_a += a
+        tot_b += b
+        lines.append(f"| {obj} | {a * 1e3:.1f} | {b * 1e3:.1f} | {a / b:.2f} |")
+    lines.append(
+        f"| all seven (sum of medians) | {tot_a * 1e3:.1f} | {tot_b * 1e3:.1f} | {tot_a / tot_b:.2f} |"
+    )
+    text = "\n".join(lines) + "\n"
+    print(text)
+    Path(out).write_text(text)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeats", type=int, default=3, help="timed repeats of each trial (default 3)")
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "sim.md"))
+    ap.add_argument(
+        "--out", default=None, help="table to write (default bench/results/sim.md or sim_vs_baseline.md)"
+    )
+    ap.add_argument("--baseline", default=None, help="root of another checkout to compare with, same run")
+    ap.add_argument("--rounds", type=int, default=6, help="alternating rounds with --baseline (default 6)")
+    ap.add_argument("--seeds", type=int, default=4, help="seeds per object with --baseline (default 4)")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.child:
+        _child(args.seeds)
+        return
+    results = Path(__file__).parent / "results"
+    if args.baseline:
+        compare(args.baseline, args.rounds, args.seeds, args.out or str(results / "sim_vs_baseline.md"))
+        return
+    args.out = args.out or str(results / "sim.md")
 
     _warm()
     rows = []

@@ -24,6 +24,9 @@ the joint angles and rates read from the bodies; the stops are constraints
 The loop is written for speed (SPEC: Python attribute access dominates the
 step cost): bound methods and constants are cached in locals, only the
 quantities needed are read, and the checks run every ``check_every`` steps.
+The bodies are read and written through Chipmunk's C functions (the same calls
+Pymunk's properties make, without their Python layer: about a third of the
+cost of a property access), and the space is stepped the same way.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from typing import Any
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk_cffi import lib as _cp
 
 from tendon_model.compiled import scalar_model
 from tendon_model.design import GripperDesign, named_design
@@ -190,10 +194,22 @@ def _simulate(
 ) -> TrialResult:
     hand = world.hand
     space = world.space
-    step = space.step
+    # Chipmunk's own accessors (what Pymunk's properties call) on the raw body pointers.
+    get_a = _cp.cpBodyGetAngle
+    get_w = _cp.cpBodyGetAngularVelocity
+    get_p = _cp.cpBodyGetPosition
+    get_v = _cp.cpBodyGetVelocity
+    set_t = _cp.cpBodySetTorque
+    set_f = _cp.cpBodySetForce
+    set_p = _cp.cpBodySetPosition
+    set_v = _cp.cpBodySetVelocity
+    space_step = _cp.cpSpaceStep
+    c_space = space._space
     pp1, dp1, pp2, dp2, belt, palm = hand.pp1, hand.dp1, hand.pp2, hand.dp2, hand.belt, hand.palm
     ob = world.body
     oshape = world.shape
+    c_pp1, c_dp1, c_pp2, c_dp2 = pp1._body, dp1._body, pp2._body, dp2._body
+    c_belt, c_palm, c_ob = belt._body, palm._body, ob._body
     act = model.actuation
     pas = model.passive
     x_t_of = model.x_t
@@ -291,14 +307,14 @@ def _simulate(
     r_obj = max(math.hypot(x, y) for x, y in obj.outline()) * MM
 
     while phase < 3:
-        aP1 = pp1.angle
-        aD1 = dp1.angle
-        aP2 = pp2.angle
-        aD2 = dp2.angle
-        wP1 = pp1.angular_velocity
-        wD1 = dp1.angular_velocity
-        wP2 = pp2.angular_velocity
-        wD2 = dp2.angular_velocity
+        aP1 = get_a(c_pp1)
+        aD1 = get_a(c_dp1)
+        aP2 = get_a(c_pp2)
+        aD2 = get_a(c_dp2)
+        wP1 = get_w(c_pp1)
+        wD1 = get_w(c_dp1)
+        wP2 = get_w(c_pp2)
+        wD2 = get_w(c_dp2)
         qM1 = c1 - aP1
         qI1 = aP1 - aD1
         qM2 = aP2 - c2
@@ -330,20 +346,26 @@ def _simulate(
         # Belt: add this step's slide to theta_c and put the belt body back on its place.
         cd = cos(aD2)
         sd = sin(aD2)
-        p2x, p2y = dp2.position
+        p2 = get_p(c_dp2)
+        p2x = p2.x
+        p2y = p2.y
         if blocked:
             x0 = x_t_of(qM2, qI2, theta_c)
             xn = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
             piece = law.piece(xn)
             T_s = law.slopes[piece] * xn + law.offsets[piece]
         else:
-            bx, by = belt.position
+            pb = get_p(c_belt)
             nx = p2x + s0 * cd
             ny = p2y + s0 * sd
-            theta_c -= ((bx - nx) * cd + (by - ny) * sd) * 1e-3
-            belt.position = (nx, ny)
-            vbx, vby = belt.velocity
-            vdx, vdy = dp2.velocity
+            theta_c -= ((pb.x - nx) * cd + (pb.y - ny) * sd) * 1e-3
+            set_p(c_belt, (nx, ny))
+            vb = get_v(c_belt)
+            vd = get_v(c_dp2)
+            vbx = vb.x
+            vby = vb.y
+            vdx = vd.x
+            vdy = vd.y
             # Both centres lie on the DP axis, so the DP's turning adds nothing along it.
             v_belt = -((vbx - vdx) * cd + (vby - vdy) * sd) * 1e-3
             # Pymunk moves positions with the current velocities before it applies this
@@ -355,8 +377,8 @@ def _simulate(
             F = (m_b * (v_new - v_belt) / dt - mg_b * sd) * NEWTON
             fx = -F * cd
             fy = -F * sd
-            belt.force = (fx, fy)
-            dp2.force = (-fx, -fy)
+            set_f(c_belt, (fx, fy))
+            set_f(c_dp2, (-fx, -fy))
             if tangential:
                 arc.surface_velocity = _tip_surface_velocity(
                     oquery, p2x + ctip * cd, p2y + ctip * sd, cd, sd, v_belt * MM
@@ -368,10 +390,10 @@ def _simulate(
         QI1 = tI1 + pI1
         QM2 = tM2 + pM2
         QI2 = tI2 + pI2
-        pp1.torque = (QI1 - QM1) * NEWTON_METRE
-        dp1.torque = -QI1 * NEWTON_METRE
-        pp2.torque = (QM2 - QI2) * NEWTON_METRE
-        dp2.torque = QI2 * NEWTON_METRE
+        set_t(c_pp1, (QI1 - QM1) * NEWTON_METRE)
+        set_t(c_dp1, -QI1 * NEWTON_METRE)
+        set_t(c_pp2, (QM2 - QI2) * NEWTON_METRE)
+        set_t(c_dp2, QI2 * NEWTON_METRE)
 
         if piece != 1 and _MODE_OF_PIECE[piece] != mode:
             new = _MODE_OF_PIECE[piece]
@@ -387,23 +409,23 @@ def _simulate(
             if feedback and until_contact and _touches_hand(ob, links):
                 # Opt-in: the feedback ends at the first hand-object contact; the palm holds its height.
                 feedback = False
-                palm.velocity = (0.0, 0.0)
+                set_v(c_palm, (0.0, 0.0))
                 v_palm = 0.0
             if feedback:
                 # Lower tip and its vertical speed relative to the palm (what the joints do to it):
                 # the palm cancels that speed and corrects the height error with time constant
                 # palm_gain_time, so the tip holds its height instead of sagging onto the ground.
-                y1 = dp1.position.y + ctip * sin(aD1)
+                y1 = get_p(c_dp1).y + ctip * sin(aD1)
                 y2 = p2y + ctip * sd
                 if y1 <= y2:
                     low = y1 - rho
-                    v_rel = dp1.velocity.y + wD1 * ctip * cos(aD1) - v_palm
+                    v_rel = get_v(c_dp1).y + wD1 * ctip * cos(aD1) - v_palm
                 else:
                     low = y2 - rho
-                    v_rel = dp2.velocity.y + wD2 * ctip * cd - v_palm
+                    v_rel = get_v(c_dp2).y + wD2 * ctip * cd - v_palm
                 v = (tip_target - low) * k_fb - v_rel * ff
                 v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
-                palm.velocity = (0.0, v)
+                set_v(c_palm, (0.0, v))
                 v_palm = v
                 y_palm += v * dt
         else:
@@ -415,17 +437,19 @@ def _simulate(
                 tqd = gT * d_sign[j] * NEWTON_METRE
             h_m = (y_palm - y_lift0) * 1e-3
             if movable:
-                ob.force = (fxd * h_m, fyd * h_m)
-                ob.torque = tqd * h_m
+                set_f(c_ob, (fxd * h_m, fyd * h_m))
+                set_t(c_ob, tqd * h_m)
             y_palm += v_lift * dt
 
-        step(dt)
+        space_step(c_space, dt)
         k += 1
 
         if phase == 2:
             # Every step, so the trial ends at the step the object leaves the hand: nothing that
             # happens after (a finger snapping shut on nothing) can void a score already earned.
-            ox, oy = ob.position
+            po = get_p(c_ob)
+            ox = po.x
+            oy = po.y
             dxr = ox - rel0x
             dyr = (oy - y_palm) - rel0y
             d2 = dxr * dxr + dyr * dyr
