@@ -22,8 +22,6 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-import numpy as np
-
 from analysis.convergence import LIFT_MIN, OUTCOME_MIN, RANK_MIN, solver_convergence
 from planar_sim.objects import PAPER_OBJECTS
 from planar_sim.protocol import TrialProtocol
@@ -35,13 +33,9 @@ _OLD_SUMMARY = _ROOT / "studies" / "paper2000_summary.json"
 
 
 def near_best(n: int, seed: int = 0, spread: float = 0.05) -> list[GripperDesign]:
-    """``n`` designs around the committed study's best, normal steps of ``spread`` in unit space."""
+    """``n`` designs around the committed study's best (:meth:`DesignSpace.around`)."""
     best = GripperDesign.from_mm(**json.loads(_OLD_SUMMARY.read_text())["best_params"])
-    u0 = DESIGN_SPACE.to_unit(best.to_vector()[None, :])[0]
-    rng = np.random.default_rng(seed)
-    U = np.clip(u0 + spread * rng.standard_normal((n, u0.size)), 0.0, 1.0)
-    U[0] = u0
-    return [GripperDesign.from_vector(x) for x in DESIGN_SPACE.from_unit(U)]
+    return [GripperDesign.from_vector(x) for x in DESIGN_SPACE.around(best, n, spread, seed)]
 
 
 def study_best(name: str, storage: str, n: int) -> list[GripperDesign]:

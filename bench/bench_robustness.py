@@ -1,13 +1,19 @@
-"""Benchmark: how often the simulator declares a trial invalid across the design space.
+"""Benchmark: how often the simulator declares a trial invalid, near an optimum and across the space.
 
-Run ``python bench/bench_robustness.py`` (options: ``--designs N``, ``--seeds S``,
-``--sample-seed K``, ``--jobs J``, ``--set field=value`` to override protocol
-fields). Samples ``N`` designs with ``DESIGN_SPACE.sample(N, seed=K)``, runs
-every paper object with seeds ``0..S-1`` and prints and writes
-``bench/results/robustness.md``: the invalid rate, the reasons (binned), the
-objects, the design features of the designs with an invalid trial against the
-others, the outcomes, and the median trial wall time. Timings are never
-asserted in tests.
+Run ``python bench/bench_robustness.py`` (options: ``--suite near|space|both``,
+``--jobs J``, ``--set field=value`` to override protocol fields, ``--near-design
+FILE`` for the optimum to look around). Two suites, each with its target:
+
+- ``near``: 100 designs around a study's optimum (``DESIGN_SPACE.around``, steps
+  of 0.05 of each range; default the committed study's best) on the two 10 mm
+  boxes, seeds 0-3: 800 trials, target below 0.5% invalid. The thin boxes
+  between the fingertips are where invalid trials were found.
+- ``space``: 150 designs of ``DESIGN_SPACE.sample(150, seed=1)`` on the paper's
+  seven objects, seed 0: 1050 trials, target below 0.1% invalid.
+
+Prints and writes ``bench/results/robustness.md``: per suite the invalid rate,
+the reasons (binned), the objects, the outcomes and the median trial wall
+time. Timings are never asserted in tests.
 """
 
 from __future__ import annotations
@@ -26,7 +32,14 @@ import numpy as np
 from planar_sim.objects import PAPER_OBJECTS
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import package_versions, run_trial
-from tendon_model.design import DESIGN_SPACE, GripperDesign
+from tendon_model.design import DESIGN_SPACE, GripperDesign, load_design
+
+_ROOT = Path(__file__).resolve().parents[1]
+#: suite -> (objects, seeds, target invalid share)
+SUITES = {
+    "near": (("box:50x10", "box:150x10"), 4, 0.005),
+    "space": (tuple(PAPER_OBJECTS), 1, 0.001),
+}
 
 _PROTOCOL = TrialProtocol()
 
@@ -65,51 +78,42 @@ def _parse_set(items: list[str]) -> dict:
     return out
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--designs", type=int, default=60)
-    ap.add_argument("--seeds", type=int, default=2)
-    ap.add_argument("--sample-seed", type=int, default=1)
-    ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--nice", type=int, default=5, help="niceness of the worker processes")
-    ap.add_argument("--set", action="append", default=[], help="protocol override field=value")
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "robustness.md"))
-    args = ap.parse_args()
-    overrides = _parse_set(args.set)
+def _suite_designs(suite: str, near_design: str | None) -> tuple[np.ndarray, str]:
+    if suite == "space":
+        return DESIGN_SPACE.sample(150, seed=1), "`DESIGN_SPACE.sample(150, seed=1)`"
+    if near_design:
+        best, where = load_design(near_design), f"`{Path(near_design).name}`"
+    else:
+        import json
 
-    X = DESIGN_SPACE.sample(args.designs, seed=args.sample_seed)
-    jobs = [
-        (i, tuple(map(float, x)), o, s)
-        for i, x in enumerate(X)
-        for o in PAPER_OBJECTS
-        for s in range(args.seeds)
-    ]
+        summary = _ROOT / "studies" / "paper2000_summary.json"
+        best = GripperDesign.from_mm(**json.loads(summary.read_text())["best_params"])
+        where = "the best of studies/paper2000_summary.json"
+    return DESIGN_SPACE.around(best, 100, 0.05, seed=0), f"`DESIGN_SPACE.around(...)` of {where}"
+
+
+def _run_suite(suite: str, args: argparse.Namespace, overrides: dict) -> tuple[list[str], float, float]:
+    objects, seeds, target = SUITES[suite]
+    X, source = _suite_designs(suite, args.near_design)
+    jobs = [(i, tuple(map(float, x)), o, s) for i, x in enumerate(X) for o in objects for s in range(seeds)]
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.jobs, initializer=_init, initargs=(overrides, args.nice)) as ex:
         res = list(ex.map(_one, jobs, chunksize=4))
     elapsed = time.perf_counter() - t0
-
     n = len(res)
     bad = [r for r in res if r[3] == "invalid"]
-    bad_designs = sorted({r[0] for r in bad})
     reasons = Counter(_bin(r[4]) for r in bad)
     by_obj = Counter(r[1] for r in bad)
     outcomes = Counter(r[3] for r in res)
     walls = [r[6] for r in res]
-    P = TrialProtocol().replace(**overrides)
-
+    share = len(bad) / n
+    verdict = "meets" if share < target else "**misses**"
     lines = [
-        "# Simulator robustness over the design space",
+        f"## Suite `{suite}`: {len(X)} designs ({source}) x {len(objects)} objects x seeds 0-{seeds - 1}",
         "",
-        f"versions: {package_versions()}",
-        "",
-        f"{args.designs} designs from `DESIGN_SPACE.sample({args.designs}, seed={args.sample_seed})` x "
-        f"{len(PAPER_OBJECTS)} paper objects x seeds 0-{args.seeds - 1} = {n} trials; protocol dt = "
-        f"{P.dt * 1e3:g} ms, {P.iterations} iterations, overrides {overrides or 'none'}; "
-        f"{args.jobs} processes, {elapsed:.0f} s.",
-        "",
-        f"**invalid trials: {len(bad)} / {n} = {100 * len(bad) / n:.1f}%**; designs with at least one: "
-        f"{len(bad_designs)} / {args.designs} = {100 * len(bad_designs) / args.designs:.0f}%",
+        f"{n} trials, {args.jobs} processes, {elapsed:.0f} s. **invalid trials: {len(bad)} / {n} = "
+        f"{100 * share:.2f}%** (target below {100 * target:g}%: {verdict}); designs with at least one: "
+        f"{len({r[0] for r in bad})} / {len(X)}",
         "",
         f"median trial wall time: {statistics.median(walls) * 1e3:.1f} ms (90th percentile "
         f"{np.percentile(walls, 90) * 1e3:.1f} ms; shared machine, upper bounds)",
@@ -120,28 +124,43 @@ def main() -> None:
         "",
         "| object | invalid trials |",
         "|---|---|",
-        *[f"| {o} | {by_obj.get(o, 0)} |" for o in PAPER_OBJECTS],
+        *[f"| {o} | {by_obj.get(o, 0)} |" for o in objects],
         "",
         "| outcome | trials |",
         "|---|---|",
         *[f"| {k} | {v} |" for k, v in outcomes.most_common()],
         "",
     ]
-    if bad_designs:
-        mask = np.zeros(len(X), bool)
-        mask[bad_designs] = True
-        lines += [
-            "Design features (median, SI) of designs with an invalid trial vs the rest:",
-            "",
-            "| parameter | with invalid | all valid |",
-            "|---|---|---|",
-        ]
-        for j, name in enumerate(DESIGN_SPACE.names):
-            rest = np.median(X[~mask, j]) if (~mask).any() else float("nan")
-            lines.append(f"| {name} | {np.median(X[mask, j]):.4g} | {rest:.4g} |")
-        lines += ["", "Invalid trials (design index, object, seed, reason):", ""]
-        lines += [f"- {r[0]} {r[1]} s{r[2]}: {r[4]}" for r in bad[:60]]
+    if bad:
+        lines += ["Invalid trials (design index, object, seed, reason):", ""]
+        lines += [f"- {r[0]} {r[1]} s{r[2]}: {r[4]}" for r in bad[:40]]
         lines.append("")
+    return lines, share, target
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--suite", choices=["near", "space", "both"], default="both")
+    ap.add_argument("--near-design", default=None, help="design file the near suite looks around")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--nice", type=int, default=5, help="niceness of the worker processes")
+    ap.add_argument("--set", action="append", default=[], help="protocol override field=value")
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "robustness.md"))
+    args = ap.parse_args()
+    overrides = _parse_set(args.set)
+    P = TrialProtocol().replace(**overrides)
+    lines = [
+        "# Simulator robustness: invalid trials near an optimum and across the design space",
+        "",
+        f"versions: {package_versions()}",
+        "",
+        f"protocol dt = {P.dt * 1e3:g} ms, {P.iterations} iterations, contact correction "
+        f"{P.contact_correction:g} per step, overrides {overrides or 'none'}.",
+        "",
+    ]
+    for suite in ("near", "space") if args.suite == "both" else (args.suite,):
+        more, _, _ = _run_suite(suite, args, overrides)
+        lines += more
     text = "\n".join(lines)
     print(text)
     Path(args.out).write_text(text)

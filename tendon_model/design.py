@@ -630,6 +630,26 @@ class DesignSpace:
             raise UnknownKeyError("sampling method", method, ["sobol", "lhs", "random"])
         return self.from_unit(U)
 
+    def around(
+        self, design: GripperDesign, n: int, spread: float = 0.05, seed: int | np.random.Generator = 0
+    ) -> np.ndarray:
+        """``n`` feasible design vectors (N, 8) near ``design``, seeded; the first is ``design`` itself.
+
+        The others take normal steps of standard deviation ``spread`` (a fraction
+        of each parameter's range) in the unit box, clipped to it: the
+        neighbourhood an optimizer's best designs live in, for checking that a
+        result holds near an optimum and not only at it.
+        """
+        if not (isinstance(n, (int, np.integer)) and n >= 1):
+            raise DesignError("n", n, "n >= 1 (an integer)")
+        if not (math.isfinite(spread) and spread >= 0):
+            raise DesignError("spread", spread, "spread >= 0")
+        u0 = self.to_unit(design.to_vector()[None, :])[0]
+        rng = np.random.default_rng(seed)
+        U = np.clip(u0 + spread * rng.standard_normal((int(n), u0.size)), 0.0, 1.0)
+        U[0] = u0
+        return self.from_unit(U)
+
     def violations(self, design: GripperDesign) -> list[str]:
         """Readable list of the Table I bounds a design violates (empty when inside)."""
         x = design.to_vector()
