@@ -97,6 +97,7 @@ from tendon_model.design import DESIGN_SPACE, OPTIMIZED, DesignSpace, GripperDes
 from tendon_model.errors import CrawlergripError, DesignError, UnknownKeyError
 
 from .storage_guard import names_storage
+from .study_workers import fail_lost_local_trials, join_all, pid_is_running, quiet_surplus_logs, watch_parent
 
 __all__ = [
     "SAMPLERS",
@@ -713,8 +714,12 @@ class _Objective:
         import optuna
 
         trial.set_user_attr("worker", {"host": self.host, "pid": os.getpid()})
+        # Trials of local processes that are gone are failed first: they must not hold the budget.
+        trials = trial.study.get_trials(deepcopy=False)
+        if fail_lost_local_trials(trial.study, trials):
+            trials = trial.study.get_trials(deepcopy=False)
         # Budget guard: count the budgeted trials numbered before this one.
-        before = [t for t in trial.study.get_trials(deepcopy=False) if t.number < trial.number]
+        before = [t for t in trials if t.number < trial.number]
         if budget_count(before) >= self.n_trials:
             trial.set_user_attr("surplus", True)
             trial.study.stop()
@@ -764,13 +769,7 @@ class _Objective:
 
 
 def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
+    return pid_is_running(pid)  # a zombie (exited, not yet reaped) counts as gone
 
 
 def fail_stale_trials(study: Any, stale_after: float | None = None) -> list[int]:
@@ -904,6 +903,7 @@ def _run_worker(job: _WorkerJob, storage_obj: Any = None) -> int:
 
     if job.quiet:
         optuna.logging.set_verbosity(optuna.logging.WARNING)
+    quiet_surplus_logs()
     st = (
         storage_obj
         if storage_obj is not None
@@ -936,7 +936,11 @@ def _run_worker(job: _WorkerJob, storage_obj: Any = None) -> int:
         elif budget_count(study.get_trials(deepcopy=False)) >= job.objective.n_trials:
             study.stop()
 
-    while budget_count(study.get_trials(deepcopy=False)) < job.objective.n_trials:
+    def budget_open() -> bool:
+        fail_lost_local_trials(study)  # a killed neighbour's trial must not hold the budget
+        return budget_count(study.get_trials(deepcopy=False)) < job.objective.n_trials
+
+    while budget_open():
         remaining = None if deadline is None else deadline - time.monotonic()
         if remaining is not None and remaining <= 0:
             break
@@ -954,7 +958,26 @@ def _run_worker(job: _WorkerJob, storage_obj: Any = None) -> int:
 
 
 def _worker_main(job: _WorkerJob) -> None:
-    _run_worker(job)
+    """A worker process: dies with its parent; ends with one line on stderr, never a traceback."""
+    import sys
+
+    watch_parent()
+    try:
+        _run_worker(job)
+    except KeyboardInterrupt:
+        sys.exit(130)
+    except CrawlergripError as e:
+        print(f"crawlergrip: worker {job.worker_index}: error: {e}", file=sys.stderr)
+        sys.exit(2)
+    except Exception as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else ""
+        spec = _redact(job.storage or default_storage(job.study_name))
+        print(
+            f"crawlergrip: worker {job.worker_index}: error: study {job.study_name!r} on storage {spec}: "
+            f"{type(e).__name__}: {first}",
+            file=sys.stderr,
+        )
+        sys.exit(1)
 
 
 # --------------------------------------------------------------------------------------
@@ -1379,8 +1402,7 @@ def optimize(
         for p in procs:
             p.start()
         try:
-            for p in procs:
-                p.join()
+            join_all(procs, on_exit=lambda p: p.exitcode != 0 and fail_lost_local_trials(study))
         except KeyboardInterrupt:
             for p in procs:
                 p.join(timeout=30)
