@@ -155,6 +155,10 @@ _RANDOMIZATION_KEY = "randomization"
 #: :data:`analysis.scoring.ROBUST_RANDOMIZATION`) when ``optimize`` is not told
 #: (``randomize=None``; ``crawlergrip optimize`` without ``--robust``/``--no-robust``).
 ROBUST_BY_DEFAULT: bool = False
+#: Longest heartbeat interval, s: a dead worker's trial is failed after 4 intervals at most.
+MAX_HEARTBEAT: int = 3600
+#: Longest sleep of one analytic evaluation, s.
+MAX_ANALYTIC_DELAY: float = 3600.0
 #: Characters a study name may have when it names the default SQLite file.
 _FILE_NAME_RE = re.compile(r"[A-Za-z0-9_.\-]+")
 
@@ -548,6 +552,16 @@ class AnalyticObjective:
     seed: int = 0
     objects: tuple[str, ...] | None = None
 
+    def __post_init__(self) -> None:
+        for name, hi in (("delay_s", MAX_ANALYTIC_DELAY), ("noise", math.inf)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (0 <= v <= hi):
+                raise DesignError(
+                    name, v, f"must be a number of {'seconds ' if hi < math.inf else ''}in [0, {hi:g}]"
+                )
+        _check_int("trials", self.trials, 1)
+        _check_int("seed", self.seed, 0)
+
     def __call__(self, design: GripperDesign) -> AnalyticScore:
         t0 = time.perf_counter()
         if self.delay_s > 0:
@@ -839,12 +853,20 @@ def load_warm_start(source: Any, k: int = 10) -> list[GripperDesign]:
         p = Path(source)
         if not p.exists():
             raise FileNotFoundError(f"warm-start file not found: {p}")
+        if not p.is_file():
+            raise DesignError("warm-start", str(p), "must be a regular file (not a folder, FIFO or device)")
         if p.suffix in (".csv", ".parquet"):
             from .screening import ScreeningResult
 
             return list(ScreeningResult.load(p).top(k))
         if p.suffix == ".json":
-            data = json.loads(p.read_text())
+            from tendon_model.design import design_from_table
+            from tendon_model.errors import InputFileError
+            from tendon_model.io import parse_data_file, read_input_file
+
+            data = parse_data_file(read_input_file(p, "warm-start file", (".json",)), p, "warm-start file")
+            if not isinstance(data, (list, dict)):
+                raise InputFileError("warm-start file", p, "must hold a list of designs or a design")
             items = data if isinstance(data, list) else data.get("designs", data.get("top"))
             if isinstance(items, list):
                 out = []
@@ -854,7 +876,7 @@ def load_warm_start(source: Any, k: int = 10) -> list[GripperDesign]:
                         raise DesignError(
                             "warm-start", type(d).__name__, "each entry must be a table of fields"
                         )
-                    out.append(GripperDesign.from_mm(**{x: y for x, y in d.items() if x != "units"}))
+                    out.append(design_from_table({x: y for x, y in d.items() if x != "units"}, "mm"))
                 return out
         return [load_design(p)]
     out = list(source)
@@ -1166,6 +1188,71 @@ def _check_int(name: str, v: Any, lo: int) -> int:
     return int(v)
 
 
+def widest_hand(
+    space: DesignSpace = DESIGN_SPACE, constants: Mapping[str, Any] | None = None
+) -> GripperDesign:
+    """The design of the search box whose open hand is widest (largest ``l_M`` and ``l_P``), SI.
+
+    The open aperture ``l_M + 2 l_P cos(theta_ofs - pi/2) - t`` grows with
+    both lengths, so an object wider than this hand fits no design of the box.
+    """
+    hi = dict(zip(space.names, space.upper.tolist(), strict=True))
+    return GripperDesign.paper_optimum(**dict(constants or {})).replace(l_P=hi["l_P"], l_M=hi["l_M"])
+
+
+def _check_before_storage(
+    objects: Sequence[Any] | None,
+    objective: Any,
+    warm_start: Any,
+    warm_start_k: int,
+    heartbeat_interval: Any,
+    grace_period: Any,
+    stale_after: Any,
+    constants: Mapping[str, Any],
+    space: DesignSpace,
+) -> list[GripperDesign] | None:
+    """Check the arguments of :func:`optimize` that the storage does not need; returns the warm-start designs.
+
+    Objects must parse (and, for the simulation objective, fit the widest
+    open hand of the search box), the warm start must load and lie inside the
+    box, and the heartbeat, grace period and stale age must be in range.
+    """
+    if objects is not None:
+        from planar_sim.objects import check_fits, parse_object
+
+        if isinstance(objects, str) or not isinstance(objects, Sequence) or not objects:
+            raise DesignError("objects", objects, "must be a non-empty list of object specs")
+        simulation = objective is None or objective == "simulation"
+        hand = widest_hand(space, constants) if simulation else None
+        for o in objects:
+            if hand is None:
+                parse_object(o)
+            else:
+                check_fits(hand, o, "the open hand of any design in the search box")
+    for name, v, lo, hi in (
+        ("heartbeat_interval", heartbeat_interval, 1, MAX_HEARTBEAT),
+        ("grace_period", grace_period, 1, 4 * MAX_HEARTBEAT),
+    ):
+        if v is not None and (
+            isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi
+        ):
+            raise DesignError(name, v, f"must be None (off) or an integer number of seconds in [{lo}, {hi}]")
+    if stale_after is not None and (
+        isinstance(stale_after, bool)
+        or not isinstance(stale_after, (int, float, np.integer, np.floating))
+        or not (math.isfinite(stale_after) and stale_after > 0)
+    ):
+        raise DesignError("stale_after", stale_after, "must be None or a finite number of seconds > 0")
+    _check_int("warm_start_k", warm_start_k, 0)
+    if warm_start is None:
+        return None
+    designs = load_warm_start(warm_start, warm_start_k)
+    designs = [d.replace(**constants) if constants else d for d in designs]
+    for d in designs:
+        design_params(d, space)  # inside the search box, or one line naming the bound
+    return designs
+
+
 def _objective_from(
     objective: Any,
     objects: Sequence[str] | None,
@@ -1306,6 +1393,18 @@ def optimize(
     randomize = _resolve_randomize(randomize, objective)
     randomization_cfg = None if randomize is None else _json_safe(randomize.to_dict())
     constants = dict(constants or {})
+    # Everything is checked before the storage is opened: a bad run leaves no study behind.
+    warm_start = _check_before_storage(
+        objects,
+        objective,
+        warm_start,
+        warm_start_k,
+        heartbeat_interval,
+        grace_period,
+        stale_after,
+        constants,
+        space,
+    )
     st = resolve_storage(
         storage, study_name, heartbeat_interval=heartbeat_interval, grace_period=grace_period
     )

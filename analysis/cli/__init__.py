@@ -15,10 +15,11 @@ import argparse
 import importlib
 import sys
 import warnings
+from pathlib import Path
 
 from tendon_model.errors import CrawlergripError, CrawlergripWarning
 
-__all__ = ["main", "build_parser", "describe", "add_design_argument"]
+__all__ = ["main", "build_parser", "describe", "add_design_argument", "check_figure_file"]
 
 # Order is the order of `crawlergrip --help`.
 COMMAND_MODULES = (
@@ -113,6 +114,29 @@ def add_design_argument(parser: argparse.ArgumentParser, what: str = "the design
         default="paper",
         help=f"{what}: 'paper' or a design file (.toml/.json, mm convention); default paper",
     )
+
+
+def check_figure_file(path: str, flag: str) -> None:
+    """Refuse a figure output before any work: a missing or read-only folder, or an unknown format.
+
+    Parameters
+    ----------
+    path : str
+        The image file to be written (``.png``, ``.pdf``, ``.svg``, ...).
+    flag : str
+        The option that named it (e.g. ``"--plot"``), for the message.
+    """
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    from tendon_model.io import check_output_file
+
+    kinds = tuple(f".{k}" for k in FigureCanvasBase.get_supported_filetypes())
+    check_output_file(path, flag)
+    suffix = Path(path).suffix.lower()
+    if suffix not in kinds:
+        raise CrawlergripError(
+            f"{flag} {path}: unknown image format {suffix or '(no suffix)'!r}; use .png, .pdf or .svg"
+        )
 
 
 def describe(doc: str | None) -> str:

@@ -38,7 +38,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="sqlite:///FILE.db (default sqlite:///STUDY.db), journal:PATH, postgresql://..., :memory:",
     )
     p.add_argument("--trials", type=int, required=True, help="total budgeted trials in the study (>= 1)")
-    p.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="local worker processes (default 1; at most the cores of this machine without --oversubscribe)",
+    )
+    p.add_argument(
+        "--oversubscribe", action="store_true", help="allow more --workers than this machine has cores"
+    )
     p.add_argument("--sampler", default="tpe", help="tpe (default), cmaes or random")
     p.add_argument(
         "--seed", type=int, default=0, help="sampler seed and scoring seed of a new study (default 0)"
@@ -102,12 +110,13 @@ def run(args: argparse.Namespace) -> int:
     from analysis.study import AnalyticObjective, optimize
     from tendon_model.errors import DesignError, UnknownKeyError
 
+    _check_flags(args)
     objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
     if objects is not None and not objects:
         raise DesignError("--objects", args.objects, "must name at least one object")
     if args.objective == "analytic":
         objective = AnalyticObjective(
-            delay_s=max(0.0, args.analytic_delay),
+            delay_s=args.analytic_delay,
             trials=args.trials_per_object,
             seed=args.seed,
             objects=tuple(objects) if objects else None,
@@ -159,3 +168,33 @@ def run(args: argparse.Namespace) -> int:
         print(f"best: trial {s.best_trial}, score {s.best_value:.4g}")
         print("  " + "  ".join(f"{k}={p[k]:.4g}" for k in p) + "   (mm; k_s N/mm; T_pt N)")
     return 0
+
+
+def _check_flags(args: argparse.Namespace) -> None:
+    """Refuse out-of-range numeric flags in one line naming the flag, before anything is opened."""
+    import math
+
+    from analysis.batch import default_workers
+    from analysis.study import MAX_ANALYTIC_DELAY, MAX_HEARTBEAT
+    from tendon_model.errors import DesignError
+
+    cores = default_workers()
+    if args.workers < 1:
+        raise DesignError("--workers", args.workers, "must be an integer >= 1")
+    if args.workers > cores and not args.oversubscribe:
+        raise DesignError(
+            "--workers",
+            args.workers,
+            f"must be <= {cores}, the cores of this machine (give --oversubscribe to start more processes)",
+        )
+    if not 0 <= args.heartbeat <= MAX_HEARTBEAT:
+        raise DesignError("--heartbeat", args.heartbeat, f"must be 0 (off) or in [1, {MAX_HEARTBEAT}] s")
+    if not (math.isfinite(args.analytic_delay) and 0 <= args.analytic_delay <= MAX_ANALYTIC_DELAY):
+        raise DesignError(
+            "--analytic-delay", args.analytic_delay, f"must be in [0, {MAX_ANALYTIC_DELAY:g}] s"
+        )
+    for flag, v in (("--stale-after", args.stale_after), ("--timeout", args.timeout)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise DesignError(flag, v, "must be a finite number of seconds > 0")
+    if args.warm_start_k < 0:
+        raise DesignError("--warm-start-k", args.warm_start_k, "must be >= 0 (0: every design of a list)")

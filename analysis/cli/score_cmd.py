@@ -51,6 +51,10 @@ def run(args: argparse.Namespace) -> int:
     objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
     if objects is not None and not objects:
         raise DesignError("--objects", args.objects, "must name at least one object")
+    from planar_sim.objects import PAPER_OBJECTS, check_fits
+
+    for o in objects if objects is not None else PAPER_OBJECTS:
+        check_fits(design, o)  # before any simulation: parsed, and no wider than the open hand
     workers = default_workers() if args.workers is None else args.workers
     s = score_design(
         design,

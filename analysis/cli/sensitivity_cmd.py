@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from analysis.cli import add_design_argument, describe
+from analysis.cli import add_design_argument, check_figure_file, describe
 
 __all__ = ["register", "run"]
 
@@ -60,6 +60,12 @@ def run(args: argparse.Namespace) -> int:
         raise UnknownKeyError("sensitivity target", args.target, ["metrics", "score"])
     if args.samples is not None and args.samples < 2:
         raise DesignError("--samples", args.samples, "--samples >= 2 (an integer)")
+    if args.plot:
+        check_figure_file(args.plot, "--plot")  # outputs before any evaluation
+    if args.out:
+        from tendon_model.io import check_output_file
+
+        check_output_file(args.out, "--out", (".csv",))
     metrics = None
     if args.metric:
         valid = S.metric_names(include_flags=True)

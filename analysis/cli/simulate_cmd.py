@@ -46,13 +46,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the trial described by ``args``; returns the exit status."""
-    from planar_sim.objects import parse_object
+    from planar_sim.objects import check_fits
     from planar_sim.trial import run_trial
     from tendon_model.design import named_design
 
     check_outputs(args)
     design = named_design(args.design)
-    obj = parse_object(args.obj)
+    obj = check_fits(design, args.obj)  # parsed; an object wider than the open hand is refused
     want_pictures = bool(args.filmstrip or args.gif)
     result = run_trial(design, obj, seed=args.seed, trace=want_pictures or args.traces)
     if args.out:

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from analysis.cli import add_design_argument, describe
+from analysis.cli import add_design_argument, check_figure_file, describe
 from tendon_model.design import GripperDesign, named_design
 from tendon_model.errors import CrawlergripError
 from tendon_model.statics import (
@@ -181,6 +181,8 @@ def plot_statics(design: GripperDesign, path: str) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.plot:
+        check_figure_file(args.plot, "--plot")  # before seconds of statics, not after
     design = named_design(args.design)
     rep = statics_report(design, args.tension)
     if args.plot:

@@ -90,6 +90,10 @@ def run_show(args: argparse.Namespace) -> int:
         raise DesignError("--n-boot", args.n_boot, "must be >= 0")
     if args.workers is not None and args.workers < 1:
         raise DesignError("--workers", args.workers, "must be >= 1")
+    if args.plot:
+        from tendon_model.io import check_output_dir
+
+        check_output_dir(args.plot, "--plot")  # before the record is loaded and re-scored
     study = open_study(args.study, args.storage, create=False, heartbeat_interval=None)
     if args.no_rescore:
         res, note = None, "skipped (--no-rescore)"
