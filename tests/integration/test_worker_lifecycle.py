@@ -65,9 +65,8 @@ def _wait_for(cond, timeout=90.0):
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the workers")
 def test_workers_die_with_their_parent(tmp_path):
     st = f"journal:{tmp_path}/p.log"
-    p = _optimize(
-        "--study", "p", "--storage", st, "--trials", "500", "--workers", "2", "--analytic-delay", "0.3"
-    )
+    args = ["--study", "p", "--storage", st, "--trials", "500", "--analytic-delay", "0.3"]
+    p = _optimize(*args, "--workers", "2", "--oversubscribe")  # two workers even on one core
     try:
         assert _wait_for(lambda: sum(t.state == S.COMPLETE for t in _trials("p", st)) >= 2)
         workers = _children(p.pid)
