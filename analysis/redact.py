@@ -15,7 +15,7 @@ from __future__ import annotations
 import re
 from urllib.parse import parse_qsl, quote, quote_plus, unquote, urlencode, urlsplit
 
-__all__ = ["redact_url", "redact_text", "SECRET_QUERY_KEYS", "MASK"]
+__all__ = ["redact_url", "redact_text", "unencoded_userinfo", "SECRET_QUERY_KEYS", "MASK"]
 
 #: What a secret is replaced by.
 MASK = "***"
@@ -131,6 +131,22 @@ def redact_url(url: str | None, *, hide_user: bool = False) -> str:
         return MASK if "@" in text else text
 
 
+def unencoded_userinfo(url: str) -> bool:
+    """Whether the user or password of ``url`` holds a raw ``@`` or ``/`` (they must be written %40, %2F).
+
+    Database drivers split such a URL at the first ``@`` and would take the
+    rest of the password for the host name (and print it in their errors).
+    """
+    text = str(url)
+    if "://" not in text:
+        return False
+    try:
+        parts = urlsplit(text)
+    except ValueError:
+        return False
+    return parts.netloc.count("@") > 1 or (bool(parts.netloc) and "@" in parts.path.partition("?")[0])
+
+
 def _secrets(url: str) -> list[str]:
     """The secret substrings of ``url`` (raw and percent-decoded), longest first."""
     out: set[str] = set()
@@ -142,6 +158,8 @@ def _secrets(url: str) -> list[str]:
     if at and ":" in userinfo:
         pw = userinfo.partition(":")[2]
         out.update({pw, unquote(pw)})
+        # pieces a driver may print on their own after splitting the password at a raw '@' or ':'
+        out.update(piece for piece in re.split(r"[@:/]", pw) if len(piece) >= 3)
     for k, v in parse_qsl(parts.query, keep_blank_values=True):
         if _is_secret(k) and v:
             out.update({v, quote(v, safe=""), quote_plus(v)})

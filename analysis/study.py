@@ -384,6 +384,13 @@ def resolve_storage(
         raise StudyError(
             f"storage {_redact(spec)!r} is not understood; use one of: {', '.join(_STORAGE_FORMS)}"
         )
+    from .redact import unencoded_userinfo
+
+    if unencoded_userinfo(spec):
+        raise StudyError(
+            f"storage {_redact(spec)}: the user name or password holds a raw '@' or '/'; "
+            "write them percent-encoded (%40, %2F), as database URLs require"
+        )
     if spec.startswith("sqlite:"):
         from .storage_guard import check_sqlite_file
 

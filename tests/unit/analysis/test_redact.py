@@ -93,3 +93,15 @@ def test_cli_prints_no_query_password(tmp_path, capsys):
         assert main([*argv, "--trials", "1", "--objective", "analytic", "--no-prune"]) == 0
     out = capsys.readouterr()
     assert "hunter2" not in out.out + out.err and "password=***" in out.out
+
+
+@pytest.mark.parametrize(
+    "url", ["postgresql://crawler:p@ss@127.0.0.1:9/x", "postgresql://crawler:p/ss@127.0.0.1:9/x"]
+)
+def test_raw_at_or_slash_in_a_password_is_refused_before_connecting(url):
+    """A driver would split at the first '@', take 'ss@127.0.0.1' for the host and print it."""
+    from analysis.study import StudyError, resolve_storage
+
+    with pytest.raises(StudyError, match="percent-encoded") as e:
+        resolve_storage(url)
+    assert "ss@" not in str(e.value) and "p/ss" not in str(e.value) and "p@ss" not in str(e.value)
