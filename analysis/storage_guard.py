@@ -195,7 +195,8 @@ def names_storage(fn: F) -> F:
     """Decorate a function of ``(study_name, storage, ...)``: errors it lets through name the storage.
 
     A :class:`~tendon_model.errors.CrawlergripError` (already one clear
-    line), ``KeyboardInterrupt`` and ``SystemExit`` pass unchanged; any other
+    line), an ``OSError`` (the CLI prints it with its file name),
+    ``KeyboardInterrupt`` and ``SystemExit`` pass unchanged; any other
     exception becomes a :class:`analysis.study.StudyError` ``study NAME on
     storage URL: Type: first line`` (secrets redacted), chained to the
     original for a traceback in the API.
@@ -205,7 +206,7 @@ def names_storage(fn: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return fn(*args, **kwargs)
-        except CrawlergripError:
+        except (CrawlergripError, OSError):  # already one line; a file error names its file
             raise
         except Exception as e:
             from .study import default_storage
