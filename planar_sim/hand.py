@@ -262,7 +262,7 @@ def build_hand(space: pymunk.Space, design: GripperDesign, protocol: TrialProtoc
         pymunk.RotaryLimitJoint(palm, dp1, -_BIG, aD1),
         pymunk.RotaryLimitJoint(palm, dp2, aD2, _BIG),
     ]
-    bias = (1.0 - protocol.joint_correction) ** (1.0 / protocol.dt)
+    bias = (1.0 - protocol.joint_correction) ** (1.0 / protocol.physics_dt)
     for c in cons:
         # The shape filters keep the overlapping neighbours apart; the palm's joints must not switch
         # off the palm's contacts with the PP guards and the DPs.

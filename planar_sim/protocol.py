@@ -46,7 +46,7 @@ _BOOLS = frozenset(
         *_OPT_IN,
     }
 )
-_INTS = frozenset({"iterations", "trace_every", "check_every"})
+_INTS = frozenset({"iterations", "substeps", "trace_every", "check_every"})
 
 
 @dataclass(frozen=True)
@@ -56,12 +56,16 @@ class TrialProtocol:
     Parameters
     ----------
     dt : float
-        Time step, s (SPEC: 1 ms usable, 2 ms not).
+        Time step of the trial loop, s: the tendon torques, the slider and belt, the palm
+        feedback and the disturbance are updated once per ``dt`` (a 1 kHz controller).
+    substeps : int
+        Pymunk steps per ``dt`` (the solver's step is ``dt / substeps``, :attr:`physics_dt`);
+        torques and forces are held over them.
     iterations : int
-        Pymunk solver iterations per step (10-20).
+        Pymunk solver iterations per Pymunk step.
     joint_correction : float
         Fraction of a joint's position error (pivot stretch, stop overshoot) the solver removes
-        per step (Pymunk's ``error_bias`` is set to ``(1 - joint_correction)**(1/dt)``). Pymunk's
+        per Pymunk step (Pymunk's ``error_bias`` is set to ``(1 - joint_correction)**(1/dt)``). Pymunk's
         default, 10% per 1/60 s frame, is only 0.63% per 1 ms step: under the tendon's N m torques
         the joints then drifted apart by millimetres.
     contact_correction : float
@@ -179,6 +183,7 @@ class TrialProtocol:
     """
 
     dt: float = 1e-3
+    substeps: int = 1
     iterations: int = 20
     joint_correction: float = 0.1
     contact_correction: float = 0.0063
@@ -254,6 +259,7 @@ class TrialProtocol:
 
         need("dt", 1e-5 <= self.dt <= 5e-3, "1e-5 s <= dt <= 5e-3 s")
         need("iterations", 1 <= self.iterations <= 200, "1 <= iterations <= 200")
+        need("substeps", 1 <= self.substeps <= 16, "1 <= substeps <= 16")
         for name in ("joint_correction", "contact_correction"):
             need(name, 0 < getattr(self, name) < 1, f"0 < {name} < 1")
         for name in (
@@ -306,15 +312,21 @@ class TrialProtocol:
                 raise UnknownKeyError("protocol field", k, names)
         return dataclasses.replace(self, **changes)
 
+    @property
+    def physics_dt(self) -> float:
+        """Pymunk's time step ``dt / substeps``, s."""
+        return self.dt / self.substeps
+
     def reference(self) -> TrialProtocol:
         """The tighter solver settings a default-settings score is checked against.
 
-        A quarter of the time step and five times the solver iterations, with the
-        same correction fraction per step (so four times as many corrections per
-        second: a stiffer correction of joints and contacts). Every step-counted
+        A quarter of the time step (of the trial loop and so of every Pymunk step),
+        five times the solver iterations, and a correction of joints and contacts
+        twice as stiff per second (the fraction removed per step is
+        ``1 - sqrt(1 - c)`` of the quarter-length step). Every step-counted
         interval (checks, trace samples) is scaled so it covers the same time.
-        Scores at these settings cost about eight times as much; they are used to
-        re-score a study's best designs and in ``bench/bench_convergence.py``.
+        Scores at these settings cost about ten times as much; they re-score a
+        study's best designs and are the reference of ``bench/bench_convergence.py``.
 
         Returns
         -------
@@ -323,6 +335,8 @@ class TrialProtocol:
         return self.replace(
             dt=self.dt / 4,
             iterations=min(5 * self.iterations, 200),
+            joint_correction=1.0 - math.sqrt(1.0 - self.joint_correction),
+            contact_correction=1.0 - math.sqrt(1.0 - self.contact_correction),
             check_every=4 * self.check_every,
             trace_every=4 * self.trace_every,
             palm_gain_time=max(self.palm_gain_time, self.dt / 4),

@@ -216,6 +216,9 @@ def _simulate(
     sin, cos = math.sin, math.cos
 
     dt = P.dt
+    n_sub = P.substeps
+    h_sub = dt / n_sub  # Pymunk's step: the controller runs every dt, the solver every h_sub
+    fbx = fby = 0.0
     n_ramp = int(round(P.ramp_time / dt))
     n_hold_max = int(round(P.hold_max / dt))
     n_settle = max(1, int(round(P.settle_time / dt)))
@@ -377,6 +380,8 @@ def _simulate(
             F = (m_b * (v_new - v_belt) / dt - mg_b * sd) * NEWTON
             fx = -F * cd
             fy = -F * sd
+            fbx = fx
+            fby = fy
             set_f(c_belt, (fx, fy))
             set_f(c_dp2, (-fx, -fy))
             if tangential:
@@ -390,10 +395,14 @@ def _simulate(
         QI1 = tI1 + pI1
         QM2 = tM2 + pM2
         QI2 = tI2 + pI2
-        set_t(c_pp1, (QI1 - QM1) * NEWTON_METRE)
-        set_t(c_dp1, -QI1 * NEWTON_METRE)
-        set_t(c_pp2, (QM2 - QI2) * NEWTON_METRE)
-        set_t(c_dp2, QI2 * NEWTON_METRE)
+        tq_p1 = (QI1 - QM1) * NEWTON_METRE
+        tq_d1 = -QI1 * NEWTON_METRE
+        tq_p2 = (QM2 - QI2) * NEWTON_METRE
+        tq_d2 = QI2 * NEWTON_METRE
+        set_t(c_pp1, tq_p1)
+        set_t(c_dp1, tq_d1)
+        set_t(c_pp2, tq_p2)
+        set_t(c_dp2, tq_d2)
 
         if piece != 1 and _MODE_OF_PIECE[piece] != mode:
             new = _MODE_OF_PIECE[piece]
@@ -441,7 +450,20 @@ def _simulate(
                 set_t(c_ob, tqd * h_m)
             y_palm += v_lift * dt
 
-        space_step(c_space, dt)
+        space_step(c_space, h_sub)
+        for _ in range(n_sub - 1):
+            # Pymunk clears forces and torques after every step: hold this dt's values.
+            set_t(c_pp1, tq_p1)
+            set_t(c_dp1, tq_d1)
+            set_t(c_pp2, tq_p2)
+            set_t(c_dp2, tq_d2)
+            if not blocked:
+                set_f(c_belt, (fbx, fby))
+                set_f(c_dp2, (-fbx, -fby))
+            if phase == 2 and movable:
+                set_f(c_ob, (fxd * h_m, fyd * h_m))
+                set_t(c_ob, tqd * h_m)
+            space_step(c_space, h_sub)
         k += 1
 
         if phase == 2:

@@ -108,7 +108,7 @@ def build_world(design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol)
     space = pymunk.Space()
     space.iterations = protocol.iterations
     # Position-error correction per step, not per 1/60 s frame (Pymunk's default): see TrialProtocol.
-    space.collision_bias = (1.0 - protocol.contact_correction) ** (1.0 / protocol.dt)
+    space.collision_bias = (1.0 - protocol.contact_correction) ** (1.0 / protocol.physics_dt)
     space.gravity = (0.0, -GRAVITY * MM if protocol.gravity else 0.0)
 
     ground = None

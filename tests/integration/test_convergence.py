@@ -1,0 +1,40 @@
+"""Scores at the default solver settings agree with the reference settings (short convergence bench).
+
+The full benchmark (``bench/bench_convergence.py``, ``bench/results/convergence.md``: 40 designs x
+7 objects x 4 seeds) is what the defaults were chosen on. This is its short version, run in CI with
+the same thresholds: 5 designs (3 from the design space, the committed study's best and one design
+near it) x the paper's 7 objects x 1 seed, at ``TrialProtocol()`` and ``TrialProtocol().reference()``.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import pytest
+
+from analysis.convergence import LIFT_MIN, OUTCOME_MIN, RANK_MIN, solver_convergence
+from planar_sim.objects import PAPER_OBJECTS
+from tendon_model.design import DESIGN_SPACE, GripperDesign
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.slow
+def test_default_solver_settings_agree_with_the_reference():
+    best = GripperDesign.from_mm(
+        **json.loads((ROOT / "studies" / "paper2000_summary.json").read_text())["best_params"]
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # Sobol balance warning for n not a power of 2
+        X = list(DESIGN_SPACE.sample(3, seed=11)) + list(DESIGN_SPACE.around(best, 2, seed=0))
+    designs = [GripperDesign.from_vector(x) for x in X]
+    with ProcessPoolExecutor(2) as pool:
+        res = solver_convergence(designs, PAPER_OBJECTS, trials=1, executor=pool)
+    s = res.summary()
+    assert res.invalid("default") == 0 and res.invalid("reference") == 0
+    assert s["rank_correlation"] >= RANK_MIN, s
+    assert s["lift_agreement"] >= LIFT_MIN, s
+    assert s["outcome_agreement"] >= OUTCOME_MIN, s
