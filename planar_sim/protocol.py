@@ -182,11 +182,11 @@ class TrialProtocol:
         links or belt); from then on the palm holds its height until the lift starts.
     """
 
-    dt: float = 1e-3
-    substeps: int = 1
-    iterations: int = 20
+    dt: float = 5e-4
+    substeps: int = 2
+    iterations: int = 10
     joint_correction: float = 0.1
-    contact_correction: float = 0.0063
+    contact_correction: float = 0.05
     tip_clearance: float = 1e-3
     palm_clearance: float = 1e-3
     ramp_time: float = 1.0
@@ -213,8 +213,8 @@ class TrialProtocol:
     friction_ground: float = 0.5
     palm_gain_time: float = 0.005
     max_palm_speed: float = 1.0
-    trace_every: int = 10
-    check_every: int = 10
+    trace_every: int = 20
+    check_every: int = 20
     max_speed: float = 20.0
     max_joint_gap: float = 0.005
     max_penetration: float = 0.004
@@ -320,12 +320,18 @@ class TrialProtocol:
     def reference(self) -> TrialProtocol:
         """The tighter solver settings a default-settings score is checked against.
 
-        A quarter of the time step (of the trial loop and so of every Pymunk step),
-        five times the solver iterations, and a correction of joints and contacts
-        twice as stiff per second (the fraction removed per step is
-        ``1 - sqrt(1 - c)`` of the quarter-length step). Every step-counted
+        A quarter of the time step (of the trial loop and so of every Pymunk step)
+        and five times the solver iterations, with the same correction of joints
+        and contacts *per second* (the fraction removed per step is
+        ``1 - (1 - c)**(1/4)`` of the quarter-length step). Every step-counted
         interval (checks, trace samples) is scaled so it covers the same time.
-        Scores at these settings cost about ten times as much; they re-score a
+
+        The correction rate is kept, not raised: Pymunk removes position errors
+        (penetration, joint stretch) at a rate per second that shapes how contacts
+        respond to impacts and slips, so a different rate is a different contact
+        model, not a finer solution of the same one (doubling it moved a study
+        optimum's 50x30 box from 0.63 m to 0.09 m, see docs/simulation.md).
+        Scores at these settings cost about eight times as much; they re-score a
         study's best designs and are the reference of ``bench/bench_convergence.py``.
 
         Returns
@@ -335,8 +341,8 @@ class TrialProtocol:
         return self.replace(
             dt=self.dt / 4,
             iterations=min(5 * self.iterations, 200),
-            joint_correction=1.0 - math.sqrt(1.0 - self.joint_correction),
-            contact_correction=1.0 - math.sqrt(1.0 - self.contact_correction),
+            joint_correction=1.0 - (1.0 - self.joint_correction) ** 0.25,
+            contact_correction=1.0 - (1.0 - self.contact_correction) ** 0.25,
             check_every=4 * self.check_every,
             trace_every=4 * self.trace_every,
             palm_gain_time=max(self.palm_gain_time, self.dt / 4),
