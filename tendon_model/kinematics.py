@@ -22,6 +22,12 @@ Broadcasting is that of :mod:`tendon_model.compiled`: ``q`` of shape
 ``S + (5,)`` with a :class:`~tendon_model.design.GripperDesign` gives shape
 ``S`` (+ trailing axes); a :class:`~tendon_model.design.DesignBatch` of N
 gives ``(N,) + S``. All lengths in m, angles in rad.
+
+Joint ranges (:func:`in_joint_range`, the same ones the simulator enforces as
+rotary limit joints): each MP flexes within ``[0, theta_M_max]`` (hard stop at
+extension, range stop where a PP would sweep into the palm), and each IP within
+``[theta_ofs - theta_M, theta_I_max]``: its lower end is the parallel-link
+stopper (the DP vertical), its upper end where the DP meets its own PP.
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ __all__ = [
     "initial_pose",
     "palm_height_for_tip_clearance",
     "contact_jacobian",
+    "in_joint_range",
 ]
 
 Design = GripperDesign | DesignBatch
@@ -442,3 +449,40 @@ def contact_jacobian(
     dM = sgn * _perp(p - mp)
     dI = sgn * _perp(p - ip) if link == "D" else np.zeros_like(dM)
     return np.stack([dM, dI], axis=-1)
+
+
+def in_joint_range(design: Design, q: np.ndarray, tol: float = 1e-9, stopper: bool = True) -> np.ndarray:
+    """Whether every joint of both fingers lies inside the mechanism's range.
+
+    The ranges are ``0 <= theta_M <= theta_M_max`` at each MP and
+    ``theta_I <= theta_I_max`` at each IP, plus (with ``stopper``) the
+    parallel-link stopper ``theta_M + theta_I >= theta_ofs`` (the DP does not
+    turn outwards past vertical). The simulator enforces the same limits.
+
+    Parameters
+    ----------
+    design : GripperDesign or DesignBatch
+        The design(s) (``theta_ofs``, ``theta_M_max`` and ``theta_I_max`` are used).
+    q : array_like, shape S + (5,)
+        States, rad and m.
+    tol : float
+        Angles within ``tol`` rad outside a limit still count as inside (on the stop).
+    stopper : bool
+        Also require the stopper condition.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape S or (N,) + S
+    """
+    q = _q(q)
+    nd = q.ndim - 1
+    th = _field(design, "theta_ofs", nd)
+    m_max = _field(design, "theta_M_max", nd)
+    i_max = _field(design, "theta_I_max", nd)
+    ok = np.ones(np.broadcast_shapes(q.shape[:-1], np.shape(th)), dtype=bool)
+    for m, i in ((0, 1), (2, 3)):
+        tM, tI = q[..., m], q[..., i]
+        ok &= (tM >= -tol) & (tM <= m_max + tol) & (tI <= i_max + tol)
+        if stopper:
+            ok &= tM + tI - th >= -tol
+    return ok

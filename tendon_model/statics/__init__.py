@@ -3,8 +3,8 @@
 Everything here is an equilibrium of the compiled model
 (:mod:`tendon_model.compiled`: eq. 1 and the springs) with the stops written
 as explicit unilateral constraints (MP hard stop, parallel-link stopper,
-finger-finger contact), solved by active sets; no stiff penalty gains. All
-functions take a :class:`~tendon_model.design.GripperDesign` or a
+finger-finger contact, the MP and IP range stops), solved by active sets; no
+stiff penalty gains. All functions take a :class:`~tendon_model.design.GripperDesign` or a
 :class:`~tendon_model.design.DesignBatch` and are vectorized over designs.
 SI units throughout. See ``docs/statics.md``.
 

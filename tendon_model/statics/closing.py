@@ -24,7 +24,15 @@ Closing runs through three phases, each an active set of
    through; the path follows its running maximum;
 3. either the stopper releases (``lambda_s`` reaches 0: the IP flexes and the
    DP tilts inwards), or the DPs meet face to face (the finger-finger
-   constraint becomes active) and closing ends.
+   constraint becomes active) and closing ends, or the MP reaches the end of
+   its range, ``theta_M_max``, before the DPs meet: the parallel path ends on
+   the MP range stop ("mp_limit") at ``min(theta_meet, theta_M_max)``.
+
+The joint ranges (:func:`tendon_model.kinematics.in_joint_range`, the same
+as the simulator's limit joints) are stops of the active sets like the MP hard
+stop at 0: after the stopper releases, an MP that reaches ``theta_M_max`` or an
+IP that reaches ``theta_I_max`` rests on its range stop and the reaction is
+reported (``lambda_mp_max``, ``lambda_ip_max``).
 
 Early in phase 2 (``alpha_P > 0``) MP flexion swings the DP *outwards*: the
 aperture first grows to ``l_M + 2*l_P - t`` at ``theta_M = theta_ofs - pi/2``
@@ -41,7 +49,7 @@ from .. import kinematics
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
 from ._model import PairedBatch, act, as_paired, slider, springs
-from .solvers import HandProblem, check_solver, continuation, solve_equilibrium
+from .solvers import CONSTRAINTS, HandProblem, check_solver, continuation, solve_equilibrium
 
 __all__ = [
     "ParallelPath",
@@ -53,7 +61,12 @@ __all__ = [
     "theta_meet",
     "posture_in_range",
     "free_slider",
+    "theta_parallel_end",
+    "PATH_END_STATES",
 ]
+
+#: How the parallel (stopper-held) path of :func:`parallel_path` ends.
+PATH_END_STATES: tuple[str, ...] = ("fingers_met", "mp_limit", "ip_flexion")
 
 #: Initial height of the lowest fingertip above the ground, m (the paper's 1 mm margin).
 TIP_CLEARANCE = 1e-3
@@ -68,6 +81,8 @@ def parallel_posture(
     """Full states with both DPs on the stopper (``theta_I = theta_ofs - theta_M``), shape ``S + (5,)``.
 
     ``theta_M*`` have shape ``(N,) + S'`` (rad); ``theta_M2`` defaults to ``theta_M1``.
+    The angles are used as given: whether they lie in the joint ranges is
+    :func:`posture_in_range` (or :func:`tendon_model.kinematics.in_joint_range`).
     """
     theta_M1 = np.asarray(theta_M1, dtype=float)
     theta_M2 = theta_M1 if theta_M2 is None else np.asarray(theta_M2, dtype=float)
@@ -98,7 +113,7 @@ class ParallelPath:
     Attributes
     ----------
     theta_M : numpy.ndarray
-        Grid of MP angles from 0 to ``theta_meet``, rad.
+        Grid of MP angles from 0 to ``theta_end``, rad.
     tension : numpy.ndarray
         Tension that holds the hand at each grid angle, ``T(theta_M)``, N (inf
         where the tendon cannot flex the MP against the springs).
@@ -108,15 +123,26 @@ class ParallelPath:
     lambda_s : numpy.ndarray
         Stopper multiplier at each grid angle under ``tension``, N m.
     theta_meet : numpy.ndarray
-        MP angle at which the DP inner faces meet (aperture 0), rad.
+        MP angle at which the DP inner faces meet (aperture 0), rad; it may lie
+        beyond ``theta_M_max``.
+    theta_end : numpy.ndarray
+        Where the parallel path ends, ``min(theta_meet, theta_M_max)``, rad.
+    end_state : numpy.ndarray of str
+        How it ends (:data:`PATH_END_STATES`): ``"fingers_met"`` (the DPs meet,
+        parallel), ``"mp_limit"`` (the MP reaches its range stop ``theta_M_max``
+        first), ``"ip_flexion"`` (the stopper releases first).
     closing_onset_tension : numpy.ndarray
         ``T(0)``: the MP leaves its hard stop above it, N.
     ip_flexion_onset_tension : numpy.ndarray
-        Tension at which ``lambda_s`` first reaches 0 on the path, N (inf if the DPs meet first).
+        Tension at which the stopper releases, N: where ``lambda_s`` first reaches
+        0 on the path, or, for ``"mp_limit"``, where it reaches 0 with the MP held on
+        its range stop as the tension rises further; inf if the DPs meet first
+        (or, on the MP range stop, if it never releases).
     ip_flexion_onset_theta_M : numpy.ndarray
-        MP angle there, rad (``theta_meet`` if the DPs meet first).
+        MP angle there, rad (``theta_end`` if the path ends first).
     closing_end_tension : numpy.ndarray
-        Tension at which the DPs meet while still parallel, N (inf if the stopper releases first).
+        Tension at which the parallel path ends (the DPs meet, or the MP reaches
+        ``theta_M_max``), N (inf if the stopper releases first).
     residual : numpy.ndarray
         Largest torque residual of the refined onset points, N m.
     """
@@ -126,6 +152,8 @@ class ParallelPath:
     tension_path: np.ndarray
     lambda_s: np.ndarray
     theta_meet: np.ndarray
+    theta_end: np.ndarray
+    end_state: np.ndarray
     closing_onset_tension: np.ndarray
     ip_flexion_onset_tension: np.ndarray
     ip_flexion_onset_theta_M: np.ndarray
@@ -150,6 +178,11 @@ def theta_meet(db: PairedBatch) -> np.ndarray:
     return db.theta_ofs - np.pi / 2 + np.arccos(c)
 
 
+def theta_parallel_end(db: PairedBatch) -> np.ndarray:
+    """MP angle where the parallel path ends, ``min(theta_meet, theta_M_max)``, rad, shape (N,)."""
+    return np.minimum(theta_meet(db), db.theta_M_max)
+
+
 def _tension_of(db: PairedBatch, theta_M: np.ndarray):
     a_M, a_I, S_M, S_I = _path_coefficients(db, theta_M)
     den = a_M - a_I
@@ -168,8 +201,8 @@ def parallel_path(design: GripperDesign | DesignBatch | PairedBatch, n: int = 25
     design : GripperDesign or DesignBatch
         The design(s).
     n : int
-        Grid points in ``theta_M`` between 0 and ``theta_meet``; onset points are
-        refined on the grid interval by regula falsi.
+        Grid points in ``theta_M`` between 0 and ``theta_end = min(theta_meet,
+        theta_M_max)``; onset points are refined on the grid interval by regula falsi.
 
     Returns
     -------
@@ -178,8 +211,10 @@ def parallel_path(design: GripperDesign | DesignBatch | PairedBatch, n: int = 25
     """
     db, _ = as_paired(design)
     tm = theta_meet(db)
-    grid = tm[:, None] * np.linspace(0.0, 1.0, n)[None, :]
-    T, lam, _, _ = _tension_of(db, grid)
+    te = theta_parallel_end(db)
+    at_limit = db.theta_M_max < tm
+    grid = te[:, None] * np.linspace(0.0, 1.0, n)[None, :]
+    T, lam, a_I, S_I = _tension_of(db, grid)
     T_path = np.maximum.accumulate(T, axis=1)
     # On the path, the hand sits at grid angles where T equals its running max;
     # the stopper releases at the first such angle with lambda_s < 0.
@@ -197,10 +232,18 @@ def parallel_path(design: GripperDesign | DesignBatch | PairedBatch, n: int = 25
     with np.errstate(divide="ignore", invalid="ignore"):
         T_rel0 = np.where(a_I0 > 0, -S_I0 / a_I0, np.inf)
     at0 = has_rel & (k == 0)
-    ip_T = np.where(has_rel, np.where(at0, np.minimum(T_rel0, T0), T_rel), np.inf)
-    ip_th = np.where(has_rel, np.where(at0, 0.0, th_rel), tm)
     end_T = np.where(has_rel, np.inf, T_path[:, -1])
-    return ParallelPath(grid, T, T_path, lam, tm, T0, ip_T, ip_th, end_T, res)
+    # On the MP range stop the MP is held while the tension rises further; the stopper
+    # releases there when lambda_s = -(T*a_I + S_I) reaches 0 (never if a_I <= 0).
+    a_Ie, S_Ie = a_I[:, -1], S_I[:, -1]  # the grid ends at theta_end
+    with np.errstate(divide="ignore", invalid="ignore"):
+        T_lim = np.where(a_Ie > 0, -S_Ie / a_Ie, np.inf)
+    lim_rel = ~has_rel & at_limit & np.isfinite(end_T) & np.isfinite(T_lim)
+    T_lim = np.maximum(T_lim, end_T)
+    ip_T = np.where(has_rel, np.where(at0, np.minimum(T_rel0, T0), T_rel), np.where(lim_rel, T_lim, np.inf))
+    ip_th = np.where(has_rel, np.where(at0, 0.0, th_rel), te)
+    end_state = np.where(has_rel, "ip_flexion", np.where(at_limit, "mp_limit", "fingers_met"))
+    return ParallelPath(grid, T, T_path, lam, tm, te, end_state, T0, ip_T, ip_th, end_T, res)
 
 
 def _refine_release(db: PairedBatch, lo: np.ndarray, hi: np.ndarray, mask: np.ndarray, iters: int = 30):
@@ -296,6 +339,9 @@ class FreeClosingResult:
         MP hard-stop reactions of fingers 1 and 2, N m.
     lambda_stopper : numpy.ndarray, (..., 2)
         Parallel-link stopper reactions, N m.
+    lambda_mp_max, lambda_ip_max : numpy.ndarray, (..., 2)
+        Reactions of the MP range stops (``theta_M <= theta_M_max``) and of the IP
+        range stops (``theta_I <= theta_I_max``) of fingers 1 and 2, N m (0 off the stop).
     finger_contact_force : numpy.ndarray
         Horizontal force between the two DPs where they meet, N.
     midline_force : numpy.ndarray, (..., 2)
@@ -303,7 +349,12 @@ class FreeClosingResult:
         :func:`~tendon_model.statics.solvers.constraints`), N; zero otherwise.
     phase : numpy.ndarray of str
         "stops" (both stops hold), "parallel" (MP flexing, DP held vertical),
-        "ip_flexion" (stopper released), "fingers_met" (DPs touch).
+        "ip_flexion" (stopper released), "fingers_met" (DPs touch),
+        "mp_limit" (an MP rests on its range stop ``theta_M_max``, the DPs apart;
+        its DP may still be on the stopper or, above the release, tilt inwards),
+        "ip_limit" (an IP rests on its range stop ``theta_I_max``, the DPs apart).
+        The first that applies in the order fingers_met, ip_limit, mp_limit, then
+        the others.
     aperture : numpy.ndarray
         Gap between the DP inner faces, m (kinematics.aperture).
     fingertip_height : numpy.ndarray, (..., 2)
@@ -315,8 +366,10 @@ class FreeClosingResult:
         Max-norm KKT residual of each equilibrium (N m, rad, m).
     converged : numpy.ndarray of bool
     in_range : numpy.ndarray of bool
-        The posture is inside the range the planar model describes: each DP
-        tilted inwards by at most 90 degrees (``0 <= phi <= pi/2``) and each PP
+        The posture is inside the range the planar model describes: every joint
+        inside the mechanism's range (``0 <= theta_M <= theta_M_max``,
+        ``theta_I <= theta_I_max``, see :func:`tendon_model.kinematics.in_joint_range`),
+        each DP tilted inwards by at most 90 degrees (``0 <= phi <= pi/2``) and each PP
         short of pointing horizontally inwards (``theta_M < theta_ofs + pi/2``),
         and each DP's distal end on its own side of the centre line. Outside
         it the fingers would fold through each other or themselves (the
@@ -331,6 +384,8 @@ class FreeClosingResult:
     mode: np.ndarray
     lambda_mp: np.ndarray
     lambda_stopper: np.ndarray
+    lambda_mp_max: np.ndarray
+    lambda_ip_max: np.ndarray
     finger_contact_force: np.ndarray
     midline_force: np.ndarray
     phase: np.ndarray
@@ -350,7 +405,7 @@ def posture_in_range(db: PairedBatch, q: np.ndarray) -> np.ndarray:
     """See :attr:`FreeClosingResult.in_range`; ``q`` of shape ``(N,) + S' + (5,)``."""
     nd = q.ndim - 1
     th = db.column("theta_ofs", nd)
-    ok = np.ones(q.shape[:-1], dtype=bool)
+    ok = kinematics.in_joint_range(db, q, tol=1e-9)
     for m, i in ((0, 1), (2, 3)):
         phi = q[..., m] + q[..., i] - th
         ok &= (phi >= -1e-9) & (phi <= np.pi / 2) & (q[..., m] < th + np.pi / 2)
@@ -364,15 +419,24 @@ def posture_in_range(db: PairedBatch, q: np.ndarray) -> np.ndarray:
 def _released_path(db1: PairedBatch, theta_start: float, n: int = 97):
     """Free-closing path of one design after its stopper released, sampled, as a warm start.
 
-    Segment A (only if the stopper releases with the MP still on its stop): ``theta_M = 0``
-    and the DP tilts by ``phi``; the IP balance gives ``T = -S_I/a_I``, until the MP stop's
-    reaction ``-(T*a_M + S_M)`` reaches 0. Segment B: for each ``theta_M`` the tilt ``phi`` in
-    ``[0, pi/2]`` solves the IP balance with ``T`` from the MP balance (bisection). The path
-    is cut where the DP tips meet. Returns ``(T_path, theta_M, phi, met)`` as 1-D arrays.
+    The DP's tilt past parallel ``phi`` runs up to ``phi_cap(theta_M) = theta_I_max -
+    theta_ofs + theta_M``, where the IP reaches its range stop. Segment A (only if the
+    stopper releases with the MP still on its stop): ``theta_M = 0`` and the DP tilts; the IP
+    balance gives ``T = -S_I/a_I``, until the MP stop's reaction ``-(T*a_M + S_M)`` reaches
+    0. Segment B: for each ``theta_M`` up to ``theta_M_max`` the tilt solves the IP balance
+    with ``T`` from the MP balance (bisection); where the IP is driven past ``phi_cap`` it
+    rests on its range stop and the MP balance alone gives ``T = -S_M/a_M``. Segment C (the
+    MP on its range stop): ``theta_M = theta_M_max``, ``T = -S_I/a_I`` as in A, while the
+    range stop's reaction ``T*a_M + S_M`` stays >= 0, up to ``phi_cap``; beyond, both joints
+    rest on their range stops. The finger-finger contact is left out; ``met`` marks the
+    samples where the DPs' distal face ends would have crossed. Returns ``(T_path, theta_M,
+    phi, met)`` as 1-D arrays.
     """
     from .solvers import constraints
 
     th_ofs = float(db1.theta_ofs[0])
+    m_max = float(db1.theta_M_max[0])
+    i_max = float(db1.theta_I_max[0])
 
     def coeffs(tM, ph):
         q = np.stack(np.broadcast_arrays(tM, th_ofs - tM + ph, tM, th_ofs - tM + ph, 0.0 * tM), -1)[None]
@@ -380,9 +444,12 @@ def _released_path(db1: PairedBatch, theta_start: float, n: int = 97):
         sp_ = springs(db1, q)[0]
         return a[..., 0], a[..., 1], sp_[..., 0], sp_[..., 1]
 
+    def cap(tM):
+        return i_max - th_ofs + tM
+
     pieces_T, pieces_M, pieces_P = [], [], []
     if theta_start <= 0.0:
-        ph = np.linspace(0.0, np.pi / 2, n)
+        ph = np.linspace(0.0, cap(0.0), n)
         a_M, a_I, S_M, S_I = coeffs(np.zeros(n), ph)
         with np.errstate(divide="ignore", invalid="ignore"):
             T = np.where(a_I > 0, -S_I / a_I, np.inf)
@@ -391,40 +458,59 @@ def _released_path(db1: PairedBatch, theta_start: float, n: int = 97):
         pieces_T.append(T[keep])
         pieces_M.append(np.zeros(keep.sum()))
         pieces_P.append(ph[keep])
-    tM = np.linspace(max(theta_start, 0.0), th_ofs + np.pi / 2 - 1e-3, n)
-    lo, hi = np.zeros(n), np.full(n, np.pi / 2)
+    tM_hi = min(th_ofs + np.pi / 2 - 1e-3, m_max)
+    ph_c = 0.0  # tilt at which segment C starts
+    if theta_start < tM_hi:
+        tM = np.linspace(max(theta_start, 0.0), tM_hi, n)
+        lo, hi = np.zeros(n), cap(tM)
 
-    def h(ph):
-        a_M, a_I, S_M, S_I = coeffs(tM, ph)
+        def h(ph):
+            a_M, a_I, S_M, S_I = coeffs(tM, ph)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                T = -(S_M - S_I) / (a_M - a_I)
+            return T * a_I + S_I, T
+
+        h_lo, h_hi = h(lo)[0], h(hi)[0]
+        # No root below the cap with the IP driven to flex (h > 0): the IP rests on its range
+        # stop; no root with h < 0 everywhere: the DP is back on its stopper.
+        on_cap = (h_lo > 0) & (h_hi > 0)
+        on_stop = (h_lo <= 0) & (h_hi <= 0)
+        for _ in range(48):
+            mid = 0.5 * (lo + hi)
+            hm = h(mid)[0]
+            up = np.sign(hm) == np.sign(h_lo)
+            lo, hi, h_lo = np.where(up, mid, lo), np.where(up, hi, mid), np.where(up, hm, h_lo)
+        ph = np.where(on_cap, cap(tM), np.where(on_stop, 0.0, 0.5 * (lo + hi)))
+        _, T = h(ph)
+        a_M, _, S_M, _ = coeffs(tM, ph)
         with np.errstate(divide="ignore", invalid="ignore"):
-            T = -(S_M - S_I) / (a_M - a_I)
-        return T * a_I + S_I, T
-
-    h_lo = h(lo)[0]
-    for _ in range(48):
-        mid = 0.5 * (lo + hi)
-        hm = h(mid)[0]
-        up = np.sign(hm) == np.sign(h_lo)
-        lo, hi, h_lo = np.where(up, mid, lo), np.where(up, hi, mid), np.where(up, hm, h_lo)
-    ph = 0.5 * (lo + hi)
-    _, T = h(ph)
-    pieces_T.append(np.where(np.isfinite(T) & (T >= 0), T, np.inf))
-    pieces_M.append(tM)
-    pieces_P.append(ph)
+            T = np.where(on_cap, np.where(a_M > 0, -S_M / a_M, np.inf), T)
+        pieces_T.append(np.where(np.isfinite(T) & (T >= 0), T, np.inf))
+        pieces_M.append(tM)
+        pieces_P.append(ph)
+        ph_c = float(ph[-1])
+    if tM_hi >= m_max:
+        ph = np.linspace(ph_c, max(ph_c, cap(m_max)), n)
+        a_M, a_I, S_M, S_I = coeffs(np.full(n, m_max), ph)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            T = np.where(a_I > 0, -S_I / a_I, np.inf)
+        keep = np.cumprod(T * a_M + S_M >= 0).astype(bool)
+        pieces_T.append(np.where(np.isfinite(T[keep]) & (T[keep] >= 0), T[keep], np.inf))
+        pieces_M.append(np.full(keep.sum(), m_max))
+        pieces_P.append(ph[keep])
     T, tM, ph = (np.concatenate(x) for x in (pieces_T, pieces_M, pieces_P))
     z = np.stack([tM, th_ofs - tM + ph, tM, th_ofs - tM + ph], -1)[None]
-    gap = constraints(db1, z)[0][0, :, 4]
-    met = gap < 0
-    if met.any():
-        k = int(np.argmax(met))
-        T, tM, ph = T[: k + 1], tM[: k + 1], ph[: k + 1]
-    return np.maximum.accumulate(np.where(np.isfinite(T), T, np.inf)), tM, ph, bool(met.any())
+    met = constraints(db1, z)[0][0, :, 4] < 0
+    return np.maximum.accumulate(np.where(np.isfinite(T), T, np.inf)), tM, ph, met
 
 
 def _initial_guess(db: PairedBatch, path: ParallelPath, T: np.ndarray):
-    """Joint guess and active set, shapes ``(N, M, 4)`` and ``(N, M, 5)``.
+    """Joint guess and active set, shapes ``(N, M, 4)`` and ``(N, M, 9)`` (:data:`~.solvers.CONSTRAINTS`).
 
-    Before the stopper releases: the parallel path. After: :func:`_released_path`.
+    Before the stopper releases: the parallel path. After: :func:`_released_path`, where a
+    tension at which that path has the DPs crossed starts from the posture in which they
+    first met, with the finger contact active. The guess is clipped to the joint ranges and
+    the range stops it touches start active.
     """
     N, M = T.shape
     th = np.empty((N, M))
@@ -443,20 +529,33 @@ def _initial_guess(db: PairedBatch, path: ParallelPath, T: np.ndarray):
         if Tp.size == 0:
             continue
         fin = np.isfinite(Tp)
-        Tp, tM, ph = Tp[fin], tM[fin], ph[fin]
+        Tp, tM, ph, met = Tp[fin], tM[fin], ph[fin], met[fin]
         if Tp.size == 0:
             continue
         th[i, r] = np.interp(T[i, r], Tp, tM)
         phi[i, r] = np.interp(T[i, r], Tp, ph)
+        # Where the sampled path has the DPs crossed, start from the first sample of that run.
+        k = np.clip(np.searchsorted(Tp, T[i, r], side="right") - 1, 0, Tp.size - 1)
+        first = np.maximum.accumulate(np.where(met, -1, np.arange(Tp.size))) + 1
+        k0 = np.minimum(first[k], Tp.size - 1)
+        hit = met[k]
+        th[i, r] = np.where(hit, tM[k0], th[i, r])
+        phi[i, r] = np.where(hit, ph[k0], phi[i, r])
         stop[i, r] = th[i, r] <= 0.0
-        met_rel[i, r] = met & (T[i, r] >= Tp[-1])
+        met_rel[i, r] = hit
     theta_ofs = db.column("theta_ofs", 2)
-    z = np.stack([th, theta_ofs - th + phi, th, theta_ofs - th + phi], axis=-1)
-    active = np.zeros((N, M, 5), dtype=bool)
+    m_max, i_max = db.column("theta_M_max", 2), db.column("theta_I_max", 2)
+    th = np.clip(th, 0.0, m_max)
+    th_I = np.minimum(theta_ofs - th + np.maximum(phi, 0.0), i_max)
+    z = np.stack([th, th_I, th, th_I], axis=-1)
+    active = np.zeros((N, M, len(CONSTRAINTS)), dtype=bool)
     active[..., 0] = active[..., 2] = stop
-    active[..., 1] = active[..., 3] = ~released
-    met = ((T >= path.closing_end_tension[:, None]) & ~released) | met_rel
-    active[..., 4] = met
+    # After the release the sampled path may bring the DP back onto its stopper (phi = 0).
+    active[..., 1] = active[..., 3] = ~released | (phi <= 0.0)
+    ended = (T >= path.closing_end_tension[:, None]) & ~released
+    active[..., 4] = (ended & (path.end_state[:, None] == "fingers_met")) | met_rel
+    active[..., 5] = active[..., 7] = th >= m_max - 1e-12
+    active[..., 6] = active[..., 8] = released & (th_I >= i_max - 1e-12)
     return z, active
 
 
@@ -530,13 +629,23 @@ def _assemble(db: PairedBatch, pb: HandProblem, eq, path: ParallelPath | None) -
     x_s, T_s, mode = st.x_s, st.T_s, st.mode
     lam = eq.lam
     act_ = eq.active
+    cs, rs = pb.contact_slice, pb.range_slice
+    act_r, lam_r = act_[..., rs], lam[..., rs]
     phase = np.where(
-        act_[..., 4:].any(-1),
+        act_[..., cs].any(-1),
         "fingers_met",
         np.where(
-            act_[..., 0] & act_[..., 2],
-            "stops",
-            np.where(act_[..., 1] & act_[..., 3], "parallel", "ip_flexion"),
+            act_r[..., [1, 3]].any(-1),
+            "ip_limit",
+            np.where(
+                act_r[..., [0, 2]].any(-1),
+                "mp_limit",
+                np.where(
+                    act_[..., 0] & act_[..., 2],
+                    "stops",
+                    np.where(act_[..., 1] & act_[..., 3], "parallel", "ip_flexion"),
+                ),
+            ),
         ),
     )
     ap = kinematics.aperture(db, q)
@@ -544,21 +653,23 @@ def _assemble(db: PairedBatch, pb: HandProblem, eq, path: ParallelPath | None) -
     tips = kinematics.fingertip_height(db, q, y0)
     lift = TIP_CLEARANCE - tips.min(-1)
     return FreeClosingResult(
-        TT,
-        q,
-        np.asarray(T_s, float),
-        np.asarray(x_s, float),
-        np.asarray(x_t, float),
-        mode,
-        lam[..., [0, 2]],
-        lam[..., [1, 3]],
-        np.zeros(lam.shape[:-1]) if pb.midline else lam[..., 4],
-        lam[..., 4:6] if pb.midline else np.zeros(lam.shape[:-1] + (2,)),
-        phase,
-        ap,
-        tips,
-        lift,
-        eq.residual,
-        eq.converged,
-        posture_in_range(db, q),
+        T_m=TT,
+        q=q,
+        T_s=np.asarray(T_s, float),
+        x_s=np.asarray(x_s, float),
+        x_t=np.asarray(x_t, float),
+        mode=mode,
+        lambda_mp=lam[..., [0, 2]],
+        lambda_stopper=lam[..., [1, 3]],
+        lambda_mp_max=lam_r[..., [0, 2]],
+        lambda_ip_max=lam_r[..., [1, 3]],
+        finger_contact_force=np.zeros(lam.shape[:-1]) if pb.midline else lam[..., cs][..., 0],
+        midline_force=lam[..., cs] if pb.midline else np.zeros(lam.shape[:-1] + (2,)),
+        phase=phase,
+        aperture=ap,
+        fingertip_height=tips,
+        palm_lift=lift,
+        residual=eq.residual,
+        converged=eq.converged,
+        in_range=posture_in_range(db, q),
     )

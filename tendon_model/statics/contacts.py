@@ -10,11 +10,16 @@ analysis). Per finger, the joint balance is::
 
 with ``Q`` the tendon (eq. 1) plus spring torques, ``J_c`` from
 :func:`tendon_model.kinematics.contact_jacobian`, and reactions of the stops
-that are *on* (the stopper when ``phi = 0``, the MP stop when ``theta_M = 0``).
+that are *on* (the stopper when ``phi = 0``, the MP stop when ``theta_M = 0``,
+and the range stops when ``theta_M = theta_M_max`` or ``theta_I = theta_I_max``).
 The unknowns (contact forces and reactions of stops that are on) must number
 two per finger, the finger's two joints. A required force or reaction below
 zero means that equilibrium does not exist: a negative DP force is the
 *ejection* of the object, a negative PP force the PP lifting off.
+
+Postures outside the joint ranges (:func:`tendon_model.kinematics.in_joint_range`,
+the simulator's limits) are flagged, ``in_range=False``, and never count as
+stable; :func:`grasp_state_map` gives them the state ``"out_of_range"``.
 """
 
 from __future__ import annotations
@@ -33,7 +38,13 @@ from .solvers import check_crawler
 __all__ = ["Contact", "ContactForces", "contact_forces", "GraspStateMap", "grasp_state_map", "GRASP_STATES"]
 
 #: State codes of :class:`GraspStateMap`.
-GRASP_STATES: dict[int, str] = {0: "stable", 1: "ejects", 2: "pp_lifts", 3: "both_negative"}
+GRASP_STATES: dict[int, str] = {
+    0: "stable",
+    1: "ejects",
+    2: "pp_lifts",
+    3: "both_negative",
+    4: "out_of_range",
+}
 
 
 @dataclass(frozen=True)
@@ -65,8 +76,13 @@ class ContactForces:
         Normal force at each contact, N (in the order given).
     lambda_stopper, lambda_mp : numpy.ndarray, (..., 2)
         Reactions of stops that are on, per finger, N m (0 where off).
+    lambda_mp_max, lambda_ip_max : numpy.ndarray, (..., 2)
+        Reactions of the MP and IP range stops that are on (``theta_M = theta_M_max``,
+        ``theta_I = theta_I_max``), per finger, N m (0 where off; >= 0 holds the joint).
+    in_range : numpy.ndarray of bool
+        The posture lies inside the joint ranges (within ``tol``).
     stable : numpy.ndarray of bool
-        Every force and reaction >= 0.
+        The posture is in range and every force and reaction >= 0.
     ejects : numpy.ndarray of bool
         Some DP force < 0.
     residual : numpy.ndarray
@@ -76,6 +92,9 @@ class ContactForces:
     forces: np.ndarray
     lambda_stopper: np.ndarray
     lambda_mp: np.ndarray
+    lambda_mp_max: np.ndarray
+    lambda_ip_max: np.ndarray
+    in_range: np.ndarray
     stable: np.ndarray
     ejects: np.ndarray
     residual: np.ndarray
@@ -121,7 +140,8 @@ def contact_forces(
     crawler : {"free", "blocked"}
         ``T_s = T_m``, or ``T_s`` from the slider law at ``q`` (belt held at ``q[..., 4]``).
     tol : float
-        A stop counts as on within ``tol`` rad of it.
+        A stop counts as on within ``tol`` rad of it, and the posture as in range
+        within ``tol`` rad of the joint ranges.
 
     Returns
     -------
@@ -143,54 +163,70 @@ def contact_forces(
     nd = len(S)
     tau = _torques(db, q, np.asarray(T_m, dtype=float), crawler)
     th = db.column("theta_ofs", nd)
+    m_max, i_max = db.column("theta_M_max", nd), db.column("theta_I_max", nd)
     C = len(contacts)
     forces = np.zeros(S + (C,))
-    lam_s = np.zeros(S + (2,))
-    lam_m = np.zeros(S + (2,))
+    # Reactions of the stops, per finger: stopper, MP stop, MP range stop, IP range stop.
+    lam = np.zeros(S + (4, 2))
     resid = np.zeros(S)
     for k, finger in enumerate((1, 2)):
         idx = [i for i, c in enumerate(contacts) if c.finger == finger]
         if not idx:
             continue
         j = 0 if finger == 1 else 2
-        on_stop = np.abs(q[..., j] + q[..., j + 1] - th) <= tol
-        on_mp = np.abs(q[..., j]) <= tol
+        # Stops that are on, and the generalized force of a unit reaction of each (MP, IP).
+        on = np.stack(
+            np.broadcast_arrays(
+                np.abs(q[..., j] + q[..., j + 1] - th) <= tol,
+                np.abs(q[..., j]) <= tol,
+                np.abs(q[..., j] - m_max) <= tol,
+                np.abs(q[..., j + 1] - i_max) <= tol,
+            ),
+            axis=-1,
+        )
+        stop_cols = np.array([[1.0, 1.0], [1.0, 0.0], [-1.0, 0.0], [0.0, -1.0]])
         cols = []
         for i in idx:
             c = contacts[i]
             J = kinematics.contact_jacobian(db, q, finger, c.link, c.s)
             n = _normal(db, q, finger, c.link)
             cols.append(-np.einsum("...ij,...i->...j", J, n))  # generalized force per newton
-        n_unknown = len(idx) + on_stop.astype(int) + on_mp.astype(int)
+        n_unknown = len(idx) + on.sum(axis=-1)
         if np.any(n_unknown != 2):
             raise CrawlergripError(
                 f"finger {finger}: contacts plus stops that are on must give exactly 2 unknowns "
                 f"(got {int(n_unknown.min())}..{int(n_unknown.max())}); add or remove a contact"
             )
-        stop_col = np.broadcast_to(np.array([1.0, 1.0]), S + (2,))
-        mp_col = np.broadcast_to(np.array([1.0, 0.0]), S + (2,))
-        # Build the 2x2 system column by column: contacts first, then the stops that are on.
+        # Build the 2x2 system column by column: contacts first, then the stop that is on.
         A = np.zeros(S + (2, 2))
         for m, col in enumerate(cols):
             A[..., :, m] = col
+        which = np.argmax(on, axis=-1)
         if len(cols) == 1:
-            A[..., :, 1] = np.where(on_stop[..., None], stop_col, mp_col)
+            A[..., :, 1] = stop_cols[which]
         b = -tau[..., j : j + 2]
         x = np.linalg.solve(A, b[..., None])[..., 0]
         for m, i in enumerate(idx):
             forces[..., i] = x[..., m]
         if len(cols) == 1:
-            lam_s[..., k] = np.where(on_stop, x[..., 1], 0.0)
-            lam_m[..., k] = np.where(on_stop, 0.0, x[..., 1])
+            for r in range(4):
+                lam[..., r, k] = np.where(which == r, x[..., 1], 0.0)
         resid = np.maximum(resid, np.abs(np.einsum("...ij,...j->...i", A, x) - b).max(-1))
     is_dp = np.array([c.link == "D" for c in contacts])
     ejects = np.any((forces < -1e-12) & is_dp, axis=-1)
-    stable = (
-        np.all(forces >= -1e-12, axis=-1)
-        & np.all(lam_s >= -1e-12, axis=-1)
-        & np.all(lam_m >= -1e-12, axis=-1)
+    in_range = np.broadcast_to(kinematics.in_joint_range(db, q, tol=tol), S)
+    stable = in_range & np.all(forces >= -1e-12, axis=-1) & np.all(lam >= -1e-12, axis=(-2, -1))
+    out = ContactForces(
+        forces=forces,
+        lambda_stopper=lam[..., 0, :],
+        lambda_mp=lam[..., 1, :],
+        lambda_mp_max=lam[..., 2, :],
+        lambda_ip_max=lam[..., 3, :],
+        in_range=in_range,
+        stable=stable,
+        ejects=ejects,
+        residual=resid,
     )
-    out = ContactForces(forces, lam_s, lam_m, stable, ejects, resid)
     if single:
         out = ContactForces(**{k: v[0] for k, v in asdict(out).items()})
     return out
@@ -212,9 +248,13 @@ class GraspStateMap:
     force_P, force_D : numpy.ndarray
         Normal forces on finger ``finger``'s PP and DP, N.
     state : numpy.ndarray of int
-        :data:`GRASP_STATES` code.
+        :data:`GRASP_STATES` code; 4 (``"out_of_range"``) where the posture leaves the
+        joint ranges (:func:`tendon_model.kinematics.in_joint_range`), whatever the forces.
+    in_range : numpy.ndarray of bool
+        The posture is inside the joint ranges, same shape as ``state``.
     stable_fraction : numpy.ndarray
-        Fraction of the map that is stable, per design.
+        Fraction of the in-range part of the map that is stable, per design (0 if no
+        posture of the grid is in range).
     T_m : float
         Tension used, N.
     finger : int
@@ -229,6 +269,7 @@ class GraspStateMap:
     force_P: np.ndarray
     force_D: np.ndarray
     state: np.ndarray
+    in_range: np.ndarray
     stable_fraction: np.ndarray
     T_m: float
     finger: int
@@ -305,7 +346,7 @@ def grasp_state_map(
     # point slides along a straight face with a fixed normal), so evaluate it at
     # s = 0 and s = 1 m per posture and interpolate: exact, and cheap.
     TH, PH = np.meshgrid(tM, ph, indexing="ij")
-    fP_all, fD_all, res_all = [], [], []
+    fP_all, fD_all, res_all, ok_all = [], [], [], []
     j = 0 if finger == 1 else 2
     for start in range(0, len(db), chunk):
         sub = db.take(np.arange(start, min(start + chunk, len(db))))
@@ -315,6 +356,7 @@ def grasp_state_map(
         z = np.zeros((n,) + TH.shape + (5,))
         z[..., 0] = z[..., 2] = TH
         z[..., 1] = z[..., 3] = thI
+        ok_all.append(kinematics.in_joint_range(sub, z)[..., None, None])
         T = col("T_max") if T_m is None else np.asarray(T_m, dtype=float)
         tau = _torques(sub, z, T, crawler)[..., j : j + 2]
         cols = {}
@@ -347,10 +389,14 @@ def grasp_state_map(
         fD_all.append(fD)
         res_all.append(res)
     fP, fD, res = (np.concatenate(a, axis=0) for a in (fP_all, fD_all, res_all))
-    state = np.where(fD < 0, np.where(fP < 0, 3, 1), np.where(fP < 0, 2, 0)).astype(np.int8)
-    frac = (state == 0).reshape(len(db), -1).mean(axis=1)
+    in_range = np.broadcast_to(np.concatenate(ok_all, axis=0), fP.shape)
+    state = np.where(fD < 0, np.where(fP < 0, 3, 1), np.where(fP < 0, 2, 0))
+    state = np.where(in_range, state, 4).astype(np.int8)
+    n_in = in_range.reshape(len(db), -1).sum(axis=1)
+    n_stable = (state == 0).reshape(len(db), -1).sum(axis=1)
+    frac = np.where(n_in > 0, n_stable / np.maximum(n_in, 1), 0.0)
     Tval = float("nan") if T_m is None else float(T_m)
-    out = GraspStateMap(tM, ph, sP, sD, fP, fD, state, frac, Tval, finger, res)
+    out = GraspStateMap(tM, ph, sP, sD, fP, fD, state, in_range, frac, Tval, finger, res)
     if single:
         out = GraspStateMap(
             tM,
@@ -360,6 +406,7 @@ def grasp_state_map(
             fP[0],
             fD[0],
             state[0],
+            in_range[0],
             frac[0],
             float(db.T_max[0]) if T_m is None else float(T_m),
             finger,

@@ -141,7 +141,9 @@ class CrawlerBand:
     force_low, force_high : numpy.ndarray
         Pinch force at the two band edges, N.
     contact_tension : numpy.ndarray
-        Tension at which free closing (stopper holding) brings the faces to the width, N.
+        Tension at which free closing (stopper holding) brings the faces to the width, N;
+        inf where the width cannot be pinched in parallel (wider than the rest aperture, or
+        narrower than the parallel aperture at ``theta_M_max``, outside the MP range).
     transmittable : numpy.ndarray of bool
         ``mu_f*F + W <= mu_b*F`` at ``T_low``: the belt can carry the force.
     band_low, band_high, band_width : numpy.ndarray
@@ -219,7 +221,8 @@ def crawler_band(
         _, f2_s, _ = _pair(db, W, 0.0, 1.0, 0.0, 0.0)
         a1, c1 = f1_m - f1_0, f1_0
         a2, b2, c2 = f2_m - f2_0, f2_s - f2_0, f2_0
-    # Widths the hand cannot grasp (wider than the rest aperture) are excluded.
+    # Widths the hand cannot grasp (wider than the rest aperture, or needing theta_M beyond
+    # theta_M_max: `ok` from theta_M_for_face) are excluded.
     ok &= W < kinematics.aperture_parallel(db, np.zeros(W.shape))
     a1, c1, a2, b2, c2 = (np.where(ok, v, 0.0) for v in (a1, c1, a2, b2, c2))
     den = 1.0 - mu_f * a1
@@ -235,6 +238,7 @@ def crawler_band(
     T_hi, F_hi, _ = edge(T_pt + k_s * x_max)
     th_w, _ = theta_M_for_face(db, W / 2)
     T_c, _, _, _ = _tension_of(db, th_w)
+    T_c = np.where(ok, T_c, np.inf)
     T_lo = np.maximum(T_lo, T_c)
     T_lo_f = np.where(np.isfinite(T_lo), T_lo, 0.0)
     F_lo, F2_lo = a1 * T_lo_f + c1, a2 * T_lo_f + b2 * T_pt + c2

@@ -6,6 +6,10 @@ inner face of finger ``k`` lies at the distance
 below the rest aperture is reached only on the *closing branch*
 ``alpha_P < 0`` (the PP pointing below horizontal, ``theta_M > 2*theta_ofs - pi``),
 the one this module uses: ``alpha_P = -arccos((D - l_M/2 + t/2)/l_P)``.
+The MP must stay in its range, ``theta_M <= theta_M_max``
+(:func:`tendon_model.kinematics.in_joint_range`): the narrowest face
+distance in parallel is ``D`` at ``theta_M_max``, and a width that needs a
+larger ``theta_M`` is out of range (infeasible), not extrapolated.
 
 Force. The object pushes each DP face outwards with a horizontal normal force
 ``f`` at a distance ``s`` from the IP along the DP. With ``b = J^T n`` (``J``
@@ -37,7 +41,8 @@ offset ``d`` of the object (faces at ``+w/2 + d`` and ``-(w/2 - d)``) by
 bisection, searching from the centred posture towards the weaker finger: its
 force grows without bound as its PP approaches horizontal (toggle). For
 narrow objects the stronger finger may reach the end of its closing branch
-first (its PP pointing horizontally inwards) before the forces equalize: then
+first (its MP on the range stop ``theta_M_max``, or its PP pointing
+horizontally inwards) before the forces equalize: then
 no balanced pair exists in the model's range, ``balanced`` is False and
 ``force`` is NaN (the object would be pushed against the weaker finger until
 something the model lacks stops it). With a free crawler the fingers are
@@ -63,6 +68,7 @@ __all__ = [
     "theta_M_for_face",
     "finger_parallel_force",
     "face_distance",
+    "face_distance_min",
 ]
 
 
@@ -76,7 +82,10 @@ def theta_M_for_face(db: PairedBatch, D: np.ndarray) -> tuple[np.ndarray, np.nda
     """MP angle (closing branch) that puts a vertical DP's inner face at distance ``D`` (m).
 
     Returns ``(theta_M, feasible)``; ``feasible`` is False where ``D`` is outside the
-    closing branch (beyond the PP-horizontal toggle, or past the PP pointing inwards).
+    closing branch (beyond the PP-horizontal toggle, or past the PP pointing inwards) or
+    where the posture leaves the joint ranges (``theta_M`` outside ``[0, theta_M_max]``;
+    the IP, at ``theta_ofs - theta_M``, stays below ``theta_I_max`` then). ``theta_M``
+    itself is returned unclipped, so an out-of-range angle can be reported.
     """
     D = np.asarray(D, dtype=float)
     nd = D.ndim
@@ -84,7 +93,21 @@ def theta_M_for_face(db: PairedBatch, D: np.ndarray) -> tuple[np.ndarray, np.nda
     c = (D - g("l_M") / 2 + g("link_thickness") / 2) / g("l_P")
     feasible = (c > -1.0) & (c < 1.0)
     aP = -np.arccos(np.clip(c, -1.0, 1.0))
-    return g("theta_ofs") - np.pi / 2 - aP, feasible
+    th = g("theta_ofs") - np.pi / 2 - aP
+    feasible = feasible & (th >= 0.0) & (th <= g("theta_M_max"))
+    return th, feasible
+
+
+def face_distance_min(db: PairedBatch, state_ndim: int = 0) -> np.ndarray:
+    """Smallest distance of a vertical DP's inner face from the centre line inside the MP range, m.
+
+    The face distance at ``theta_M_max`` (the closing branch only narrows with
+    ``theta_M``), shaped ``(N,) + (1,) * state_ndim``; negative when the range
+    lets the face cross the centre line.
+    """
+    g = lambda n: db.column(n, state_ndim + 1)  # noqa: E731
+    aP = g("theta_ofs") - np.pi / 2 - g("theta_M_max")
+    return g("l_M") / 2 + g("l_P") * np.cos(aP) - g("link_thickness") / 2
 
 
 def finger_parallel_force(db: PairedBatch, q: np.ndarray, finger: int, T_m, T_s, s) -> dict[str, np.ndarray]:
@@ -140,7 +163,8 @@ class ParallelGraspResult:
     offset : numpy.ndarray
         Lateral shift of the object for the balanced pair (+x towards finger 1), m.
     theta_M1, theta_M2 : numpy.ndarray
-        MP angles of the balanced pair, rad (closing branch).
+        MP angles of the balanced pair, rad (closing branch); where the width is out of
+        the MP range they are the angles it would need (beyond ``theta_M_max``).
     T_s : numpy.ndarray
         Slider-side tension at the balanced pair, N.
     s : numpy.ndarray
@@ -152,8 +176,9 @@ class ParallelGraspResult:
     stopper_holds : numpy.ndarray of bool
         Both reactions >= 0 at ``s``.
     feasible : numpy.ndarray of bool
-        ``0 < width < aperture_rest`` and the centred posture lies on the closing branch.
-        Infeasible entries have forces 0.
+        ``0 < width < aperture_rest``, the centred posture lies on the closing branch
+        and inside the joint ranges (``theta_M <= theta_M_max``: the width is at least
+        the parallel aperture there). Infeasible entries have forces 0.
     balanced : numpy.ndarray of bool
         A lateral offset equalizing the two forces was found (always True for a free
         crawler); where False, ``force`` is NaN on purpose (no equilibrium in range).
@@ -312,7 +337,8 @@ def _parallel_grasp_paired(
     # Balanced pair: bisection on the offset inside the closing branch of both fingers.
     g = lambda n: db.column(n, nd)  # noqa: E731
     D_hi = g("l_M") / 2 + g("l_P") - g("link_thickness") / 2  # PP horizontal (toggle)
-    D_lo = g("l_M") / 2 - g("l_P") - g("link_thickness") / 2
+    # The stronger finger closes no further than its MP range allows (or the PP points inwards).
+    D_lo = np.maximum(g("l_M") / 2 - g("l_P") - g("link_thickness") / 2, face_distance_min(db, nd - 1))
     span = 1e-9 * g("l_P")
     lo = np.maximum(D_lo - w / 2, w / 2 - D_hi) + span
     hi = np.minimum(D_hi - w / 2, w / 2 - D_lo) - span

@@ -9,7 +9,10 @@ it to label tables and plots. The functions that compute the rows live in
 
 Unless a description says otherwise a metric is evaluated at the design's
 ``T_max`` with a free crawler (``T_s = T_m``), and over the grasp widths of
-the paper's object set, :data:`METRIC_WIDTHS`.
+the paper's object set, :data:`METRIC_WIDTHS`. Postures that need a joint
+outside its range (``0 <= theta_M <= theta_M_max``, ``theta_I <=
+theta_I_max``) count as not graspable, as widths wider than the rest
+aperture do; nothing is extrapolated past a range stop.
 """
 
 from __future__ import annotations
@@ -32,7 +35,8 @@ METRICS: dict[str, tuple[str, str]] = {
     "grasp_force_min": (
         "N",
         "smallest parallel-grasp normal force over METRIC_WIDTHS at T_max, free crawler "
-        "(0 where a width is wider than aperture_rest and cannot be grasped)",
+        "(0 where a width cannot be pinched in parallel: wider than aperture_rest, or narrower "
+        "than the parallel aperture at theta_M_max, the end of the MP range)",
     ),
     "grasp_force_max": ("N", "largest parallel-grasp normal force over METRIC_WIDTHS at T_max"),
     "grasp_force_flatness": ("1", "grasp_force_min / grasp_force_max (1 = flat against object size)"),
@@ -51,8 +55,8 @@ METRICS: dict[str, tuple[str, str]] = {
     "closing_onset_tension": ("N", "tension at which the MP joints leave their hard stop (free closing)"),
     "ip_flexion_onset_tension": (
         "N",
-        "tension at which the stopper releases and the IP flexes during free closing; "
-        "inf if the fingers meet first",
+        "tension at which the stopper releases and the IP flexes during free closing "
+        "(on the MP range stop if the MP reaches theta_M_max first); inf if the fingers meet first",
     ),
     "T_switch_b": ("N", "tension at which the slider starts to move (mode a -> b), unloaded crawler"),
     "T_switch_c": ("N", "tension at which the slider reaches its end (mode b -> c), unloaded crawler"),
@@ -60,7 +64,8 @@ METRICS: dict[str, tuple[str, str]] = {
     "ejection_free_fraction": (
         "1",
         "fraction of the enveloping grasp-state map (PP + DP contacts, see grasp_state_map) "
-        "in which both contact forces are non-negative at T_max",
+        "in which both contact forces are non-negative at T_max, over its postures inside the "
+        "joint ranges (0 if none is)",
     ),
     "draw_in_band_low": (
         "N",

@@ -149,7 +149,7 @@ def mode_curve(
         )
         z0, a0 = _initial_guess(db, parallel_path(db), TT)
         # Fingers close unequally: keep each DP on its side of the centre line.
-        a0 = np.concatenate([a0[..., :4], a0[..., 4:5], a0[..., 4:5]], axis=-1)
+        a0 = np.concatenate([a0[..., :4], a0[..., 4:5], a0[..., 4:5], a0[..., 5:]], axis=-1)
         pb = HandProblem(db, TT, "blocked", tc, midline=True)
         eq = solve_equilibrium(pb, z0, a0, solver=solver)
         if not eq.converged.all():

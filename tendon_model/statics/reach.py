@@ -55,7 +55,8 @@ class BoxReach:
     rise_needed : numpy.ndarray
         Height gain that brings the flat box's top face to a PP or the palm, m
         (0 where the box is already that tall; nan where the hand cannot pinch that
-        width in parallel).
+        width in parallel: wider than the rest aperture, or narrower than the MP range
+        ``theta_M <= theta_M_max`` allows).
     touches : numpy.ndarray of str
         Which part it meets first: ``"PP1"``, ``"PP2"`` or ``"palm"`` ("" where nan).
     travel : numpy.ndarray

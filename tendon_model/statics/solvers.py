@@ -6,7 +6,7 @@ theta_M2, theta_I2)`` (rad). At equilibrium the generalized forces balance::
     Q(z) + sum_i lambda_i * grad g_i(z) = 0,     g_i(z) >= 0,  lambda_i >= 0,  lambda_i * g_i(z) = 0
 
 where ``Q`` is the tendon torque of eq. 1 (from :mod:`tendon_model.compiled`)
-plus the extension springs (spring branch, no stiff gain), and the five
+plus the extension springs (spring branch, no stiff gain), and the nine
 unilateral constraints are (:data:`CONSTRAINTS`):
 
 0. ``theta_M1 >= 0`` (MP hard stop, finger 1),
@@ -17,13 +17,23 @@ unilateral constraints are (:data:`CONSTRAINTS`):
    (finger-finger contact, frictionless: the contact force is horizontal,
    which is exact for the mirror-symmetric free closing). This is the
    innermost point of a DP that is vertical or tilted inwards by at most
-   90 degrees; beyond, results are flagged ``in_range=False``.
+   90 degrees; beyond, results are flagged ``in_range=False``;
+5. ``theta_M_max - theta_M1 >= 0`` (MP range stop, finger 1),
+6. ``theta_I_max - theta_I1 >= 0`` (IP range stop, finger 1),
+7. and 8. the same for finger 2.
+
+The range stops (5-8) are the mechanism's joint ranges of
+:func:`tendon_model.kinematics.in_joint_range`, the ones the simulator
+enforces; they always come last, after the contact rows (one finger-finger
+row, or two centre-line rows with ``midline``), see :func:`constraint_names`.
 
 An *active set* fixes which constraints hold with equality; the equality
 problem (a (4+C)x(4+C) KKT system: 4 force balances, C rows that are either
 ``g_i = 0`` or ``lambda_i = 0``) is solved, then constraints with a negative
 multiplier are released and violated ones added, one change per problem and
-round, until the complementarity conditions hold.
+round (violated range stops, bounds on single joints, are added together, their
+joints put back on them, as long as the active gradients stay independent),
+until the complementarity conditions hold.
 
 Backends (argument ``solver``):
 
@@ -60,9 +70,20 @@ __all__ = [
     "constraints",
     "continuation",
     "initial_active_set",
+    "constraint_names",
+    "RANGE_CONSTRAINTS",
 ]
 
-CONSTRAINTS: tuple[str, ...] = ("mp_stop_1", "stopper_1", "mp_stop_2", "stopper_2", "finger_contact")
+#: The four range stops, always the last four constraints of a problem.
+RANGE_CONSTRAINTS: tuple[str, ...] = ("mp_max_1", "ip_max_1", "mp_max_2", "ip_max_2")
+CONSTRAINTS: tuple[str, ...] = (
+    "mp_stop_1",
+    "stopper_1",
+    "mp_stop_2",
+    "stopper_2",
+    "finger_contact",
+    *RANGE_CONSTRAINTS,
+)
 SOLVERS: tuple[str, ...] = ("newton", "scipy", "casadi")
 CRAWLER_MODES: tuple[str, ...] = ("free", "blocked")
 
@@ -147,8 +168,37 @@ class HandProblem:
 
     @property
     def n_constraints(self) -> int:
-        """5 (DP-DP contact) or 6 (each DP tip kept on its side of the centre line)."""
-        return 6 if self.midline else 5
+        """9 (DP-DP contact) or 10 (two centre-line rows instead), see :func:`constraint_names`."""
+        return len(constraint_names(self.midline))
+
+    @property
+    def contact_slice(self) -> slice:
+        """Where the contact rows (finger-finger or the two centre-line rows) sit in the constraint axis."""
+        return slice(4, self.n_constraints - len(RANGE_CONSTRAINTS))
+
+    @property
+    def range_slice(self) -> slice:
+        """Where the four range stops (:data:`RANGE_CONSTRAINTS`) sit in the constraint axis."""
+        return slice(self.n_constraints - len(RANGE_CONSTRAINTS), self.n_constraints)
+
+
+def constraint_names(midline: bool = False) -> tuple[str, ...]:
+    """Names of the constraint axis, in order.
+
+    Parameters
+    ----------
+    midline : bool
+        With the two centre-line rows instead of the finger-finger contact.
+
+    Returns
+    -------
+    tuple of str
+        :data:`CONSTRAINTS` (9 names), or with ``"finger_contact"`` replaced by
+        ``"midline_1", "midline_2"`` (10 names).
+    """
+    if not midline:
+        return CONSTRAINTS
+    return (*CONSTRAINTS[:4], "midline_1", "midline_2", *RANGE_CONSTRAINTS)
 
 
 def full_state(z: np.ndarray, theta_c: np.ndarray | float) -> np.ndarray:
@@ -182,11 +232,13 @@ def constraints(db: PairedBatch, z: np.ndarray, theta_c: np.ndarray | float = 0.
 
     Units: rad for the stops, m for the finger-finger gap (horizontal distance
     between the distal ends of the DP inner faces, finger 1 minus finger 2).
-    With ``midline`` (C = 6) the gap is replaced by two constraints keeping each
+    With ``midline`` (C = 10) the gap is replaced by two constraints keeping each
     DP's distal face end on its own side of the hand's centre line, ``x1 >= 0``
     and ``-x2 >= 0``: a stand-in, when the fingers close unequally, for the
     other finger or an object between them (the model has no link-link
     collisions), which otherwise let one finger sweep through the palm.
+    The last four rows are the range stops ``theta_M_max - theta_M >= 0`` and
+    ``theta_I_max - theta_I >= 0`` of fingers 1 and 2 (rad).
     """
     q = full_state(z, theta_c)
     nd = joint_dim(q)
@@ -198,14 +250,24 @@ def constraints(db: PairedBatch, z: np.ndarray, theta_c: np.ndarray | float = 0.
     p2 = kinematics.dp_inner_point(db, q, 2, s_end)
     x1, J1 = p1[..., 0], kinematics.contact_jacobian(db, q, 1, "D", s_end)[..., 0, :]
     x2, J2 = p2[..., 0], kinematics.contact_jacobian(db, q, 2, "D", s_end)[..., 0, :]
+    m_max, i_max = db.column("theta_M_max", nd), db.column("theta_I_max", nd)
     last = (x1, -x2) if midline else (x1 - x2,)
     g = np.stack(
         np.broadcast_arrays(
-            z[..., 0], z[..., 0] + z[..., 1] - th, z[..., 2], z[..., 2] + z[..., 3] - th, *last
+            z[..., 0],
+            z[..., 0] + z[..., 1] - th,
+            z[..., 2],
+            z[..., 2] + z[..., 3] - th,
+            *last,
+            m_max - z[..., 0],
+            i_max - z[..., 1],
+            m_max - z[..., 2],
+            i_max - z[..., 3],
         ),
         axis=-1,
     )
-    G = np.zeros(z.shape[:-1] + (len(last) + 4, 4))
+    k = 4 + len(last)
+    G = np.zeros(z.shape[:-1] + (k + 4, 4))
     G[..., 0, 0] = 1.0
     G[..., 1, 0:2] = 1.0
     G[..., 2, 2] = 1.0
@@ -215,6 +277,8 @@ def constraints(db: PairedBatch, z: np.ndarray, theta_c: np.ndarray | float = 0.
         G[..., 5, 2:4] = -J2
     else:
         G[..., 4, 2:4] = -J2
+    for j in range(4):
+        G[..., k + j, j] = -1.0
     return g, G
 
 
@@ -364,7 +428,8 @@ def _casadi_spring(variant: tuple[bool, bool]):
 def _casadi_inner(pb, z, lam, active):
     import casadi as ca
 
-    if np.any(active[..., 4:]) or pb.midline:
+    cs, rs = pb.contact_slice, pb.range_slice
+    if np.any(active[..., cs]) or pb.midline:
         raise CrawlergripError(
             "solver='casadi' does not model finger-finger contact; use 'newton' or 'scipy'"
         )
@@ -372,29 +437,34 @@ def _casadi_inner(pb, z, lam, active):
     spring = _casadi_spring(tuple(compiled.variant_of(pb.db)))
     shape = z.shape[:-1]
     zo, lo = z.copy(), lam.copy()
-    x = ca.SX.sym("x", 8)
+    x = ca.SX.sym("x", 12)
     Tm, tc, ps = ca.SX.sym("T_m"), ca.SX.sym("theta_c"), ca.SX.sym("p", len(symbolic.PARAMS))
-    th = ps[symbolic.PARAM_NAMES.index("theta_ofs")]
+    par_ = lambda name: ps[symbolic.PARAM_NAMES.index(name)]  # noqa: E731
+    th, m_max, i_max = par_("theta_ofs"), par_("theta_M_max"), par_("theta_I_max")
     q = ca.vertcat(x[0:4], tc)
     if pb.crawler == "free":
         Ts = Tm
     else:
         Ts = fns["slider"](q, ps)[3]
     Qf = fns["actuation_from_tensions"](q, Tm, Ts, ps)[0:4] + spring(q, ps)
-    g = ca.vertcat(x[0], x[0] + x[1] - th, x[2], x[2] + x[3] - th)
+    # The four stops, then the four range stops (the contact rows are left out).
+    g = ca.vertcat(
+        x[0], x[0] + x[1] - th, x[2], x[2] + x[3] - th, m_max - x[0], i_max - x[1], m_max - x[2], i_max - x[3]
+    )
     G = ca.jacobian(g, x[0:4])
-    r1 = Qf + G.T @ x[4:8]
-    a_sym = ca.SX.sym("a", 4)
-    r2 = a_sym * g + (1 - a_sym) * x[4:8]
+    r1 = Qf + G.T @ x[4:12]
+    a_sym = ca.SX.sym("a", 8)
+    r2 = a_sym * g + (1 - a_sym) * x[4:12]
     F = ca.Function("kkt", [x, ca.vertcat(Tm, tc, ps, a_sym)], [ca.vertcat(r1, r2)])
     rf = ca.rootfinder("rf", "newton", F, {"abstol": 1e-12, "max_iter": 100, "error_on_fail": False})
     Tb = np.broadcast_to(np.asarray(pb.T_m, dtype=float), shape)
     tcb = np.broadcast_to(np.asarray(pb.theta_c, dtype=float), shape)
     for idx in np.ndindex(*shape):
         p = compiled.design_vector(pb.db[idx[0]])
-        par = np.concatenate([[Tb[idx], tcb[idx]], p, active[idx][:4].astype(float)])
-        sol = np.asarray(rf(np.concatenate([z[idx], lam[idx][:4]]), par)).ravel()
-        zo[idx], lo[idx][:4], lo[idx][4:] = sol[:4], sol[4:], 0.0
+        a_idx = np.concatenate([active[idx][:4], active[idx][rs]]).astype(float)
+        par = np.concatenate([[Tb[idx], tcb[idx]], p, a_idx])
+        sol = np.asarray(rf(np.concatenate([z[idx], lam[idx][:4], lam[idx][rs]]), par)).ravel()
+        zo[idx], lo[idx][:4], lo[idx][cs], lo[idx][rs] = sol[:4], sol[4:8], 0.0, sol[8:12]
     r1, r2, g, _ = _kkt_residual(pb, zo, lo, active)
     return zo, lo, np.maximum(np.abs(r1).max(-1), np.abs(r2).max(-1)), g
 
@@ -460,6 +530,13 @@ def solve_equilibrium(
         flipg = np.zeros_like(active)
         np.put_along_axis(flipg, ig[..., None], change_g[..., None], axis=-1)
         active = active ^ flip ^ flipg
+        # The range stops bound single joints: the violated ones are added at once and their
+        # joints put back on them, so an iterate that left the range needs no round per stop.
+        rs = pb.range_slice
+        over = ~active[..., rs] & allowed[rs] & (g[..., rs] < -TOL_G)
+        if over.any():
+            active = _add_range_stops(pb, z, active, over)
+            z = np.where(over & active[..., rs], np.minimum(z, _range_bounds(pb.db, z)), z)
         lam = np.where(active, lam, 0.0)
     r1, r2, g, _ = _kkt_residual(pb, z, lam, active)
     res = np.maximum(np.abs(r1).max(-1), np.abs(r2).max(-1))
@@ -468,7 +545,35 @@ def solve_equilibrium(
     return Equilibrium(z, lam, active, res, comp, conv)
 
 
-def initial_active_set(shape: tuple[int, ...], n_constraints: int = 5) -> np.ndarray:
+def _add_range_stops(pb: HandProblem, z: np.ndarray, active: np.ndarray, over: np.ndarray) -> np.ndarray:
+    """Active set with the violated range stops ``over`` (shape ``S + (4,)``) added.
+
+    Constraints that act only on joints the new stops lock are released first (they would
+    be redundant), then the stops are added one at a time where the active gradients stay
+    linearly independent, so the KKT matrix stays regular.
+    """
+    rs = pb.range_slice
+    _, G = constraints(pb.db, z, pb.theta_c, pb.midline)
+    locked = (active[..., rs] | over)[..., None, :]
+    idle = np.all((np.abs(G) < 1e-14) | locked, axis=-1)
+    idle[..., rs] = False
+    active = active & ~idle
+    for j in range(len(RANGE_CONSTRAINTS)):
+        trial = active.copy()
+        trial[..., rs.start + j] |= over[..., j]
+        regular = np.linalg.matrix_rank(G * trial[..., None]) == trial.sum(-1)
+        active = np.where((over[..., j] & regular)[..., None], trial, active)
+    return active
+
+
+def _range_bounds(db: PairedBatch, z: np.ndarray) -> np.ndarray:
+    """Upper bounds ``(theta_M_max, theta_I_max, theta_M_max, theta_I_max)`` shaped like ``z``, rad."""
+    nd = joint_dim(z)
+    m_max, i_max = db.column("theta_M_max", nd), db.column("theta_I_max", nd)
+    return np.stack(np.broadcast_arrays(m_max, i_max, m_max, i_max), axis=-1) * np.ones_like(z)
+
+
+def initial_active_set(shape: tuple[int, ...], n_constraints: int = len(CONSTRAINTS)) -> np.ndarray:
     """Active set of the initial pose: both MP stops and both stoppers, shape ``shape + (C,)``."""
     a = np.zeros(shape + (n_constraints,), dtype=bool)
     a[..., :4] = True
