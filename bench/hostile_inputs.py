@@ -567,7 +567,7 @@ def run_case(case: Case, repo: Path = REPO, timeout: float = TIMEOUT_S) -> Outco
         text = r.stdout + r.stderr
         if "Traceback (most recent call last)" in r.stderr:
             last = [ln for ln in r.stderr.splitlines() if ln.strip()][-1]
-            return Outcome(case, "traceback", dt, last[:160])
+            return Outcome(case, "traceback", dt, last.replace(str(d), "DIR")[:200])
         problems = []
         errors = [ln for ln in r.stderr.splitlines() if ln.startswith("crawlergrip: error:")]
         if case.expect == "error":
@@ -594,7 +594,8 @@ def run_case(case: Case, repo: Path = REPO, timeout: float = TIMEOUT_S) -> Outco
         detail = (
             errors[0][len("crawlergrip: error: ") :] if errors else (r.stdout.strip().splitlines() or [""])[0]
         )
-        return Outcome(case, "wrong" if problems else "clean", dt, "; ".join(problems) or detail[:160])
+        detail = ("; ".join(problems) or detail).replace(str(d), "DIR")
+        return Outcome(case, "wrong" if problems else "clean", dt, detail[:200])
     finally:
         shutil.rmtree(d, ignore_errors=True)
 
@@ -611,7 +612,8 @@ def table(outcomes: list[Outcome]) -> str:
         lines.append(
             f"| {label} | {len(sel)} | {n['clean']} | {n['traceback']} | {n['hang']} | {n['wrong']} |"
         )
-    lines += ["", "| group | case | result | s | answer |", "|---|---|---|---|---|"]
+    lines += ["", "DIR is the case's scratch folder.", ""]
+    lines += ["| group | case | result | s | answer |", "|---|---|---|---|---|"]
     for o in outcomes:
         detail = o.detail.replace("|", "\\|")
         lines.append(f"| {o.case.group} | {o.case.name} | {o.kind} | {o.seconds:.1f} | {detail} |")
