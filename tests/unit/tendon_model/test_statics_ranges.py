@@ -52,7 +52,11 @@ def _aperture_by_hand(d: GripperDesign, theta_M: float) -> float:
 
 
 def _balance_residual(d: GripperDesign, r) -> float:
-    """Largest joint-torque residual with every reaction, written out here (not the solver's)."""
+    """Largest joint-torque residual with every reaction, written out here (not the solver's), N m.
+
+    The solver stops at a KKT residual of 1e-9 N m (``solvers.TOL_FORCE``); callers allow 1e-8
+    for the rounding of this independent recomputation.
+    """
     db, _ = as_paired(d)
     q, T = r.q, r.T_m
     tau = compiled.actuation_from_tensions(db, q[None], T[None], T[None])[0, :, :4] + springs(db, q[None])[0]
@@ -106,6 +110,7 @@ def test_in_joint_range_checks_each_limit():
 
 def test_dps_meeting_beyond_theta_M_max_end_closing_on_the_mp_limit():
     d = SHORT_PP
+    # 30 deg + arccos((16 - 80) / 120) = 152.231 deg, past theta_M_max = 150 deg.
     assert _theta_meet_by_hand(d) == pytest.approx(math.radians(152.231), abs=1e-5)
     p = parallel_path(d)
     assert p.theta_meet[0] == pytest.approx(_theta_meet_by_hand(d), rel=1e-12)
@@ -181,7 +186,7 @@ def test_stopper_released_on_the_mp_range_stop_then_the_ip_stops_at_theta_I_max(
     a_I = compiled.actuation_from_tensions(db, q, 1.0, 1.0)[0, 0, 1]
     S_I = springs(db, q)[0, 0, 1]
     assert T_rel == pytest.approx(-S_I / a_I, rel=1e-12)
-    assert T_rel == pytest.approx(25.09, abs=0.01)
+    assert T_rel == pytest.approx(25.09, abs=0.01)  # the value docs/statics.md quotes
     r = free_closing(d, [0.99 * T_rel, 1.01 * T_rel, 100.0, 300.0])
     assert r.converged.all()
     assert r.phase.tolist() == ["mp_limit", "mp_limit", "mp_limit", "ip_limit"]
@@ -314,9 +319,12 @@ def test_vectorized_batch_agrees_with_each_design():
         g = parallel_grasp(d, widths, 100.0)
         np.testing.assert_array_equal(pg.feasible[i], g.feasible)
         np.testing.assert_array_equal(pg.force[i], g.force)
+        # Same arithmetic in blocks of 2 and of 1 (rounding only, as in test_statics_metrics).
         row = design_metrics(d).row(0)
         for k, v in row.items():
             assert mb[k][i] == pytest.approx(v, rel=1e-9, abs=1e-12), (i, k)
+        # The batched Newton takes the same steps per problem; 1e-9 rad is the solver's gap
+        # tolerance (solvers.TOL_G), far above the rounding that separates the two.
         fi = free_closing(d, T)
         assert fb.phase[i].tolist() == fi.phase.tolist()
         np.testing.assert_allclose(fb.q[i], fi.q, atol=1e-9)
