@@ -29,7 +29,9 @@ def test_torn_last_record_is_dropped_before_appending(tmp_path):
     path = tmp_path / "j.log"
     st = _study(path, 3)
     at = _cut_last_record(path)
-    with pytest.warns(CrawlergripWarning, match=rf"dropped a torn last record of journal file .*j\.log .* at byte {at}"):
+    with pytest.warns(
+        CrawlergripWarning, match=rf"dropped a torn last record of journal file .*j\.log .* at byte {at}"
+    ):
         s = optimize("j", st, n_trials=5, objective=AnalyticObjective(), prune_infeasible=False)
     assert s.n_complete >= 4
     data = path.read_bytes()
@@ -52,7 +54,8 @@ def test_damaged_record_is_refused_with_file_and_offset(tmp_path):
     st = _study(path, 2)
     lines = path.read_bytes().splitlines(keepends=True)
     offset = sum(len(x) for x in lines[:2])
-    lines[2] = lines[2][: len(lines[2]) // 2] + lines[3]  # the old failure: a record appended after a torn one
+    # the old failure: a record appended after a torn one
+    lines[2] = lines[2][: len(lines[2]) // 2] + lines[3]
     del lines[3]
     path.write_bytes(b"".join(lines))
     before = path.read_bytes()
@@ -60,7 +63,9 @@ def test_damaged_record_is_refused_with_file_and_offset(tmp_path):
         lambda: optimize("j", st, n_trials=4, objective=AnalyticObjective(), prune_infeasible=False),
         lambda: open_study("j", st),
     ):
-        with pytest.raises(StudyError, match=rf"journal file .*j\.log is damaged at byte {offset} \(record 3") as e:
+        with pytest.raises(
+            StudyError, match=rf"journal file .*j\.log is damaged at byte {offset} \(record 3"
+        ) as e:
             call()
         assert "\n" not in str(e.value)
     assert path.read_bytes() == before  # nothing appended to a damaged journal
@@ -91,7 +96,8 @@ def test_cli_says_it_repaired_in_one_line(tmp_path, capsys):
     path = tmp_path / "j.log"
     st = _study(path, 2)
     _cut_last_record(path)
-    argv = ["optimize", "--study", "j", "--storage", st, "--trials", "3", "--objective", "analytic", "--no-prune"]
+    argv = ["optimize", "--study", "j", "--storage", st, "--trials", "3"]
+    argv += ["--objective", "analytic", "--no-prune"]
     assert main(argv) == 0
     err = capsys.readouterr().err
     lines = [ln for ln in err.splitlines() if "torn" in ln]
