@@ -69,11 +69,13 @@ class TrialProtocol:
         default, 10% per 1/60 s frame, is only 0.63% per 1 ms step: under the tendon's N m torques
         the joints then drifted apart by millimetres.
     contact_correction : float
-        The same for contact penetration (``space.collision_bias``). The default, 0.0063, is
-        Pymunk's own at 1 ms: a stiffer correction (0.1) pushed the belt body along its groove where
-        the fingertips meet (the belt's tip arc moves along the DP axis, not tangentially) and
-        pulled the tendon end 1.2 mm off the statics (``tests/integration``), and removed no
-        invalid trial that the joint correction and the MP flexion stop had not removed already.
+        The same for contact penetration (``space.collision_bias``), per Pymunk step. The default,
+        0.00158 per 0.25 ms step, is Pymunk's own rate (10% per 1/60 s frame, 6.3 per second). A
+        stiffer rate is a different contact model, not a better solution of this one: the belt's
+        tip arc rides on the belt body, so a stiff push-out of the fingertips where they meet
+        drives the belt along its groove (the free-crawler slider 7.4 mm off the statics at 5% per
+        step, against 0.04 mm here) and the l_D = 40 mm variant lost the power grasp the statics
+        predict (``tests/integration/test_sim_vs_statics.py``).
     tip_clearance : float
         Height of the lower fingertip above the ground at the start and during closing, m.
     palm_clearance : float
@@ -186,7 +188,7 @@ class TrialProtocol:
     substeps: int = 2
     iterations: int = 10
     joint_correction: float = 0.1
-    contact_correction: float = 0.05
+    contact_correction: float = 0.00158
     tip_clearance: float = 1e-3
     palm_clearance: float = 1e-3
     ramp_time: float = 1.0
