@@ -33,6 +33,7 @@ from planar_sim.objects import PAPER_OBJECTS
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import package_versions, run_trial
 from tendon_model.design import DESIGN_SPACE, GripperDesign, load_design
+from tendon_model.errors import CrawlergripError
 
 _ROOT = Path(__file__).resolve().parents[1]
 #: suite -> (objects, seeds, target invalid share)
@@ -53,7 +54,10 @@ def _init(overrides: dict, nice: int) -> None:
 
 def _one(job: tuple[int, tuple[float, ...], str, int]) -> tuple[int, str, int, str, str, float, float]:
     i, x, obj, seed = job
-    r = run_trial(GripperDesign.from_vector(x), obj, _PROTOCOL, seed=seed)
+    try:
+        r = run_trial(GripperDesign.from_vector(x), obj, _PROTOCOL, seed=seed)
+    except CrawlergripError as e:  # the object does not fit in this design's open hand
+        return i, obj, seed, "does not fit", str(e), 0.0, 0.0
     return i, obj, seed, r.outcome, r.invalid_reason, r.lift_height, r.wall_time
 
 
@@ -100,6 +104,8 @@ def _run_suite(suite: str, args: argparse.Namespace, overrides: dict) -> tuple[l
     with ProcessPoolExecutor(args.jobs, initializer=_init, initargs=(overrides, args.nice)) as ex:
         res = list(ex.map(_one, jobs, chunksize=4))
     elapsed = time.perf_counter() - t0
+    skipped = sum(r[3] == "does not fit" for r in res)
+    res = [r for r in res if r[3] != "does not fit"]
     n = len(res)
     bad = [r for r in res if r[3] == "invalid"]
     reasons = Counter(_bin(r[4]) for r in bad)
@@ -113,7 +119,8 @@ def _run_suite(suite: str, args: argparse.Namespace, overrides: dict) -> tuple[l
         "",
         f"{n} trials, {args.jobs} processes, {elapsed:.0f} s. **invalid trials: {len(bad)} / {n} = "
         f"{100 * share:.2f}%** (target below {100 * target:g}%: {verdict}); designs with at least one: "
-        f"{len({r[0] for r in bad})} / {len(X)}",
+        f"{len({r[0] for r in bad})} / {len(X)}; {skipped} (design, object) pairs skipped because the "
+        "object is wider than the design's open hand (run_trial refuses them)",
         "",
         f"median trial wall time: {statistics.median(walls) * 1e3:.1f} ms (90th percentile "
         f"{np.percentile(walls, 90) * 1e3:.1f} ms; shared machine, upper bounds)",

@@ -46,7 +46,7 @@ from tendon_model.design import GripperDesign, named_design
 from tendon_model.errors import CrawlergripError, DesignError
 
 from .crawler import SliderLaw, belt_update
-from .objects import ObjectSpec, parse_object
+from .objects import ObjectSpec, check_fits
 from .protocol import TrialProtocol
 from .result import TRACE_FIELDS, TrialResult
 from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, World, build_world
@@ -156,8 +156,9 @@ def run_trial(
     DesignError
         ``seed`` is not an integer >= 0 (see :func:`check_seed`).
     CrawlergripError
-        ``design.literal_stopper`` is True: the simulator enforces the
-        parallel-link stopper as a physical constraint (a rotary limit joint),
+        The object is wider than the design's open hand (:func:`planar_sim.objects.check_fits`:
+        the fingertips would start inside it), or ``design.literal_stopper`` is True: the
+        simulator enforces the parallel-link stopper as a physical constraint (a rotary limit joint),
         so the literal reading of eq. 8 (a torque pushing the joint further
         past the stop) cannot be simulated; it exists in :mod:`tendon_model` only.
     """
@@ -170,7 +171,7 @@ def run_trial(
             "as a physical constraint (a rotary limit joint); the literal reading of eq. 8 exists in "
             "tendon_model only (tendon_model.symbolic.Variant)"
         )
-    obj = parse_object(obj)
+    obj = check_fits(design, obj)
     P = protocol if protocol is not None else TrialProtocol()
     if not isinstance(P, TrialProtocol):
         raise TypeError(f"protocol must be a TrialProtocol, got {type(P).__name__}")

@@ -318,7 +318,7 @@ def test_protocol_recorded_in_config_and_trials(tmp_path):
     cfg = _config("pr", st)
     assert cfg["protocol"] == TrialProtocol().to_dict()  # JSON round trip of every field is exact
     h = protocol_hash(TrialProtocol().to_dict())
-    assert len(h) == 12 and h != protocol_hash(TrialProtocol(dt=5e-4).to_dict())
+    assert len(h) == 12 and h != protocol_hash(TrialProtocol(dt=1e-3).to_dict())
     for t in _trials("pr", st):
         assert t.user_attrs["protocol"] == {"dt": TrialProtocol().dt, "hash": h}
         assert "versions" in t.user_attrs
@@ -329,7 +329,7 @@ def test_join_with_another_protocol_is_refused_naming_the_fields(tmp_path):
 
     st = f"sqlite:///{tmp_path}/pj.db"
     optimize("pj", st, n_trials=1, objective=_cheap, prune_infeasible=False)
-    want = r"another simulation protocol: dt 0\.001 -> 0\.0005, iterations 20 -> 30"
+    want = r"another simulation protocol: dt 0\.0005 -> 0\.001, iterations 10 -> 30"
     with pytest.raises(StudyError, match=want) as e:
         optimize(
             "pj",
@@ -337,7 +337,7 @@ def test_join_with_another_protocol_is_refused_naming_the_fields(tmp_path):
             n_trials=2,
             objective=_cheap,
             prune_infeasible=False,
-            protocol=TrialProtocol(dt=5e-4, iterations=30),
+            protocol=TrialProtocol(dt=1e-3, iterations=30),
         )
     assert "\n" not in str(e.value) and "joint_correction" not in str(e.value)
     s = optimize("pj", st, n_trials=2, objective=_cheap, prune_infeasible=False, protocol=TrialProtocol())
@@ -355,7 +355,7 @@ def test_study_without_recorded_protocol_is_joined(tmp_path):
     del cfg["protocol"]
     study.set_user_attr("crawlergrip_config", cfg)
     s = optimize(
-        "old", st, n_trials=2, objective=_cheap, prune_infeasible=False, protocol=TrialProtocol(dt=5e-4)
+        "old", st, n_trials=2, objective=_cheap, prune_infeasible=False, protocol=TrialProtocol(dt=1e-3)
     )
     assert s.n_complete == 2
     assert s.record(importance="none", n_boot=0).n_complete == 2  # and it can be summarized
