@@ -645,6 +645,8 @@ def _filmstrip_task(design: GripperDesign, obj: str, seed: int) -> dict[str, Any
         "contacts": list(getattr(r, "contacts", []) or []),
         "mode_times": dict(getattr(r, "mode_times", {}) or {}),
         "ended_by": str(getattr(r, "ended_by", "")),
+        "mp_max": max(r.joint_extremes["theta_M1"][1], r.joint_extremes["theta_M2"][1]),
+        "ip_max": max(r.joint_extremes["theta_I1"][1], r.joint_extremes["theta_I2"][1]),
     }
 
 
@@ -657,6 +659,14 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
         "lifts at constant speed under a random disturbance that grows with the lift height h. A trial "
         "scores the height reached while the object was still held; the design's score is the paper's "
         "eq. 11, prod_i (1 + mean_j h_ij)."
+    )
+    sec.paragraphs.append(
+        f"Simulator of crawlergrip 0.2: the fingers have the mechanism's joint ranges (MP flexion "
+        f"0-{np.degrees(d.theta_M_max):.0f} deg, IP up to {np.degrees(d.theta_I_max):.0f} deg), the "
+        "proximal phalanges collide with the palm, and the solver runs a 0.5 ms loop with 0.25 ms "
+        "Pymunk steps, settings whose scores agree with a four times finer reference "
+        "(bench/results/convergence.md). Scores and lift heights of earlier versions, whose fingers "
+        "could fold through the palm, are not comparable with these (docs/simulation.md)."
     )
     with sec.attempt("the score (analysis.scoring.score_design)"):
         from analysis.scoring import score_design
@@ -736,6 +746,13 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
                 or "the slider never left mode (a)"
             )
             touch = " ".join(r.get("contacts", [])) or "nothing"
+            ranges = ""
+            if r.get("mp_max") is not None:
+                ranges = (
+                    f" Largest flexion reached: MP {np.degrees(r['mp_max']):.0f} deg (range "
+                    f"{np.degrees(d.theta_M_max):.0f} deg), IP {np.degrees(r['ip_max']):.0f} deg (range "
+                    f"{np.degrees(d.theta_I_max):.0f} deg)."
+                )
             sec.add_figure(
                 f"filmstrip-{_slug(o)}",
                 f"Trial of {o} (seed {s})",
@@ -744,7 +761,7 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
                 "touching "
                 f"the object at lift start: {touch}. Power grasp: the crawler (left finger) has drawn the "
                 "object "
-                "against a PP or the palm; pinch: it is held between the DPs only.",
+                "against a PP or the palm; pinch: it is held between the DPs only." + ranges,
                 r["png"],
                 wide=True,
             )
