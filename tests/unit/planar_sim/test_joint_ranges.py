@@ -21,6 +21,7 @@ from planar_sim.objects import PAPER_OBJECTS
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import run_trial
 from tendon_model.design import DESIGN_SPACE, GripperDesign
+from tendon_model.errors import CrawlergripError
 
 ROOT = Path(__file__).resolve().parents[3]
 OLD_BEST = GripperDesign.from_mm(
@@ -153,7 +154,9 @@ def test_mp_never_passes_its_stop_by_more_than_two_degrees_over_a_design_sample(
         X = DESIGN_SPACE.sample(30, seed=3)
     jobs = [(tuple(x), o) for x in X for o in PAPER_OBJECTS]
     with ProcessPoolExecutor(2) as pool:
-        results = list(pool.map(_extremes, jobs, chunksize=7))
+        results = [r for r in pool.map(_extremes, jobs, chunksize=7) if r is not None]
+    # a few sampled hands open narrower than the 150 mm boxes; run_trial refuses those pairs
+    assert len(results) >= 180
     worst_over = max(hi - m for ext, m, _ in results for name, (lo, hi) in ext.items() if "M" in name)
     worst_under = min(lo for ext, _, _ in results for name, (lo, hi) in ext.items() if "M" in name)
     assert worst_over <= TWO_DEG, math.degrees(worst_over)
@@ -164,5 +167,8 @@ def test_mp_never_passes_its_stop_by_more_than_two_degrees_over_a_design_sample(
 def _extremes(job):
     x, obj = job
     d = GripperDesign.from_vector(x)
-    r = run_trial(d, obj, TrialProtocol(), seed=0)
+    try:
+        r = run_trial(d, obj, TrialProtocol(), seed=0)
+    except CrawlergripError:  # the object is wider than this hand opens
+        return None
     return r.joint_extremes, d.theta_M_max, r.valid
