@@ -53,8 +53,8 @@ def _child(seeds: int) -> None:
         times = []
         for seed in range(seeds):
             t0 = time.perf_counter()
-            run_trial(GripperDesign.paper_optimum(), obj, seed=seed)
-            times.append(time.perf_counter() - t0)
+            r = run_trial(GripperDesign.paper_optimum(), obj, seed=seed)
+            times.append((time.perf_counter() - t0, r.steps * r.dt))
         out[obj] = times
     print(json.dumps(out))
 
@@ -62,7 +62,7 @@ def _child(seeds: int) -> None:
 def compare(baseline: str, rounds: int, seeds: int, out: str) -> None:
     """Same-run comparison of this checkout against ``baseline`` (a checkout's root folder)."""
     me = str(Path(__file__).resolve())
-    runs: dict[str, dict[str, list[float]]] = {"this": {}, "baseline": {}}
+    runs: dict[str, dict[str, list[tuple[float, float]]]] = {"this": {}, "baseline": {}}
     for r in range(rounds):
         for label in ("this", "baseline") if r % 2 == 0 else ("baseline", "this"):
             env = dict(os.environ)
@@ -88,18 +88,31 @@ def compare(baseline: str, rounds: int, seeds: int, out: str) -> None:
         "warm-up trial. Medians over all rounds and seeds. Ratios transfer between machines; "
         "absolute times do not.",
         "",
-        "| object | this (ms) | baseline (ms) | this / baseline |",
-        "|---|---|---|---|",
+        "Trials of one object can last longer in one checkout than in the other (a different "
+        "outcome, a longer lift), so the table gives the cost per trial and per simulated second.",
+        "",
+        "| object | this (ms/trial) | baseline (ms/trial) | ratio per trial | this (ms per simulated s) "
+        "| baseline (ms per simulated s) | ratio per simulated s |",
+        "|---|---|---|---|---|---|---|",
     ]
-    tot_a = tot_b = 0.0
+    tot = {"this": [0.0, 0.0], "baseline": [0.0, 0.0]}
     for obj in PAPER_OBJECTS:
-        a = statistics.median(runs["this"][obj])
-        b = statistics.median(runs["baseline"][obj])
-        tot_a += a
-        tot_b += b
-        lines.append(f"| {obj} | {a * 1e3:.1f} | {b * 1e3:.1f} | {a / b:.2f} |")
+        row = []
+        for label in ("this", "baseline"):
+            wall = statistics.median(w for w, _ in runs[label][obj])
+            rate = statistics.median(w / t for w, t in runs[label][obj])
+            tot[label][0] += wall
+            tot[label][1] += rate
+            row.append((wall, rate))
+        (a, ra), (b, rb) = row
+        lines.append(
+            f"| {obj} | {a * 1e3:.1f} | {b * 1e3:.1f} | {a / b:.2f} | {ra * 1e3:.0f} | {rb * 1e3:.0f} "
+            f"| {ra / rb:.2f} |"
+        )
+    (a, ra), (b, rb) = tot["this"], tot["baseline"]
     lines.append(
-        f"| all seven (sum of medians) | {tot_a * 1e3:.1f} | {tot_b * 1e3:.1f} | {tot_a / tot_b:.2f} |"
+        f"| all seven (sums of medians) | {a * 1e3:.1f} | {b * 1e3:.1f} | {a / b:.2f} | {ra * 1e3:.0f} "
+        f"| {rb * 1e3:.0f} | {ra / rb:.2f} |"
     )
     text = "\n".join(lines) + "\n"
     print(text)
