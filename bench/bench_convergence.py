@@ -23,10 +23,11 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from analysis.convergence import LIFT_MIN, OUTCOME_MIN, RANK_MIN, solver_convergence
-from planar_sim.objects import PAPER_OBJECTS
+from planar_sim.objects import PAPER_OBJECTS, check_fits
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import package_versions
 from tendon_model.design import DESIGN_SPACE, GripperDesign
+from tendon_model.errors import CrawlergripError
 
 _ROOT = Path(__file__).resolve().parents[1]
 _OLD_SUMMARY = _ROOT / "studies" / "paper2000_summary.json"
@@ -48,6 +49,14 @@ def study_best(name: str, storage: str, n: int) -> list[GripperDesign]:
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     done.sort(key=lambda t: t.value, reverse=True)
     return [design_from_params(t.params) for t in done[:n]]
+
+
+def _fits(design: GripperDesign, obj: str) -> bool:
+    try:
+        check_fits(design, obj)
+    except CrawlergripError:
+        return False
+    return True
 
 
 def _parse_set(items: list[str]) -> dict:
@@ -76,7 +85,12 @@ def main() -> None:
 
     P = TrialProtocol().replace(**_parse_set(args.set))
     R = P.reference()
-    space = [GripperDesign.from_vector(x) for x in DESIGN_SPACE.sample(args.space, seed=11)]
+    # designs whose open hand fits every paper object (run_trial refuses the others)
+    space = [
+        d
+        for d in (GripperDesign.from_vector(x) for x in DESIGN_SPACE.sample(4 * args.space, seed=11))
+        if all(_fits(d, o) for o in PAPER_OBJECTS)
+    ][: args.space]
     if args.study:
         best = study_best(args.study, args.storage, args.best)
         best_from = f"the {args.best} best complete trials of study `{args.study}`"
@@ -112,12 +126,13 @@ def main() -> None:
         "",
         f"versions: {package_versions()}",
         "",
-        f"{len(designs)} designs ({len(space)} from `DESIGN_SPACE.sample({args.space}, seed=11)`, "
+        f"{len(designs)} designs ({len(space)} from `DESIGN_SPACE.sample({4 * args.space}, seed=11)`, the "
+        "first that open around every paper object, "
         f"{len(best)} from "
         f"{best_from}) x 7 paper objects x {args.seeds} trials (seeds of `score_design`, base seed 0) at two "
         f"settings: default (dt = {P.dt * 1e3:g} ms, {P.iterations} iterations, changes: {changed}) and "
-        f"reference (dt = {R.dt * 1e3:g} ms, {R.iterations} iterations, the same correction per step, so "
-        f"four times stiffer per second). {args.jobs} processes, {wall:.0f} s "
+        f"reference (dt = {R.dt * 1e3:g} ms, {R.iterations} iterations, {R.substeps} substeps, the same "
+        f"correction per second). {args.jobs} processes, {wall:.0f} s "
         f"(default {res.wall_time['default']:.0f} s, reference {res.wall_time['reference']:.0f} s).",
         "",
         "| measure | value | target | |",
