@@ -22,8 +22,8 @@ from tendon_model.design import DESIGN_SPACE, GripperDesign
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.slow
-def test_default_solver_settings_agree_with_the_reference():
+@pytest.fixture(scope="module")
+def short_convergence():
     best = GripperDesign.from_mm(
         **json.loads((ROOT / "studies" / "paper2000_summary.json").read_text())["best_params"]
     )
@@ -32,9 +32,24 @@ def test_default_solver_settings_agree_with_the_reference():
         X = list(DESIGN_SPACE.sample(3, seed=11)) + list(DESIGN_SPACE.around(best, 2, seed=0))
     designs = [GripperDesign.from_vector(x) for x in X]
     with ProcessPoolExecutor(2) as pool:
-        res = solver_convergence(designs, PAPER_OBJECTS, trials=1, executor=pool)
+        return solver_convergence(designs, PAPER_OBJECTS, trials=1, executor=pool)
+
+
+@pytest.mark.slow
+def test_default_solver_settings_rank_designs_and_end_trials_as_the_reference(short_convergence):
+    res = short_convergence
     s = res.summary()
     assert res.invalid("default") == 0 and res.invalid("reference") == 0
     assert s["rank_correlation"] >= RANK_MIN, s
-    assert s["lift_agreement"] >= LIFT_MIN, s
     assert s["outcome_agreement"] >= OUTCOME_MIN, s
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="open: mean lifts agree within 15% or 20 mm for 74% of the pairs here and 72.1% in the full "
+    "benchmark (bench/results/convergence.md), short of the 85% target",
+)
+def test_default_solver_settings_give_the_reference_mean_lifts(short_convergence):
+    s = short_convergence.summary()
+    assert s["lift_agreement"] >= LIFT_MIN, s

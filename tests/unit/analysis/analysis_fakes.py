@@ -83,12 +83,15 @@ def density_trial(design, obj, protocol=None, seed=0):
 def dt_trial(design, obj, protocol=None, seed=0):
     """A trial whose height depends on the time step: long DPs lift at dt >= 1 ms, short ones below.
 
-    At the default 1 ms the height is ``5 l_D`` (m); at a smaller dt (the
+    At the default time step the height is ``5 l_D`` (m); at a smaller dt (the
     reference settings) it is ``10 (0.08 m - l_D)``, so the ranking of designs
     by l_D reverses. Boxes end ``pinch``, other objects ``power``.
     """
-    dt = protocol.dt if protocol is not None else 1e-3
-    h = 5.0 * design.l_D if dt >= 1e-3 else 10.0 * (0.08 - design.l_D)
+    from planar_sim.protocol import TrialProtocol
+
+    default_dt = TrialProtocol().dt
+    dt = protocol.dt if protocol is not None else default_dt
+    h = 5.0 * design.l_D if dt >= default_dt else 10.0 * (0.08 - design.l_D)
     name = getattr(obj, "name", obj)
     return FakeTrial(h, "pinch" if str(name).startswith("box") else "power")
 

@@ -22,6 +22,7 @@ from analysis.cli import main
 from analysis.scoring import ROBUST_RANDOMIZATION
 from analysis.study import AnalyticObjective, StudyError, open_study, optimize
 from analysis.study_record import StudyRecord
+from planar_sim.protocol import TrialProtocol
 from tendon_model.errors import DesignError
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -76,8 +77,8 @@ def test_best_params_is_the_best_at_reference_not_the_best_at_default(tmp_path):
     study = open_study("r", st)
     res = rescore.rescore_study(study, top=5, trials=2, workers=1, trial_fn=dt_trial)
     assert [d.rank for d in res.designs] == [1, 2, 3, 4, 5]
-    assert res.settings.protocol["dt"] == pytest.approx(2.5e-4)  # TrialProtocol().reference()
-    assert res.settings.protocol["iterations"] == 100
+    assert res.settings.protocol["dt"] == pytest.approx(TrialProtocol().reference().dt)
+    assert res.settings.protocol["iterations"] == 5 * TrialProtocol().iterations
     assert res.settings.objects == OBJS and res.settings.trials == 2
     l_D = [d.design_mm["l_D"] for d in res.designs]
     assert l_D == sorted(l_D, reverse=True)  # the study ranks long DPs first ...
@@ -105,7 +106,7 @@ def test_cache_is_used_on_the_second_call(tmp_path):
     fn = CountingTrial()
     first = rescore.rescore_study(open_study("r", st), top=3, trials=2, workers=1, trial_fn=fn)
     assert fn.calls == 3 * len(OBJS) * 2 and first.n_cached == 0
-    assert all(p.dt == pytest.approx(2.5e-4) for p in fn.protocols)
+    assert all(p.dt == pytest.approx(TrialProtocol().reference().dt) for p in fn.protocols)
     again = rescore.rescore_study(open_study("r", st), top=3, trials=2, workers=1, trial_fn=fn)
     assert fn.calls == 12 and again.n_cached == 3 and again.wall_time_s == 0.0
     assert [x.reference for x in again.designs] == [x.reference for x in first.designs]
@@ -269,7 +270,7 @@ def test_rescoring_a_robust_study_keeps_its_randomization(tmp_path, monkeypatch)
     fn = CountingTrial()
     res = rescore.rescore_study(open_study("rr", st), top=2, trials=2, workers=1, trial_fn=fn)
     assert res.settings.randomization == json.loads(json.dumps(ROBUST_RANDOMIZATION.to_dict()))
-    assert all(p.dt == pytest.approx(2.5e-4) for p in fn.protocols)
+    assert all(p.dt == pytest.approx(TrialProtocol().reference().dt) for p in fn.protocols)
     grounds = [p.friction_ground for p in fn.protocols]  # drawn per trial seed, the same for each design
     assert len(set(grounds)) == len(OBJS) * 2 and grounds[:4] == grounds[4:]
     assert res.robust_statistic == "score" and res.robust_best is res.best
