@@ -825,13 +825,24 @@ def fail_stale_trials(study: Any, stale_after: float | None = None) -> list[int]
             lost = (now - t.datetime_start).total_seconds() > stale_after
         if not lost:
             continue
-        try:
-            study._storage.set_trial_user_attr(t._trial_id, "lost", "worker gone; failed on resume")
-            study._storage.set_trial_state_values(t._trial_id, state=TrialState.FAIL)
+        if fail_lost_trial(study, t, "worker gone; failed on resume"):
             failed.append(t.number)
-        except Exception:  # another process closed it first
-            continue
     return failed
+
+
+def fail_lost_trial(study: Any, trial: Any, why: str) -> bool:
+    """Mark a RUNNING trial whose worker is gone as FAIL, noting ``why`` in its ``lost`` attribute.
+
+    Returns False when another process closed the trial first.
+    """
+    from optuna.trial import TrialState
+
+    try:
+        study._storage.set_trial_user_attr(trial._trial_id, "lost", why)
+        study._storage.set_trial_state_values(trial._trial_id, state=TrialState.FAIL)
+    except Exception:  # another process closed it first
+        return False
+    return True
 
 
 # --------------------------------------------------------------------------------------

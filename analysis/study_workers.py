@@ -153,12 +153,8 @@ def fail_lost_local_trials(study: Any, trials: list | None = None) -> list[int]:
             continue
         if study_mod._pid_alive(pid):
             continue
-        try:
-            study._storage.set_trial_user_attr(t._trial_id, "lost", "worker gone; failed by a running worker")
-            study._storage.set_trial_state_values(t._trial_id, state=TrialState.FAIL)
+        if study_mod.fail_lost_trial(study, t, "worker gone; failed by a running worker"):
             failed.append(t.number)
-        except Exception:  # another process closed it first
-            continue
     return failed
 
 
