@@ -664,8 +664,10 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
         f"Simulator of crawlergrip 0.2: the fingers have the mechanism's joint ranges (MP flexion "
         f"0-{np.degrees(d.theta_M_max):.0f} deg, IP up to {np.degrees(d.theta_I_max):.0f} deg), the "
         "proximal phalanges collide with the palm, and the solver runs a 0.5 ms loop with 0.25 ms "
-        "Pymunk steps, settings whose scores agree with a four times finer reference "
-        "(bench/results/convergence.md). Scores and lift heights of earlier versions, whose fingers "
+        "Pymunk steps; at these settings the ranking of designs (rank correlation 0.97) and how trials "
+        "end (93%) agree with a four times finer reference, the per-object mean lifts for 72% of the "
+        "pairs, the default scoring good designs about 15% lower (bench/results/convergence.md). "
+        "Scores and lift heights of earlier versions, whose fingers "
         "could fold through the palm, are not comparable with these (docs/simulation.md)."
     )
     with sec.attempt("the score (analysis.scoring.score_design)"):
