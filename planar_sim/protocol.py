@@ -135,7 +135,8 @@ class TrialProtocol:
     trace_every : int
         Steps between trace samples when traces are recorded.
     check_every : int
-        Steps between fall and validity checks.
+        Steps between validity checks (the fall, the score and the ground contact in the lift are
+        checked every step).
     max_speed : float
         A body faster than this makes the trial invalid, m/s.
     max_joint_gap : float
