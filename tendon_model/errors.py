@@ -6,7 +6,15 @@ command line can print it as one readable line.
 
 from __future__ import annotations
 
-__all__ = ["CrawlergripError", "CrawlergripWarning", "DesignError", "UnknownKeyError", "InputFileError"]
+__all__ = [
+    "ArgumentError",
+    "CrawlergripError",
+    "CrawlergripWarning",
+    "DesignError",
+    "InputFileError",
+    "ProtocolError",
+    "UnknownKeyError",
+]
 
 
 class CrawlergripError(ValueError):
@@ -17,15 +25,15 @@ class CrawlergripWarning(UserWarning):
     """Something crawlergrip repaired or worked around and says so (the CLI prints it as one line)."""
 
 
-class DesignError(CrawlergripError):
-    """A design parameter is missing, not finite or outside its bound.
+class _FieldError(CrawlergripError):
+    """A named input is missing, not finite or outside its bound (base of the three field errors).
 
     Attributes
     ----------
     field : str
-        Name of the offending field (e.g. ``"r_I"``).
-    value : float
-        The value that was given, in SI units.
+        Name of the offending field or argument (e.g. ``"r_I"``, ``"dt"``, ``"workers"``).
+    value : object
+        The value that was given (SI units for physical quantities).
     bound : str
         The bound it violates, written out (e.g. ``"r_I <= R_I - delta = 0.007 m"``).
     shown : str, optional
@@ -46,6 +54,30 @@ class DesignError(CrawlergripError):
         else:
             msg = f"{field}={shown if shown is not None else repr(value)} violates {bound}"
         super().__init__(msg)
+
+
+class DesignError(_FieldError):
+    """A design parameter or design constant is missing, not finite or outside its bound.
+
+    Raised only for fields of :class:`~tendon_model.design.GripperDesign` (and for
+    design files, :class:`InputFileError`). Attributes as :class:`_FieldError`:
+    ``field``, ``value`` (SI), ``bound``, ``shown``, ``missing``.
+    """
+
+
+class ProtocolError(_FieldError):
+    """A field of a simulation protocol or an object (``dt``, ``friction_belt``, a width) is out of bounds.
+
+    Attributes as :class:`DesignError`: ``field``, ``value`` (SI), ``bound``.
+    """
+
+
+class ArgumentError(_FieldError):
+    """Any other argument is out of its bounds: ``workers``, ``trials``, ``seed``, a study name, a CLI option.
+
+    Attributes as :class:`DesignError`: ``field`` (the argument's name, ``--workers``
+    on the command line), ``value``, ``bound``.
+    """
 
 
 class UnknownKeyError(CrawlergripError, KeyError):

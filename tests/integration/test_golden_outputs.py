@@ -1,0 +1,69 @@
+"""Today's trial fingerprints, paper-design scores and ``--json`` outputs equal the recorded ones.
+
+The reference, ``golden/golden.json``, was recorded by ``golden/outputs.py --record``
+on the code before the clean-up of ``analysis/`` (issue 15): the clean-up must not
+change a single number. Wall times, versions and machine paths are removed on
+both sides. Floats are compared exactly: the simulation is deterministic, and a
+refactoring that moves code does not change floating-point operations.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+HERE = Path(__file__).resolve().parent / "golden"
+
+
+def _load_outputs_module():
+    spec = importlib.util.spec_from_file_location("golden_outputs", HERE / "outputs.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _differences(a: Any, b: Any, path: str = "") -> list[str]:
+    """Every place where ``a`` (recorded) and ``b`` (today) differ, as readable lines."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        out = []
+        for k in sorted(set(a) | set(b)):
+            if k not in b:
+                out.append(f"{path}/{k}: missing today")
+            elif k not in a:
+                out.append(f"{path}/{k}: new today ({json.dumps(b[k])[:80]})")
+            else:
+                out += _differences(a[k], b[k], f"{path}/{k}")
+        return out
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return [f"{path}: {len(a)} items recorded, {len(b)} today"]
+        pairs = enumerate(zip(a, b, strict=True))
+        return [d for i, (x, y) in pairs for d in _differences(x, y, f"{path}[{i}]")]
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return []
+    if a != b or type(a) is not type(b):
+        return [f"{path}: recorded {json.dumps(a)[:80]}, today {json.dumps(b)[:80]}"]
+    return []
+
+
+def test_differences_finds_a_changed_number():
+    # the comparison itself must be able to fail
+    assert _differences({"a": [1.0, {"b": 2.0}]}, {"a": [1.0, {"b": 2.0000000001}]}) == [
+        "/a[1]/b: recorded 2.0, today 2.0000000001"
+    ]
+    assert _differences({"a": 1}, {"a": 1.0}) != []
+    assert _differences({"a": 1}, {}) == ["/a: missing today"]
+
+
+@pytest.mark.slow
+def test_outputs_equal_the_recorded_ones():
+    mod = _load_outputs_module()
+    recorded = json.loads(mod.GOLDEN.read_text())
+    today = json.loads(json.dumps(mod.collect(), sort_keys=True, allow_nan=True))
+    diffs = _differences(recorded, today)
+    assert not diffs, f"{len(diffs)} differences from {mod.GOLDEN.name}:\n" + "\n".join(diffs[:40])
