@@ -27,7 +27,7 @@ import numpy as np
 
 from tendon_model.design import GripperDesign
 
-from . import figures as F
+from .. import plotting as F
 from .document import Section
 
 __all__ = ["build_friction", "has_friction", "path_wraps", "tension_path_figure"]
@@ -109,7 +109,7 @@ def tension_path_figure(
     matplotlib.figure.Figure
     """
     with F.house_style():
-        fig, axes = F._subplots(1, len(postures), figsize=(5.2 * len(postures), 3.6), squeeze=False)
+        fig, axes = F.bare_subplots(1, len(postures), figsize=(5.2 * len(postures), 3.6), squeeze=False)
         for ax, (title, q) in zip(axes[0], postures, strict=True):
             names, w = path_wraps(design, q)
             edges = np.concatenate([[0.0], np.cumsum(w)])
@@ -149,7 +149,7 @@ def _grasp_figure(
     meas: tuple[np.ndarray, np.ndarray, str] | None = None,
 ):
     with F.house_style():
-        fig, ax = F._subplots(figsize=(6.4, 3.6))
+        fig, ax = F.bare_subplots(figsize=(6.4, 3.6))
         ax.plot(1e3 * w, f0, label="frictionless")
         ax.plot(
             1e3 * w,

@@ -2,7 +2,7 @@
 
 A builder is ``build_<key>(ctx, sec)``. It calls the packages' public
 functions (never their internals), turns the numbers into figures with
-:mod:`analysis.report.figures`, and writes captions that say what to read
+:mod:`analysis.plotting`, and writes captions that say what to read
 from each figure. Every part that depends on an API runs inside
 ``sec.attempt(...)``: if the API is missing or raises, the report still builds
 and shows a note in that place.
@@ -22,7 +22,7 @@ import numpy as np
 
 from tendon_model.design import DESIGN_SPACE, MM_FIELDS, N_PER_MM_FIELDS, OPTIMIZED, GripperDesign
 
-from . import figures as F
+from .. import plotting as F
 from .document import Section
 from .findings import build_findings, conclusions, counts_text, outcome_counts, plural, simulate_command
 from .friction import build_friction

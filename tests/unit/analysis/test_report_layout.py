@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from analysis import plotting as F
 from analysis.report import document
-from analysis.report import figures as F
 from analysis.report import sections as S
 from analysis.report.document import Section
 from analysis.report.layout import label_collisions

@@ -1,149 +1,24 @@
-"""The report's plots: plain functions from arrays (SI in, mm and degrees on the axes) to figures.
+"""Figures of the quasi-static model: moment arms, slider modes, closing path, grasp force and maps.
 
-Each function takes already computed numbers, draws one matplotlib figure in
-the report's house style and returns it; none of them calls the model, so
-they are easy to reuse from a notebook. Colours follow one rule across the
-report: finger 1 (plain, right) blue, finger 2 (crawler, left) orange, the
-slider green; mode bands (a) grey, (b) green, (c) red-brown.
+All draw on bare :class:`matplotlib.figure.Figure` objects (never pyplot), in the
+house style of :mod:`analysis.plotting._style`; SI in, mm and degrees on the axes.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 
-__all__ = [
-    "COLORS",
-    "MODE_COLORS",
-    "house_style",
-    "shade_modes",
-    "moment_arms_figure",
-    "mode_curve_figure",
-    "closing_path_figure",
-    "grasp_force_figure",
-    "grasp_state_figure",
-    "crawler_band_figure",
-    "elasticity_figure",
-    "sobol_figure",
-    "lift_heights_figure",
-    "history_figure",
-    "effects_figure",
-    "importance_figure",
-    "empty_figure",
-]
-
-COLORS = {
-    "finger1": "#1f5f9e",
-    "finger2": "#d9731a",
-    "slider": "#2e8b57",
-    "crawler": "#7a3fa0",
-    "ref": "#8c96a3",
-    "ink": "#1d2430",
-}
-MODE_COLORS = {"a": "#9aa4b1", "b": "#57b26f", "c": "#c0664a"}
-MODE_NAMES = {"a": "(a) parallel approach", "b": "(b) crawler pulls", "c": "(c) slider at end"}
-
-_RC = {
-    "font.size": 9.5,
-    "axes.titlesize": 10.5,
-    "axes.titleweight": "bold",
-    "axes.labelsize": 9.5,
-    "axes.spines.top": False,
-    "axes.spines.right": False,
-    "axes.grid": True,
-    "grid.color": "#e3e7ec",
-    "grid.linewidth": 0.7,
-    "axes.edgecolor": "#59616d",
-    "axes.axisbelow": True,
-    "legend.fontsize": 8.5,
-    "legend.frameon": False,
-    "lines.linewidth": 1.8,
-    "figure.dpi": 100,
-    "savefig.dpi": 130,
-}
-
-
-def _subplots(*args: Any, figsize: tuple[float, float], **kw: Any):
-    """``(figure, axes)`` on a bare :class:`matplotlib.figure.Figure` (no pyplot).
-
-    Report figures never go through pyplot: they do not show up in a notebook or
-    a window, and drawing them never switches the caller's backend.
-    """
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=figsize)
-    return fig, fig.subplots(*args, **kw)
-
-
-def _figure(figsize: tuple[float, float]):
-    """A bare figure, as :func:`_subplots`."""
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=figsize)
-
-
-@contextmanager
-def house_style():
-    """Context manager applying the report's matplotlib rc settings to figures made inside it."""
-    import matplotlib
-
-    with matplotlib.rc_context(_RC):
-        yield
-
-
-def empty_figure(message: str, size: tuple[float, float] = (7.0, 2.0)):
-    """A placeholder figure carrying a message (used when a part has no data)."""
-    with house_style():
-        fig, ax = _subplots(figsize=size)
-        ax.set_axis_off()
-        ax.text(0.5, 0.5, message, ha="center", va="center", color=COLORS["ref"], wrap=True)
-    return fig
-
-
-def shade_modes(ax: Any, T: np.ndarray, modes: Sequence[str], label: bool = True) -> None:
-    """Shade the spans of ``T`` where the slider mode is (a), (b) or (c).
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-        Axes whose x axis is the tension ``T``.
-    T : array_like, shape (n,)
-        Increasing tensions, N.
-    modes : sequence of str, shape (n,)
-        Mode label ``"a"``, ``"b"`` or ``"c"`` at each tension.
-    label : bool
-        Write the mode letter at the top of each span (the y axis gets 16 % headroom for it).
-    """
-    T = np.asarray(T, dtype=float)
-    modes = [str(m) for m in modes]
-    if len(T) == 0:
-        return
-    if label:
-        # Headroom above the curves for the mode letters, so no curve runs through them.
-        lo, hi = ax.get_ylim()
-        ax.set_ylim(lo, hi + 0.16 * (hi - lo))
-    edges = np.concatenate([[T[0]], 0.5 * (T[1:] + T[:-1]), [T[-1]]])
-    start = 0
-    for i in range(1, len(T) + 1):
-        if i == len(T) or modes[i] != modes[start]:
-            m = modes[start]
-            ax.axvspan(edges[start], edges[i], color=MODE_COLORS.get(m, "#dddddd"), alpha=0.13, lw=0)
-            if label:
-                ax.text(
-                    0.5 * (edges[start] + edges[i]),
-                    0.98,
-                    f"({m})",
-                    transform=ax.get_xaxis_transform(),
-                    ha="center",
-                    va="top",
-                    fontsize=8,
-                    color=MODE_COLORS.get(m, "#777"),
-                    weight="bold",
-                )
-            start = i
+from ._style import (
+    COLORS,
+    MODE_COLORS,
+    bare_figure,
+    bare_subplots,
+    house_style,
+    shade_modes,
+)
 
 
 def moment_arms_figure(
@@ -163,7 +38,7 @@ def moment_arms_figure(
     """
     deg = np.degrees(np.asarray(theta, dtype=float))
     with house_style():
-        fig, axes = _subplots(1, 2, figsize=(9.0, 4.2), sharex=True)
+        fig, axes = bare_subplots(1, 2, figsize=(9.0, 4.2), sharex=True)
         styles = {"1": ("-", COLORS["finger1"]), "2": ("-", COLORS["finger2"]), "s": ("--", COLORS["slider"])}
         for ax, joint in zip(axes, ("MP", "IP"), strict=True):
             for label, a in arms.items():
@@ -223,7 +98,7 @@ def mode_curve_figure(
     """
     T = np.asarray(T, dtype=float)
     with house_style():
-        fig, grid = _subplots(2, 2, figsize=(9.5, 6.8))
+        fig, grid = bare_subplots(2, 2, figsize=(9.5, 6.8))
         axes = grid.ravel()
         for ax, joint in zip(axes[:2], ("MP", "IP"), strict=True):
             for label, tau in torques.items():
@@ -291,7 +166,7 @@ def closing_path_figure(
     """
     T = np.asarray(T, dtype=float)
     with house_style():
-        fig = _figure(figsize=(10.5, 3.9))
+        fig = bare_figure(figsize=(10.5, 3.9))
         gs = fig.add_gridspec(1, 3, width_ratios=[1.35, 1, 1])
         ax = fig.add_subplot(gs[0])
         n = max(len(poses), 1)
@@ -370,7 +245,7 @@ def grasp_force_figure(
     """
     w = 1e3 * np.asarray(width, dtype=float)
     with house_style():
-        fig, ax = _subplots(figsize=(7.0, 4.2))
+        fig, ax = bare_subplots(figsize=(7.0, 4.2))
         ymax = max(
             [reference * 1.6]
             + [
@@ -432,7 +307,7 @@ def grasp_state_figure(maps: Sequence[tuple[str, Any]], labels: Mapping[int, str
     cmap = ListedColormap([palette.get(c, "#9aa4b1") for c in codes])
     norm = BoundaryNorm(np.arange(len(codes) + 1) - 0.5, len(codes))
     with house_style():
-        fig, axes = _subplots(
+        fig, axes = bare_subplots(
             len(maps),
             2,
             figsize=(9.5, 3.3 * len(maps)),
@@ -517,7 +392,7 @@ def crawler_band_figure(
     hi = np.minimum(np.asarray(T_high, dtype=float), T_max)
     ok = np.isfinite(lo) & (lo < hi)
     with house_style():
-        fig, axes = _subplots(
+        fig, axes = bare_subplots(
             1,
             2 if travel is not None else 1,
             figsize=(10.0, 3.4),
@@ -570,235 +445,5 @@ def crawler_band_figure(
             a2.set_xlabel("object width (mm)")
             a2.set_ylabel("belt travel by T_max (mm)")
             a2.set_title("crawler travel")
-        fig.tight_layout()
-    return fig
-
-
-def elasticity_figure(table: Mapping[str, Mapping[str, float]], title: str = "local elasticities"):
-    """Heat map of elasticities d ln(metric) / d ln(parameter).
-
-    Parameters
-    ----------
-    table : mapping metric -> (mapping parameter -> elasticity)
-        Dimensionless elasticities.
-    """
-    metrics = list(table)
-    params = list(dict.fromkeys(p for m in metrics for p in table[m]))
-    E = np.array([[table[m].get(p, np.nan) for p in params] for m in metrics], dtype=float)
-    lim = float(np.nanmax(np.abs(E))) if np.any(np.isfinite(E)) else 1.0
-    lim = min(max(lim, 0.1), 5.0)
-    with house_style():
-        fig, ax = _subplots(figsize=(1.1 + 0.72 * len(params), 0.9 + 0.42 * len(metrics)))
-        im = ax.imshow(np.clip(E, -lim, lim), cmap="RdBu_r", vmin=-lim, vmax=lim, aspect="auto")
-        ax.set_xticks(range(len(params)), params, rotation=0)
-        ax.set_yticks(range(len(metrics)), metrics)
-        ax.grid(False)
-        for i in range(len(metrics)):
-            for j in range(len(params)):
-                v = E[i, j]
-                if np.isfinite(v):
-                    ax.text(
-                        j,
-                        i,
-                        f"{v:+.2f}",
-                        ha="center",
-                        va="center",
-                        fontsize=7.5,
-                        color="white" if abs(v) > 0.6 * lim else COLORS["ink"],
-                    )
-        ax.set_title(title)
-        fig.colorbar(im, ax=ax, fraction=0.035, pad=0.02, label="elasticity (-)")
-        fig.tight_layout()
-    return fig
-
-
-def sobol_figure(indices: Mapping[str, Mapping[str, tuple[float, ...]]], title: str = "Sobol indices"):
-    """Grouped bars of first-order and total Sobol indices, one panel per metric.
-
-    Parameters
-    ----------
-    indices : mapping metric -> (mapping parameter -> (S1, ST[, S1_conf, ST_conf]))
-        Sobol indices and, optionally, the half-widths of their confidence intervals (dimensionless).
-    """
-    metrics = list(indices)
-    ncol = min(3, max(len(metrics), 1))
-    nrow = int(np.ceil(len(metrics) / ncol)) or 1
-    with house_style():
-        fig, axes = _subplots(nrow, ncol, figsize=(3.5 * ncol, 2.3 * nrow), squeeze=False)
-        for k, m in enumerate(metrics):
-            ax = axes[k // ncol][k % ncol]
-            params = list(indices[m])
-            s1 = np.array([indices[m][p][0] for p in params], dtype=float)
-            st = np.array([indices[m][p][1] for p in params], dtype=float)
-            xx = np.arange(len(params))
-            conf = [
-                np.array([indices[m][p][i] if len(indices[m][p]) > i else np.nan for p in params])
-                for i in (2, 3)
-            ]
-            err = [None if not np.any(np.isfinite(c)) else np.nan_to_num(c) for c in conf]
-            ax.bar(
-                xx - 0.2,
-                np.clip(s1, 0, None),
-                0.4,
-                color=COLORS["finger1"],
-                label="first order S1",
-                yerr=err[0],
-                error_kw=dict(lw=0.8, capsize=1.5, ecolor="#59616d"),
-            )
-            ax.bar(
-                xx + 0.2,
-                np.clip(st, 0, None),
-                0.4,
-                color=COLORS["finger2"],
-                label="total ST",
-                yerr=err[1],
-                error_kw=dict(lw=0.8, capsize=1.5, ecolor="#59616d"),
-            )
-            ax.set_xticks(xx, params, rotation=60, fontsize=7.5)
-            ax.set_ylim(0, max(1.0, float(np.nanmax(np.r_[st, s1, 0.0])) * 1.1))
-            ax.set_title(m, fontsize=9)
-            if k == 0:
-                ax.legend(loc="upper right", fontsize=7.5)
-        for k in range(len(metrics), nrow * ncol):
-            axes[k // ncol][k % ncol].set_axis_off()
-        fig.suptitle(title, fontsize=10.5, weight="bold")
-        fig.tight_layout()
-    return fig
-
-
-def lift_heights_figure(
-    heights: Mapping[str, Sequence[float]],
-    outcomes: Mapping[str, Sequence[str]] | None,
-    cap: float | None = None,
-):
-    """Per-object lift heights over seeds (dots) with their means (bars).
-
-    Parameters
-    ----------
-    heights : mapping object name -> sequence of float
-        Lift height of each seed's trial, m.
-    outcomes : mapping object name -> sequence of str, optional
-        How each trial ended; colours the dots.
-    cap : float, optional
-        The lift cap, m.
-    """
-    outcome_colors = {
-        "power": COLORS["slider"],
-        "pinch": COLORS["finger1"],
-        "ejected": "#b8322a",
-        "dropped": "#e0a526",
-        "invalid": "#000000",
-    }
-    names = list(heights)
-    with house_style():
-        fig, ax = _subplots(figsize=(8.0, 3.4))
-        seen = set()
-        for i, n in enumerate(names):
-            h = 1e3 * np.asarray(heights[n], dtype=float)  # drawn in mm, as everywhere a user reads it
-            valid = h[np.isfinite(h)]
-            ax.bar(i, valid.mean() if valid.size else 0, 0.6, color="#dfe5ec", edgecolor="#9aa4b1")
-            jitter = np.linspace(-0.18, 0.18, len(h)) if len(h) > 1 else np.zeros(len(h))
-            for j, v in enumerate(h):
-                oc = str(outcomes[n][j]) if outcomes and j < len(outcomes.get(n, ())) else "trial"
-                key = next((k for k in outcome_colors if k in oc.lower()), None)
-                c = outcome_colors.get(key, COLORS["ink"])
-                name = key or oc
-                ax.plot(i + jitter[j], v, "o", ms=5, color=c, label=name if name not in seen else None)
-                seen.add(key or oc)
-        top = max(
-            [
-                1e3 * float(np.nanmax(np.asarray(v, dtype=float)))
-                for v in heights.values()
-                if np.any(np.isfinite(np.asarray(v, dtype=float)))
-            ]
-            or [0.0]
-        )
-        if cap is not None and top > 0.5 * 1e3 * cap:
-            ax.axhline(1e3 * cap, color=COLORS["ref"], ls=":", lw=1.2, label=f"lift cap {1e3 * cap:g} mm")
-        ax.set_ylim(bottom=0)
-        ax.set_xticks(range(len(names)), names, rotation=0, fontsize=8)
-        ax.set_ylabel("lift height h (mm)")
-        ax.set_title("lift height per object over seeds (bar: mean)")
-        ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
-        fig.tight_layout()
-    return fig
-
-
-def history_figure(
-    history: Mapping[str, np.ndarray], objects: Sequence[str] = (), title: str = "optimization history"
-):
-    """Per-object mean lift heights and the score of each trial, with the best score so far.
-
-    Parameters
-    ----------
-    history : mapping
-        ``number``, ``value`` (score, NaN for trials that did not complete), ``best_so_far`` and
-        ``h_<object>_m`` (m) arrays, as :meth:`analysis.study_record.StudyRecord.history` gives.
-    objects : sequence of str
-        Objects whose ``h_<object>_m`` to draw.
-    """
-    n = np.asarray(history["number"], dtype=float)
-    v = np.asarray(history["value"], dtype=float)
-    best = np.asarray(history["best_so_far"], dtype=float)
-    import matplotlib
-
-    tab10 = matplotlib.colormaps["tab10"]
-    with house_style():
-        fig, (a1, a2) = _subplots(2, 1, figsize=(8.0, 5.2), sharex=True)
-        for k, o in enumerate(objects):
-            h = np.asarray(history.get(f"h_{o}_m", np.full(n.shape, np.nan)), dtype=float)
-            ok = np.isfinite(h) & np.isfinite(v)
-            a1.plot(n[ok], h[ok], ".", ms=4, color=tab10(k % 10), label=o)
-        a1.set_ylabel("mean lift height (m)")
-        a1.set_title(title)
-        if objects:
-            a1.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7.5)
-        ok = np.isfinite(v)
-        a2.plot(n[ok], v[ok], "o", ms=3.5, color=COLORS["ref"], label="trial score")
-        a2.step(n, best, where="post", color=COLORS["finger2"], lw=2.0, label="best so far")
-        pos = v[ok][v[ok] > 0]
-        if pos.size and pos.max() / pos.min() > 20:
-            a2.set_yscale("log")
-        a2.set_xlabel("trial number")
-        a2.set_ylabel("score (eq. 11)")
-        a2.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7.5)
-        fig.tight_layout()
-    return fig
-
-
-def effects_figure(effects: Sequence[Mapping[str, Any]], title: str = "parameter effects on the score"):
-    """Spearman rank correlations of the score with parameters and ratios, with their intervals.
-
-    Parameters
-    ----------
-    effects : sequence of mapping
-        Each with ``feature``, ``rho``, ``ci_low``, ``ci_high`` (dimensionless).
-    """
-    eff = [e for e in effects if np.isfinite(e.get("rho", np.nan))][::-1]
-    with house_style():
-        fig, ax = _subplots(figsize=(6.4, 0.8 + 0.3 * max(len(eff), 1)))
-        y = np.arange(len(eff))
-        rho = np.array([e["rho"] for e in eff], dtype=float)
-        lo = np.array([e.get("ci_low", np.nan) for e in eff], dtype=float)
-        hi = np.array([e.get("ci_high", np.nan) for e in eff], dtype=float)
-        err = np.vstack([np.nan_to_num(rho - lo), np.nan_to_num(hi - rho)])
-        ax.errorbar(rho, y, xerr=err, fmt="o", color=COLORS["finger1"], capsize=3)
-        ax.axvline(0.0, color="#59616d", lw=0.8)
-        ax.set_yticks(y, [str(e["feature"]) for e in eff])
-        ax.set_xlim(-1, 1)
-        ax.set_xlabel("Spearman rho with the score (95 % bootstrap interval)")
-        ax.set_title(title)
-        fig.tight_layout()
-    return fig
-
-
-def importance_figure(importances: Mapping[str, float], title: str = "parameter importances (fANOVA)"):
-    """Horizontal bars of parameter importances (fraction of explained variance)."""
-    items = sorted(importances.items(), key=lambda kv: kv[1])
-    with house_style():
-        fig, ax = _subplots(figsize=(6.0, 0.6 + 0.32 * max(len(items), 1)))
-        ax.barh([k for k, _ in items], [v for _, v in items], color=COLORS["finger1"])
-        ax.set_xlabel("importance (-)")
-        ax.set_title(title)
         fig.tight_layout()
     return fig
