@@ -15,6 +15,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from ._util import versions
     from .batch import (
         BatchError,
         default_workers,
@@ -22,7 +23,6 @@ if TYPE_CHECKING:
         map_tasks,
         read_batch_table,
         row_key,
-        versions,
     )
     from .report import ReportPaths, build_report
     from .scoring import (
@@ -125,7 +125,7 @@ _LAZY: dict[str, str] = {
     "ObjectScore": "scoring",
     "QuasiStaticObjective": "screening",
     "RULE_NAMES": "screening",
-    "Randomization": "scoring",
+    "Randomization": "scoring",  # planar_sim.randomize, re-exported
     "RefinementResult": "screening",
     "ReportPaths": "report",
     "SAMPLERS": "study",
@@ -159,7 +159,7 @@ _LAZY: dict[str, str] = {
     "sobol_indices": "sensitivity",
     "suggest_design": "study",
     "trial_seeds": "scoring",
-    "versions": "batch",
+    "versions": "_util",
 }
 
 

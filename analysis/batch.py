@@ -30,7 +30,6 @@ from __future__ import annotations
 import atexit
 import concurrent.futures as cf
 import csv
-import functools
 import hashlib
 import io
 import json
@@ -43,7 +42,9 @@ from typing import Any
 import numpy as np
 
 from tendon_model.design import OPTIMIZED
-from tendon_model.errors import CrawlergripError, DesignError, UnknownKeyError
+from tendon_model.errors import ArgumentError, CrawlergripError, UnknownKeyError
+
+from ._util import check_workers, versions
 
 __all__ = [
     "evaluate_batch",
@@ -65,25 +66,6 @@ _ROW_COL = "row"
 
 class BatchError(CrawlergripError):
     """A row of a batch evaluation failed; the message names the row and the cause."""
-
-
-def versions() -> dict[str, str]:
-    """Versions of Python, crawlergrip and the libraries that shape results (looked up once per process)."""
-    return dict(_versions())
-
-
-@functools.cache
-def _versions() -> tuple[tuple[str, str], ...]:
-    import importlib.metadata as md
-    import platform
-
-    out = [("python", platform.python_version())]
-    for pkg in ("crawlergrip", "numpy", "scipy", "pymunk", "casadi", "SALib"):
-        try:
-            out.append((pkg, md.version(pkg)))
-        except md.PackageNotFoundError:
-            out.append((pkg, "not installed"))
-    return tuple(out)
 
 
 def default_workers() -> int:
@@ -141,11 +123,6 @@ def close_shared_pools(wait: bool = True) -> None:
 atexit.register(close_shared_pools)
 
 
-def _check_workers(workers: int | None) -> None:
-    if workers is not None and (not isinstance(workers, (int, np.integer)) or workers < 1):
-        raise DesignError("workers", workers, "workers >= 1 (an integer)")
-
-
 def map_tasks(
     fn: Callable[..., Any],
     args: Sequence[tuple],
@@ -190,7 +167,7 @@ def map_tasks(
     calls not yet started are cancelled and the shared pool is shut down (the
     next call starts a new one), so no interrupted work keeps running in it.
     """
-    _check_workers(workers)
+    check_workers(workers)
     args = list(args)
     if not args:
         return
@@ -438,7 +415,7 @@ def _load_done(path: Path, d: int) -> tuple[list[str] | None, dict[str, np.ndarr
         return None, {}
     header, rows = _read_rows(path)
     if len(header) < 2 + d + 1 or header[0] != _KEY_COL or header[1] != _ROW_COL:
-        raise DesignError(
+        raise ArgumentError(
             "out",
             str(path),
             f"must be a results table written by evaluate_batch (columns key, row, {d} inputs, outputs)",
@@ -514,10 +491,10 @@ def evaluate_batch(
     """
     if on_error not in ("raise", "nan"):
         raise UnknownKeyError("on_error", on_error, ["raise", "nan"])
-    _check_workers(workers)
+    check_workers(workers)
     X = np.asarray(X, dtype=float)
     if X.ndim != 2:
-        raise DesignError("X", X.shape, "must have shape (N, D)")
+        raise ArgumentError("X", X.shape, "must have shape (N, D)")
     n, d = X.shape
     ctext = _config_text(fn, config)
     keys = [row_key(x, ctext) for x in X]

@@ -35,18 +35,20 @@ import dataclasses
 import json
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from planar_sim.randomize import ROBUST_RANDOMIZATION, Randomization, apply_randomization
 from tendon_model.design import GripperDesign
-from tendon_model.errors import DesignError, UnknownKeyError
+from tendon_model.errors import ArgumentError, UnknownKeyError
 from tendon_model.io import atomic_write_text
 
-from .batch import _check_workers, map_tasks, versions
+from ._util import check_int, check_workers, versions
+from .batch import map_tasks
 
 __all__ = [
     "Randomization",
@@ -83,211 +85,6 @@ def trial_seeds(seed: int, object_index: int, trial_index: int) -> tuple[int, np
     """
     sim, rand = np.random.SeedSequence([int(seed), int(object_index), int(trial_index)]).spawn(2)
     return int(sim.generate_state(1, dtype=np.uint32)[0]), rand
-
-
-def _check_range(name: str, r: tuple[float, float] | None, lo: float, hi: float) -> None:
-    if r is None:
-        return
-    if len(r) != 2 or not all(math.isfinite(float(v)) for v in r):
-        raise DesignError(name, r, "must be a (low, high) pair of finite numbers")
-    a, b = float(r[0]), float(r[1])
-    if not a <= b:
-        raise DesignError(name, r, f"low <= high must hold, but got (low={a}, high={b})")
-    if a < lo or b > hi:
-        raise DesignError(name, r, f"must lie inside [{lo}, {hi}]")
-
-
-#: Randomization ranges in the order their uniforms are drawn (one uniform each, always).
-#: New ranges go at the end, so the draws of the older ones stay what they were.
-_DRAW_ORDER: tuple[str, ...] = (
-    "friction_scale",
-    "mass_scale",
-    "placement_offset",
-    "friction_belt_scale",
-    "friction_finger_scale",
-    "friction_ground_scale",
-)
-
-#: Per-pair friction factor -> the ``TrialProtocol`` coefficient it multiplies.
-_FRICTION_PAIRS: dict[str, str] = {
-    "friction_belt_scale": "friction_belt",
-    "friction_finger_scale": "friction_finger",
-    "friction_ground_scale": "friction_ground",
-}
-
-
-@dataclass(frozen=True)
-class Randomization:
-    """Domain randomization of a trial: ranges drawn uniformly, per trial, from its seed.
-
-    Every range is ``(low, high)``; ``None`` leaves that quantity at the
-    protocol's (or the object's) value. Each trial draws one uniform per
-    range, always all six and always in the same order (``friction_scale``,
-    ``mass_scale``, ``placement_offset``, ``friction_belt_scale``,
-    ``friction_finger_scale``, ``friction_ground_scale``) from the trial's
-    seed sequence, so adding or removing one range never shifts another's draw.
-
-    Parameters
-    ----------
-    friction_scale : (float, float), optional
-        Factor on all three friction coefficients of the protocol together
-        (``friction_belt``, ``friction_finger``, ``friction_ground``),
-        dimensionless, > 0. Multiplies with the per-pair factors below.
-    mass_scale : (float, float), optional
-        Factor on the object's density (:attr:`planar_sim.objects.ObjectSpec.density`),
-        i.e. on its mass, dimensionless, > 0.
-    placement_offset : (float, float), optional
-        Horizontal offset of the object's start position, m, added to
-        :attr:`planar_sim.protocol.TrialProtocol.placement_offset` (0 by
-        default; positive towards finger 1), inside [-0.1, 0.1] m.
-    friction_belt_scale, friction_finger_scale, friction_ground_scale : (float, float), optional
-        Independent factors on ``TrialProtocol.friction_belt`` (belt-object),
-        ``friction_finger`` (finger and palm-object) and ``friction_ground``
-        (ground-object), dimensionless, > 0.
-    """
-
-    friction_scale: tuple[float, float] | None = None
-    mass_scale: tuple[float, float] | None = None
-    placement_offset: tuple[float, float] | None = None
-    friction_belt_scale: tuple[float, float] | None = None
-    friction_finger_scale: tuple[float, float] | None = None
-    friction_ground_scale: tuple[float, float] | None = None
-
-    def __post_init__(self) -> None:
-        for name in _DRAW_ORDER:
-            r = getattr(self, name)
-            if name == "placement_offset":
-                _check_range(name, r, -0.1, 0.1)
-            else:
-                _check_range(name, r, 1e-6, 1e6)
-            if r is not None:
-                object.__setattr__(self, name, (float(r[0]), float(r[1])))
-
-    @classmethod
-    def robust(cls) -> Randomization:
-        """The randomization of the robust study objective (:data:`ROBUST_RANDOMIZATION`).
-
-        Each friction pair (belt, finger, ground) independently x0.7..1.3
-        (+-30 %), the object's mass x0.8..1.2 (+-20 %), the placement
-        -5..+5 mm (-0.005..0.005 m).
-        """
-        return cls(
-            mass_scale=(0.8, 1.2),
-            placement_offset=(-0.005, 0.005),
-            friction_belt_scale=(0.7, 1.3),
-            friction_finger_scale=(0.7, 1.3),
-            friction_ground_scale=(0.7, 1.3),
-        )
-
-    @property
-    def active(self) -> bool:
-        """True when at least one range is given."""
-        return any(getattr(self, n) is not None for n in _DRAW_ORDER)
-
-    def draw(self, seq: np.random.SeedSequence) -> dict[str, float]:
-        """Draw the randomized quantities of one trial from its seed sequence.
-
-        Parameters
-        ----------
-        seq : numpy.random.SeedSequence
-            The trial's randomization seed sequence (:func:`trial_seeds`).
-
-        Returns
-        -------
-        dict
-            The drawn value of every range that is given (factors
-            dimensionless, ``placement_offset`` in m), keyed by the range's name.
-        """
-        u = np.random.default_rng(seq).random(len(_DRAW_ORDER))  # all drawn, used or not
-        out = {}
-        for name, ui in zip(_DRAW_ORDER, u.tolist(), strict=True):
-            r = getattr(self, name)
-            if r is not None:
-                out[name] = float(r[0] + ui * (r[1] - r[0]))
-        return out
-
-    def apply(self, protocol: Any, obj: Any, drawn: Mapping[str, float]) -> tuple[Any, Any]:
-        """The trial's (protocol, object) with the drawn values applied (see :func:`apply_randomization`)."""
-        return apply_randomization(protocol, obj, drawn)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The ranges as a JSON-able dict (every field, ``None`` where not randomized)."""
-        return {k: (list(v) if v is not None else None) for k, v in dataclasses.asdict(self).items()}
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Randomization:
-        """The randomization back from :meth:`to_dict`; unknown keys raise."""
-        names = [f.name for f in dataclasses.fields(cls)]
-        for k in d:
-            if k not in names:
-                raise UnknownKeyError("randomization range", k, names)
-        return cls(**{k: (tuple(v) if v is not None else None) for k, v in d.items()})
-
-
-#: The robust objective's randomization (:meth:`Randomization.robust`): frictions x0.7..1.3
-#: per pair, mass x0.8..1.2, placement +-5 mm.
-ROBUST_RANDOMIZATION: Randomization = Randomization.robust()
-
-
-def apply_randomization(protocol: Any, obj: Any, drawn: Mapping[str, float]) -> tuple[Any, Any]:
-    """The protocol and object of one trial with the drawn randomization applied.
-
-    Parameters
-    ----------
-    protocol : planar_sim.protocol.TrialProtocol
-        The trial's protocol. Friction factors multiply its ``friction_belt``,
-        ``friction_finger`` and ``friction_ground`` (``friction_scale`` all
-        three, the per-pair factors one each, the product when both are
-        drawn); ``placement_offset`` (m) is added to its ``placement_offset``.
-        The changed protocol is validated again (:meth:`TrialProtocol.replace`),
-        so a value outside a protocol bound raises naming the field.
-    obj : str or planar_sim.objects.ObjectSpec
-        The object; ``mass_scale`` multiplies the ``density`` of its parsed
-        :class:`~planar_sim.objects.ObjectSpec` (``dataclasses.replace``; its
-        name stays the spec string).
-    drawn : mapping
-        Output of :meth:`Randomization.draw`.
-
-    Returns
-    -------
-    (TrialProtocol, str or ObjectSpec)
-        Unchanged when nothing was drawn.
-
-    Raises
-    ------
-    UnknownKeyError
-        A drawn name that is not a randomization range.
-    DesignError
-        Something was drawn for a protocol that is not a ``TrialProtocol``.
-    """
-    if not drawn:
-        return protocol, obj
-    from planar_sim.objects import parse_object
-    from planar_sim.protocol import TrialProtocol
-
-    for k in drawn:
-        if k not in _DRAW_ORDER:
-            raise UnknownKeyError("randomization range", k, _DRAW_ORDER)
-    protocol_keys = [k for k in drawn if k != "mass_scale"]
-    if protocol_keys and not isinstance(protocol, TrialProtocol):
-        raise DesignError(
-            "protocol",
-            type(protocol).__name__,
-            f"must be a planar_sim TrialProtocol to randomize {', '.join(protocol_keys)}",
-        )
-    changes: dict[str, float] = {}
-    common = drawn.get("friction_scale", 1.0)
-    for scale_name, field_name in _FRICTION_PAIRS.items():
-        if "friction_scale" in drawn or scale_name in drawn:
-            changes[field_name] = getattr(protocol, field_name) * common * drawn.get(scale_name, 1.0)
-    if "placement_offset" in drawn:
-        changes["placement_offset"] = protocol.placement_offset + drawn["placement_offset"]
-    if changes:
-        protocol = protocol.replace(**changes)
-    if "mass_scale" in drawn:
-        spec = parse_object(obj)
-        obj = dataclasses.replace(spec, density=spec.density * drawn["mass_scale"])
-    return protocol, obj
 
 
 @dataclass
@@ -360,7 +157,7 @@ def combine_scores(mean_heights: Sequence[float]) -> dict[str, float]:
     """
     h = np.asarray(mean_heights, dtype=float)
     if h.size == 0:
-        raise DesignError("objects", 0, "must hold at least one object")
+        raise ArgumentError("objects", 0, "must hold at least one object")
     return {"score": float(np.prod(1.0 + h)), "mean": float(np.mean(h)), "minimum": float(np.min(h))}
 
 
@@ -569,7 +366,7 @@ def _resolve_objects(objects: Sequence[Any] | None) -> list[Any]:
         objects = [objects]
     objs = [o if dataclasses.is_dataclass(o) else str(o).strip() for o in objects]
     if not objs:
-        raise DesignError("objects", objs, "must hold at least one object")
+        raise ArgumentError("objects", objs, "must hold at least one object")
     for o in objs:
         parse_object(o)
     return objs
@@ -628,12 +425,10 @@ def score_design(
     DesignScore
     """
     if not isinstance(design, GripperDesign):
-        raise DesignError("design", type(design).__name__, "must be a GripperDesign")
-    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
-        raise DesignError("trials", trials, "trials >= 1 (an integer)")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise DesignError("seed", seed, "seed >= 0 (an integer)")
-    _check_workers(workers)
+        raise TypeError(f"design must be a GripperDesign, got {type(design).__name__}")
+    check_int("trials", trials, 1)
+    check_int("seed", seed, 0)
+    check_workers(workers)
     objs = _resolve_objects(objects)
     if protocol is None and (trial_fn is None or randomize is not None):
         from planar_sim.protocol import TrialProtocol

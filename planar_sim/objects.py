@@ -184,6 +184,10 @@ class ObjectSpec:
         """A copy with fields changed (e.g. ``density=800``), validated again."""
         return replace(self, **changes)
 
+    def scale_mass(self, factor: float) -> ObjectSpec:
+        """A copy whose density (and so mass) is multiplied by ``factor`` (dimensionless, > 0)."""
+        return replace(self, density=self.density * factor)
+
     def to_dict(self) -> dict[str, Any]:
         """Fields as a JSON-friendly dict (SI)."""
         return {

@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass, fields
 from typing import Any
 
-from tendon_model.errors import DesignError, UnknownKeyError
+from tendon_model.errors import ProtocolError, UnknownKeyError
 
 __all__ = ["TrialProtocol", "DISTURBANCE_KINDS"]
 
@@ -239,26 +239,26 @@ class TrialProtocol:
             v = getattr(self, f.name)
             if f.name in _BOOLS:
                 if not isinstance(v, bool):
-                    raise DesignError(f.name, v, "must be a bool")
+                    raise ProtocolError(f.name, v, "must be a bool")
             elif f.name in _INTS:
                 if isinstance(v, bool) or not isinstance(v, int):
-                    raise DesignError(f.name, v, "must be an int")
+                    raise ProtocolError(f.name, v, "must be an int")
             elif f.name == "disturbance":
                 if v not in DISTURBANCE_KINDS:
                     raise UnknownKeyError("disturbance kind", v, DISTURBANCE_KINDS)
             elif f.name == "fixed_tension":
                 if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                    raise DesignError(f.name, v, "must be None or a finite tension >= 0 N")
+                    raise ProtocolError(f.name, v, "must be None or a finite tension >= 0 N")
             else:
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise DesignError(f.name, v, "must be a finite real number")
+                    raise ProtocolError(f.name, v, "must be a finite real number")
                 object.__setattr__(self, f.name, float(v))
         self._check_bounds()
 
     def _check_bounds(self) -> None:
         def need(name: str, ok: bool, bound: str) -> None:
             if not ok:
-                raise DesignError(name, getattr(self, name), bound)
+                raise ProtocolError(name, getattr(self, name), bound)
 
         need("dt", 1e-5 <= self.dt <= 5e-3, "1e-5 s <= dt <= 5e-3 s")
         need("iterations", 1 <= self.iterations <= 200, "1 <= iterations <= 200")
@@ -314,6 +314,37 @@ class TrialProtocol:
             if k not in names:
                 raise UnknownKeyError("protocol field", k, names)
         return dataclasses.replace(self, **changes)
+
+    def scale_friction(
+        self,
+        common: float = 1.0,
+        friction_belt: float = 1.0,
+        friction_finger: float = 1.0,
+        friction_ground: float = 1.0,
+    ) -> TrialProtocol:
+        """A copy with contact frictions multiplied, validated again (domain randomization).
+
+        Parameters
+        ----------
+        common : float
+            Factor on all three coefficients, dimensionless, > 0.
+        friction_belt, friction_finger, friction_ground : float
+            Factors on one coefficient each (belt-object, finger and palm-object,
+            ground-object), dimensionless; each coefficient becomes
+            ``value * common * factor``.
+
+        Raises
+        ------
+        ProtocolError
+            A scaled coefficient outside its bound, naming the field.
+        """
+        factors = {"friction_belt": friction_belt, "friction_finger": friction_finger,
+                   "friction_ground": friction_ground}  # fmt: skip
+        return self.replace(**{k: getattr(self, k) * common * f for k, f in factors.items()})
+
+    def shift_placement(self, offset: float) -> TrialProtocol:
+        """A copy with the object's start position moved sideways by ``offset`` (m, + towards finger 1)."""
+        return self.replace(placement_offset=self.placement_offset + offset)
 
     @property
     def physics_dt(self) -> float:

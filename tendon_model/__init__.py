@@ -38,7 +38,7 @@ if TYPE_CHECKING:
         named_design,
         save_design,
     )
-    from .errors import CrawlergripError, DesignError, UnknownKeyError
+    from .errors import ArgumentError, CrawlergripError, DesignError, ProtocolError, UnknownKeyError
     from .kinematics import (
         FingerPoints,
         aperture,
@@ -61,7 +61,9 @@ __all__ = [
     "OPTIMIZED",
     "CrawlergripError",
     "DesignBatch",
+    "ArgumentError",
     "DesignError",
+    "ProtocolError",
     "DesignSpace",
     "FingerPoints",
     "GripperDesign",
@@ -100,7 +102,9 @@ _LAZY: dict[str, str] = {
     "CrawlergripError": "errors",
     "DESIGN_SPACE": "design",
     "DesignBatch": "design",
+    "ArgumentError": "errors",
     "DesignError": "errors",
+    "ProtocolError": "errors",
     "DesignSpace": "design",
     "FingerPoints": "kinematics",
     "GripperDesign": "design",

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DesignError, InputFileError, UnknownKeyError
+from .errors import ArgumentError, DesignError, InputFileError, UnknownKeyError
 
 __all__ = [
     "OPTIMIZED",
@@ -618,9 +618,9 @@ class DesignSpace:
         """
         U = np.asarray(U, dtype=float)
         if U.ndim != 2 or U.shape[1] != self.dim:
-            raise DesignError("U", U.shape, f"must have shape (N, {self.dim})")
+            raise ArgumentError("U", U.shape, f"must have shape (N, {self.dim})")
         if not np.all(np.isfinite(U)) or np.any(U < 0) or np.any(U > 1):
-            raise DesignError("U", "out of range", "every entry must be finite and in [0, 1]")
+            raise ArgumentError("U", "out of range", "every entry must be finite and in [0, 1]")
         X = self.lower + U * (self.upper - self.lower)
         hi = self.r_I_upper(X[:, 4])
         X[:, 3] = self.lower[3] + U[:, 3] * (hi - self.lower[3])
@@ -663,9 +663,9 @@ class DesignSpace:
         result holds near an optimum and not only at it.
         """
         if not (isinstance(n, (int, np.integer)) and n >= 1):
-            raise DesignError("n", n, "n >= 1 (an integer)")
+            raise ArgumentError("n", n, "n >= 1 (an integer)")
         if not (math.isfinite(spread) and spread >= 0):
-            raise DesignError("spread", spread, "spread >= 0")
+            raise ArgumentError("spread", spread, "spread >= 0")
         u0 = self.to_unit(design.to_vector()[None, :])[0]
         rng = np.random.default_rng(seed)
         U = np.clip(u0 + spread * rng.standard_normal((int(n), u0.size)), 0.0, 1.0)
@@ -802,7 +802,7 @@ class DesignBatch:
         """Stack designs into a batch; they must share the model-variant flags."""
         designs = list(designs)
         if not designs:
-            raise DesignError("designs", 0, "must hold at least one design")
+            raise ArgumentError("designs", 0, "must hold at least one design")
         out: dict[str, Any] = {}
         for f in fields(GripperDesign):
             vals = [getattr(d, f.name) for d in designs]
@@ -819,7 +819,7 @@ class DesignBatch:
         """Build a batch from an (N, 8) array of eq. 1 vectors (SI) plus constants."""
         X = np.asarray(X, dtype=float)
         if X.ndim != 2 or X.shape[1] != 8:
-            raise DesignError("X", X.shape, "must have shape (N, 8)")
+            raise ArgumentError("X", X.shape, "must have shape (N, 8)")
         return cls(**{k: X[:, i] for i, k in enumerate(OPTIMIZED)}, **constants)
 
     def to_vectors(self) -> np.ndarray:

@@ -26,14 +26,14 @@ from __future__ import annotations
 import concurrent.futures as cf
 import datetime as _dt
 import os
-import platform
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from tendon_model.design import GripperDesign
-from tendon_model.errors import DesignError
+from tendon_model.errors import ArgumentError
 
+from .._util import check_int, check_workers, versions
 from .document import FigureItem, Report, Section, Table
 from .html import render_html
 from .pdf import write_pdf
@@ -87,18 +87,6 @@ class ReportPaths:
         return all(s != "degraded" for s in self.sections.values())
 
 
-def _versions() -> dict[str, str]:
-    import importlib.metadata as md
-
-    out = {"python": platform.python_version()}
-    for pkg in ("crawlergrip", "numpy", "matplotlib", "pymunk", "SALib", "optuna"):
-        try:
-            out[pkg] = md.version(pkg)
-        except md.PackageNotFoundError:
-            pass
-    return out
-
-
 def build_report(
     design: GripperDesign,
     out_dir: str | Path,
@@ -150,20 +138,19 @@ def build_report(
 
     Raises
     ------
-    DesignError
-        When ``design`` is not a GripperDesign, ``trials`` < 1, ``seed`` < 0, or ``study``
-        is given without ``storage``.
+    TypeError
+        When ``design`` is not a GripperDesign.
+    ArgumentError
+        When ``trials`` < 1, ``seed`` < 0, ``workers`` < 1, or ``study`` is given
+        without ``storage``.
     """
     if not isinstance(design, GripperDesign):
-        raise DesignError("design", type(design).__name__, "must be a GripperDesign")
-    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
-        raise DesignError("trials", trials, "must be an integer >= 1")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise DesignError("seed", seed, "must be an integer >= 0")
+        raise TypeError(f"design must be a GripperDesign, got {type(design).__name__}")
+    check_int("trials", trials, 1)
+    check_int("seed", seed, 0)
     if study is not None and not storage:
-        raise DesignError("storage", storage, "is required when a study is given (an Optuna storage URL)")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise DesignError("workers", workers, "must be an integer >= 1")
+        raise ArgumentError("storage", storage, "is required when a study is given (an Optuna storage URL)")
+    check_workers(workers)
     if measurements is not None:
         from analysis.calibrate import read_measurements
 
@@ -211,7 +198,7 @@ def build_report(
 
     bar.update(1)
     bar.set_postfix_str("writing HTML and PDF", refresh=True)
-    v = _versions()
+    v = {k: x for k, x in versions("matplotlib", "optuna").items() if x != "not installed"}
     facts = [
         ("generated", _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")),
         ("design", label),

@@ -17,7 +17,7 @@ from analysis.report.document import Report, Section
 from analysis.report.html import render_html
 from analysis.report.pdf import write_pdf
 from analysis.report.sections import SUMMARY
-from tendon_model import DesignError, GripperDesign
+from tendon_model import ArgumentError, GripperDesign
 
 # Every figure the full report of a design must carry (without a study), by key.
 EXPECTED_FIGURES = (
@@ -125,12 +125,12 @@ def test_pdf_has_a_title_page_and_flows_sections(tmp_path):
     ],
 )
 def test_bad_arguments_name_the_field(tmp_path, kw, field):
-    with pytest.raises(DesignError, match=field):
+    with pytest.raises(ArgumentError, match=field):
         build_report(GripperDesign.paper_optimum(), tmp_path, **kw)
 
 
 def test_design_must_be_a_gripper_design(tmp_path):
-    with pytest.raises(DesignError, match="design"):
+    with pytest.raises(TypeError, match="design"):
         build_report({"l_D": 0.07}, tmp_path)
 
 

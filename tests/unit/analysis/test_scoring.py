@@ -20,7 +20,7 @@ from analysis.scoring import (
     trial_seeds,
 )
 from tendon_model.design import GripperDesign
-from tendon_model.errors import DesignError, UnknownKeyError
+from tendon_model.errors import ProtocolError, UnknownKeyError
 
 OBJS = ["box:50x10", "cyl:20", "cyl:8"]
 
@@ -36,8 +36,28 @@ def test_combine_scores_matches_eq11_by_hand():
 def test_trial_seeds_are_distinct_and_reproducible():
     seeds = {trial_seeds(0, i, j)[0] for i in range(7) for j in range(4)}
     assert len(seeds) == 28
-    assert trial_seeds(3, 1, 2)[0] == trial_seeds(3, 1, 2)[0]
     assert trial_seeds(3, 1, 2)[0] != trial_seeds(4, 1, 2)[0]
+
+
+def test_trial_seeds_are_the_same_in_another_process():
+    """Seeds depend on (seed, object, trial) only: not on hash randomization, the clock or call order."""
+    import subprocess
+    import sys
+
+    here = [trial_seeds(3, 1, 2)[0], trial_seeds(3, 1, 2)[1].generate_state(2).tolist()]
+    code = (
+        "from analysis.scoring import trial_seeds; trial_seeds(0, 0, 0); "
+        "s = trial_seeds(3, 1, 2); print(s[0], *s[1].generate_state(2).tolist())"
+    )
+    for hashseed in ("1", "2"):
+        out = subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={**__import__("os").environ, "PYTHONHASHSEED": hashseed},
+        ).stdout.split()
+        assert [int(out[0]), [int(v) for v in out[1:]]] == here
 
 
 def test_score_is_mean_heights_product():
@@ -202,11 +222,11 @@ def test_unknown_or_missing_targets_raise():
     class NotAProtocol:
         friction_belt: float = 1.0
 
-    with pytest.raises(DesignError, match="protocol=.*TrialProtocol"):
+    with pytest.raises(TypeError, match="protocol must be a planar_sim TrialProtocol"):
         apply_randomization(NotAProtocol(), "box:50x10", {"friction_belt_scale": 1.1})
-    with pytest.raises(DesignError, match="friction_belt <= 10"):  # the protocol's own bound, named
+    with pytest.raises(ProtocolError, match="friction_belt <= 10"):  # the protocol's own bound, named
         apply_randomization(p.replace(friction_belt=9.0), "box:50x10", {"friction_belt_scale": 1.2})
-    with pytest.raises(DesignError, match="placement_offset"):
+    with pytest.raises(ProtocolError, match="placement_offset"):
         Randomization(placement_offset=(-0.2, 0.0))
     # a trial_fn without a protocol still gets one when something is randomized
     calls = []
@@ -221,9 +241,9 @@ def test_unknown_or_missing_targets_raise():
 
 
 def test_randomization_rejects_bad_ranges():
-    with pytest.raises(ValueError, match="friction_scale"):
+    with pytest.raises(ProtocolError, match="friction_scale"):
         Randomization(friction_scale=(1.5, 0.5))
-    with pytest.raises(ValueError, match="mass_scale"):
+    with pytest.raises(ProtocolError, match="mass_scale"):
         Randomization(mass_scale=(0.0, 1.0))
 
 
@@ -247,7 +267,11 @@ def test_score_function_row():
 def test_object_score_mean_nan_with_invalid():
     o = ObjectScore("cyl:8", [0.1, math.nan], ["power", "invalid"], ["x", "nan"], [1, 2])
     assert math.isnan(o.mean_lift_height) and o.mean_valid_lift_height == pytest.approx(0.1)
-    assert isinstance(DesignScore, type)
+    ok = ObjectScore("box:50x10", [0.2, 0.4], ["pinch", "pinch"], ["fell", "fell"], [3, 4])
+    s = DesignScore(GripperDesign.paper_optimum(), [o, ok], trials=2, seed=0)
+    assert s.n_invalid == 1 and not s.valid
+    assert math.isnan(s.score) and math.isnan(s.mean) and math.isnan(s.minimum)
+    assert s.score_valid_trials["score"] == pytest.approx(1.1 * 1.3)
 
 
 def test_mass_randomization_reaches_the_object_spec():

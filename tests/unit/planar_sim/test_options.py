@@ -14,7 +14,7 @@ import pytest
 
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import _tip_surface_velocity, run_trial
-from tendon_model.errors import DesignError
+from tendon_model.errors import ProtocolError
 
 OPTIONS = ("belt_tip_tangential", "palm_feedback_until_contact")
 
@@ -22,7 +22,7 @@ OPTIONS = ("belt_tip_tangential", "palm_feedback_until_contact")
 @pytest.mark.parametrize("name", OPTIONS)
 @pytest.mark.parametrize("value", [1, 0, "yes", None, np.bool_(True)])
 def test_option_must_be_a_bool(name, value):
-    with pytest.raises(DesignError) as e:
+    with pytest.raises(ProtocolError) as e:
         TrialProtocol(**{name: value})
     assert e.value.field == name
     assert "bool" in str(e.value)

@@ -6,7 +6,7 @@ import pytest
 
 from analysis import Randomization, score_design
 from planar_sim import TrialProtocol, run_trial
-from tendon_model import DesignError, GripperDesign
+from tendon_model import GripperDesign, ProtocolError
 
 
 def test_offset_moves_the_object_start():
@@ -19,7 +19,7 @@ def test_offset_moves_the_object_start():
 
 
 def test_offset_bound_is_named():
-    with pytest.raises(DesignError, match="placement_offset"):
+    with pytest.raises(ProtocolError, match="placement_offset"):
         TrialProtocol(placement_offset=0.5)
 
 

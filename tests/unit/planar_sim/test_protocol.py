@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from planar_sim.protocol import TrialProtocol
-from tendon_model.errors import DesignError, UnknownKeyError
+from tendon_model.errors import ProtocolError, UnknownKeyError
 
 
 def test_defaults_are_the_spec_values():
@@ -51,7 +51,7 @@ def test_reference_is_a_quarter_step_with_five_times_the_iterations_and_the_same
     ],
 )
 def test_bad_values_name_field_and_bound(field, value, bound):
-    with pytest.raises(DesignError, match=bound) as e:
+    with pytest.raises(ProtocolError, match=bound) as e:
         TrialProtocol(**{field: value})
     assert e.value.field in (field, "fall_margin")
 

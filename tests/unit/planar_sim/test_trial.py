@@ -96,11 +96,23 @@ def test_no_object_grasp_is_not_scored():
 
 
 def test_power_grasp_is_classified_by_proximal_contact():
-    r = run_trial(PAPER, "cyl:20", seed=0)
-    assert r.valid
-    expect = "power" if {"PP1", "PP2", "palm"} & set(r.contacts) else "pinch"
-    if r.outcome in ("power", "pinch"):
-        assert r.outcome == expect
+    """Both branches of the outcome rule, on trials known to end in each (found by a Sobol search).
+
+    Design 5 of ``DESIGN_SPACE.sample(64, seed=3)`` wraps cyl:20 onto a proximal
+    phalanx; the paper design pinches it between the distal phalanges. A rule that
+    always answered one outcome, or ignored the proximal contact, fails one of the two.
+    """
+    from tendon_model import DESIGN_SPACE
+
+    wrapping = GripperDesign.from_vector(DESIGN_SPACE.sample(64, seed=3)[5])
+    power = run_trial(wrapping, "cyl:20", seed=0)
+    pinch = run_trial(PAPER, "cyl:20", seed=0)
+    assert power.valid and pinch.valid
+    assert power.outcome == "power" and power.power_grasp
+    assert {"PP1", "PP2", "palm"} & set(power.contacts)
+    assert pinch.outcome == "pinch" and not pinch.power_grasp
+    assert not {"PP1", "PP2", "palm"} & set(pinch.contacts)
+    assert power.lift_height > 0 and pinch.lift_height > 0
 
 
 def test_to_json_is_atomic(box_result, tmp_path, monkeypatch):

@@ -21,7 +21,7 @@ from tendon_model.design import (
     named_design,
     save_design,
 )
-from tendon_model.errors import CrawlergripError, DesignError, UnknownKeyError
+from tendon_model.errors import ArgumentError, CrawlergripError, DesignError, UnknownKeyError
 
 PAPER = GripperDesign.paper_optimum()
 # Ko 2020, Table I optimum, in mm / N/mm / N as printed in the paper
@@ -105,11 +105,11 @@ def test_unit_cube_points_are_always_valid_designs(u):
 
 
 def test_design_space_bad_inputs():
-    with pytest.raises(DesignError, match=r"must have shape \(N, 8\)"):
+    with pytest.raises(ArgumentError, match=r"must have shape \(N, 8\)"):
         DESIGN_SPACE.from_unit(np.zeros((3, 7)))
-    with pytest.raises(DesignError, match=r"in \[0, 1\]"):
+    with pytest.raises(ArgumentError, match=r"in \[0, 1\]"):
         DESIGN_SPACE.from_unit(np.full((1, 8), 1.5))
-    with pytest.raises(DesignError, match=r"in \[0, 1\]"):
+    with pytest.raises(ArgumentError, match=r"in \[0, 1\]"):
         DESIGN_SPACE.from_unit(np.full((1, 8), np.nan))
     with pytest.raises(UnknownKeyError, match="unknown sampling method 'grid'"):
         DESIGN_SPACE.sample(4, method="grid")
@@ -149,7 +149,7 @@ def test_batch_bad_inputs_name_the_index():
     X[1, 0] = np.nan
     with pytest.raises(DesignError, match=r"^l_D\[1\]=nan violates must be finite"):
         DesignBatch.from_vectors(X)
-    with pytest.raises(DesignError, match=r"must have shape \(N, 8\)"):
+    with pytest.raises(ArgumentError, match=r"must have shape \(N, 8\)"):
         DesignBatch.from_vectors(np.zeros((2, 5)))
     with pytest.raises(UnknownKeyError, match="unknown design field 'foo'"):
         DesignBatch(**{k: [getattr(PAPER, k)] for k in OPTIMIZED}, foo=[1.0])

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tendon_model.design import DESIGN_SPACE, GripperDesign
-from tendon_model.errors import DesignError
+from tendon_model.errors import ArgumentError
 
 
 def test_around_starts_at_the_design_and_stays_feasible_and_near():
@@ -33,5 +33,5 @@ def test_around_is_seeded():
 @pytest.mark.parametrize("kw", [{"n": 0}, {"n": 2.5}, {"spread": -0.1}, {"spread": float("nan")}])
 def test_around_rejects_bad_arguments(kw):
     args = {"n": 3, "spread": 0.05, **kw}
-    with pytest.raises(DesignError):
+    with pytest.raises(ArgumentError):
         DESIGN_SPACE.around(GripperDesign.paper_optimum(), args["n"], args["spread"])
