@@ -24,26 +24,18 @@ from typing import Any
 import numpy as np
 
 from analysis.cli import add_design_argument, check_figure_file, describe
-from tendon_model.design import GripperDesign, named_design
-from tendon_model.errors import CrawlergripError
+from analysis.facts import statics_report
+from analysis.plotting.statics import statics_overview
+from tendon_model.design import named_design
 from tendon_model.statics import (
     METRIC_WIDTHS,
     METRICS,
-    PAPER_BOXES,
     STOPPER_CONTACT_FRACTION,
-    box_reach,
-    design_metrics,
-    free_closing,
-    mode_curve,
-    parallel_grasp,
 )
 
-__all__ = ["register", "statics_report", "plot_statics"]
+__all__ = ["register"]
 
 _MM = {"m"}
-
-#: ``--tension`` may be at most this many times the design's own ``T_max``.
-TENSION_FACTOR_MAX = 10.0
 
 
 def _display(name: str, value: Any) -> tuple[str, str]:
@@ -92,136 +84,15 @@ def plain_description(name: str) -> str:
     )
 
 
-def _jsonable(v: Any) -> Any:
-    """JSON has no infinity: write it as the string "inf"."""
-    if isinstance(v, float) and math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    return v
-
-
-def statics_report(design: GripperDesign, tension: float | None = None) -> dict[str, Any]:
-    """Metrics and the parallel-grasp force table of one design, JSON-ready (SI values).
-
-    Parameters
-    ----------
-    design : GripperDesign
-        The design.
-    tension : float, optional
-        Replaces ``T_max``, N; ``0 < tension <= TENSION_FACTOR_MAX * design.T_max``.
-
-    Returns
-    -------
-    dict
-        ``{"T_max_N", "metrics": {name: {"value", "unit", "description"}},
-        "parallel_grasp": [{"width_mm", "force_N", "stopper_holds"}],
-        "box_reach": [{"box", "rise_needed_mm", "touches", "travel_mm", "transmittable", "balanced",
-        "reachable"}]}`` (the paper's boxes, :func:`tendon_model.statics.box_reach`); ``inf`` as the
-        string "inf".
-    """
-    if tension is not None:
-        if not (tension > 0 and math.isfinite(tension)):
-            raise CrawlergripError(f"--tension must be a finite tension > 0 N, got {tension}")
-        cap = TENSION_FACTOR_MAX * design.T_max
-        if tension > cap:
-            raise CrawlergripError(
-                f"--tension {tension:g} N is above the bound {cap:g} N "
-                f"({TENSION_FACTOR_MAX:g} x the design's T_max = {design.T_max:g} N)"
-            )
-        design = design.replace(T_max=float(tension))
-    m = design_metrics(design).row(0)
-    metrics = {
-        k: {"value": _jsonable(v), "unit": METRICS[k][0], "description": METRICS[k][1]} for k, v in m.items()
-    }
-    pg = parallel_grasp(design, np.array(METRIC_WIDTHS), design.T_max)
-    table = [
-        {"width_mm": w * 1e3, "force_N": float(f), "stopper_holds": bool(h)}
-        for w, f, h in zip(METRIC_WIDTHS, pg.force, pg.stopper_holds, strict=True)
-    ]
-    br = box_reach(design, boxes=PAPER_BOXES)
-    reach = [
-        {
-            "box": f"box:{w * 1e3:.0f}x{h * 1e3:.0f}",
-            "rise_needed_mm": float(br.rise_needed[j]) * 1e3,
-            "touches": str(br.touches[j]),
-            "travel_mm": float(br.travel[j]) * 1e3,
-            "transmittable": bool(br.transmittable[j]),
-            "balanced": bool(br.balanced[j]),
-            "reachable": bool(br.reachable[j]),
-        }
-        for j, (w, h) in enumerate(PAPER_BOXES)
-    ]
-    return {"T_max_N": design.T_max, "metrics": metrics, "parallel_grasp": table, "box_reach": reach}
-
-
-def plot_statics(design: GripperDesign, path: str) -> None:
-    """Draw the closing path, the force-width curve and the mode diagram to ``path`` (PNG/PDF/SVG)."""
-    import matplotlib
-    from matplotlib.figure import Figure
-
-    from tendon_model import kinematics
-
-    # A bare Figure (no pyplot): callers keep their backend, nothing opens a window.
-    fig = Figure(figsize=(15, 4.8))
-    axes = fig.subplots(1, 3)
-    # Closing path: finger outlines (joint lines) at a few tensions, palm fixed.
-    ax = axes[0]
-    T = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0, 30.0, design.T_max])
-    fc = free_closing(design, T)
-    pts = kinematics.finger_points(design, fc.q)
-    cmap = matplotlib.colormaps["viridis"]
-    for i, t in enumerate(T):
-        c = cmap(i / max(len(T) - 1, 1))
-        for mp, ip, tip in ((pts.mp1, pts.ip1, pts.tip1), (pts.mp2, pts.ip2, pts.tip2)):
-            xy = np.stack([mp[i], ip[i], tip[i]]) * 1e3
-            ax.plot(xy[:, 0], xy[:, 1], "-o", color=c, ms=3, label=f"{t:g} N" if mp is pts.mp1 else None)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y relative to the MP joints (mm)")
-    ax.set_title("free closing (joint lines)")
-    ax.legend(fontsize=7, ncol=2)
-    # Force against width.
-    ax = axes[1]
-    rest = float(kinematics.aperture_parallel(design, 0.0))
-    w = np.linspace(0.005, min(0.2, rest * 0.999), 60)
-    free = parallel_grasp(design, w, design.T_max)
-    blk = parallel_grasp(design, w, design.T_max, crawler="blocked")
-    ax.plot(w * 1e3, free.force, label="free crawler (T_s = T_m)")
-    ax.plot(w * 1e3, blk.force_finger2, "--", label="blocked belt, finger 2 (centred)")
-    ok = blk.converged & blk.feasible
-    ax.plot(w[ok] * 1e3, blk.force[ok], ":", label="blocked belt, balanced pair")
-    for wi in METRIC_WIDTHS:
-        ax.axvline(wi * 1e3, color="0.85", lw=0.8, zorder=0)
-    ax.set_xlabel("object width (mm)")
-    ax.set_ylabel(f"parallel grasp force at {design.T_max:g} N (N)")
-    ax.set_ylim(bottom=0)
-    ax.legend(fontsize=8)
-    ax.set_title("parallel grasp force")
-    # Mode diagram.
-    ax = axes[2]
-    Tm = np.linspace(0.0, design.T_max * 1.2, 121)
-    mc = mode_curve(design, Tm)
-    ax.plot(Tm, mc.x_s * 1e3, label="slider position x_s (mm)")
-    ax.plot(Tm, mc.T_s, label="slider-side tension T_s (N)")
-    colors = {"a": "tab:blue", "b": "tab:orange", "c": "tab:green"}
-    for mode, c in colors.items():
-        sel = mc.mode == mode
-        if sel.any():
-            ax.axvspan(Tm[sel].min(), Tm[sel].max(), color=c, alpha=0.12, label=f"mode {mode}")
-    ax.axvline(design.T_max, color="k", lw=0.8, ls="--")
-    ax.set_xlabel("motor tension T_m (N)")
-    ax.set_title("slider modes, unloaded crawler")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-
-
 def _run(args: argparse.Namespace) -> int:
     if args.plot:
         check_figure_file(args.plot, "--plot")  # before seconds of statics, not after
     design = named_design(args.design)
     rep = statics_report(design, args.tension)
     if args.plot:
-        plot_statics(design if args.tension is None else design.replace(T_max=float(args.tension)), args.plot)
+        statics_overview(
+            design if args.tension is None else design.replace(T_max=float(args.tension)), args.plot
+        )
     if args.plot:
         print(f"plot written to {args.plot}", file=sys.stderr)
     if args.json:

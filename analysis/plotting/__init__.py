@@ -28,11 +28,15 @@ from .screening import plot_screening
 from .sensitivity import elasticity_figure, plot_local, plot_morris, plot_sobol, sobol_figure
 from .statics import (
     closing_path_figure,
+    closing_path_of,
     crawler_band_figure,
     grasp_force_figure,
+    grasp_force_of,
     grasp_state_figure,
     mode_curve_figure,
+    mode_curve_of,
     moment_arms_figure,
+    statics_overview,
 )
 from .study import effects_figure, history_figure, importance_figure
 
@@ -43,6 +47,10 @@ __all__ = [
     "bare_figure",
     "bare_subplots",
     "closing_path_figure",
+    "closing_path_of",
+    "grasp_force_of",
+    "mode_curve_of",
+    "statics_overview",
     "crawler_band_figure",
     "effects_figure",
     "elasticity_figure",

@@ -447,3 +447,160 @@ def crawler_band_figure(
             a2.set_title("crawler travel")
         fig.tight_layout()
     return fig
+
+
+def mode_curve_of(design: Any, n: int = 201) -> tuple[Any, Any]:
+    """The slider-mode figure of a design (:func:`mode_curve_figure`), computed from the model.
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design (SI).
+    n : int
+        Motor tensions from 0 to ``T_max``.
+
+    Returns
+    -------
+    (matplotlib.figure.Figure, ModeCurve)
+        The figure and the unloaded, free-crawler mode curve it shows
+        (:func:`tendon_model.statics.modes.mode_curve`).
+    """
+    from tendon_model.compiled import actuation_from_tensions
+    from tendon_model.statics.modes import mode_curve
+
+    d = design
+    res = mode_curve(d, np.linspace(0.0, d.T_max, n), crawler="free")
+    T = np.asarray(res.T_m, dtype=float)
+    tau = actuation_from_tensions(d, np.asarray(res.q, dtype=float), T, np.asarray(res.T_s, dtype=float))
+    torques = {
+        "MP finger 1": tau[:, 0],
+        "IP finger 1": tau[:, 1],
+        "MP finger 2": tau[:, 2],
+        "IP finger 2": tau[:, 3],
+    }
+    Tb, Tc = float(res.T_switch_b), float(res.T_switch_c)
+    fig = mode_curve_figure(
+        T,
+        torques,
+        res.x_s,
+        res.T_s,
+        [str(m) for m in np.asarray(res.mode)],
+        switches=[v for v in (Tb, Tc) if np.isfinite(v) and v <= d.T_max],
+        T_max=d.T_max,
+    )
+    return fig, res
+
+
+def closing_path_of(design: Any) -> tuple[Any, Any]:
+    """The free-closing figure of a design (:func:`closing_path_figure`), computed from the model.
+
+    The tension ramp is resolved finely up to 1.25 times the tension at which the
+    DPs meet (or ``T_max``), where the posture changes, and coarsely beyond.
+
+    Returns
+    -------
+    (matplotlib.figure.Figure, FreeClosing)
+        The figure and the free-closing result it shows
+        (:func:`tendon_model.statics.closing.free_closing`, palm held still).
+    """
+    from tendon_model.kinematics import finger_points, initial_pose, palm_height_for_tip_clearance
+    from tendon_model.statics.closing import TIP_CLEARANCE, free_closing
+
+    d = design
+    coarse = free_closing(d, np.linspace(0.0, d.T_max, 51))
+    met = np.flatnonzero(np.asarray(coarse.aperture) <= 1e-6)
+    T_end = float(coarse.T_m[met[0]]) if met.size else d.T_max
+    T_hi = min(d.T_max, 1.25 * T_end)
+    T = np.unique(np.r_[np.linspace(0.0, T_hi, 121), np.linspace(T_hi, d.T_max, 11)])
+    res = free_closing(d, T)
+    q = np.asarray(res.q, dtype=float)
+    y0 = float(palm_height_for_tip_clearance(d, initial_pose(d), TIP_CLEARANCE))
+    pts = finger_points(d, q, y0)
+    thM = q[:, 0]
+    targets = np.linspace(0.0, thM.max(), 5)
+    picks = sorted(set(int(np.flatnonzero(thM >= t - 1e-9)[0]) for t in targets))
+    poses, labels = [], []
+    for i in picks:
+        poses.append(
+            {
+                "finger1": np.array([pts.mp1[i], pts.ip1[i], pts.tip1[i]]),
+                "finger2": np.array([pts.mp2[i], pts.ip2[i], pts.tip2[i]]),
+            }
+        )
+        labels.append(f"T_m = {T[i]:.1f} N, theta_M = {np.degrees(thM[i]):.0f} deg")
+    tips = {"finger1": np.asarray(pts.tip1), "finger2": np.asarray(pts.tip2)}
+    view = T <= T_hi
+    fig = closing_path_figure(
+        poses,
+        tips,
+        T[view],
+        np.asarray(res.aperture)[view],
+        np.asarray(res.fingertip_height)[view],
+        labels,
+        [str(m) for m in np.asarray(res.mode)[view]],
+        palm_lift=np.asarray(res.palm_lift)[view],
+    )
+    return fig, res
+
+
+def grasp_force_of(design: Any, n: int = 80) -> tuple[Any, np.ndarray, Any, Any]:
+    """The parallel-grasp-force figure of a design (:func:`grasp_force_figure`), computed from the model.
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design (SI); forces at its ``T_max``.
+    n : int
+        Object widths from 4 mm to 2 mm below the open hand's aperture.
+
+    Returns
+    -------
+    (matplotlib.figure.Figure, numpy.ndarray, ParallelGrasp, ParallelGrasp)
+        The figure, the widths (m) and the free- and blocked-crawler results
+        (:func:`tendon_model.statics.grasp.parallel_grasp`).
+    """
+    from tendon_model.kinematics import aperture, initial_pose
+    from tendon_model.statics.grasp import parallel_grasp
+
+    d = design
+    rest = float(aperture(d, initial_pose(d)))
+    w = np.linspace(0.004, max(0.01, rest - 0.002), n)
+    free = parallel_grasp(d, w, d.T_max, crawler="free")
+    blocked = parallel_grasp(d, w, d.T_max, crawler="blocked")
+    forces = {
+        "free crawler (both fingers)": free.force,
+        "blocked crawler: finger 1, centred": blocked.force_finger1,
+        "blocked crawler: finger 2, centred": blocked.force_finger2,
+        "blocked crawler: balanced pair": blocked.force,
+    }
+    holds = np.asarray(free.feasible, dtype=bool) & np.asarray(free.stopper_holds, dtype=bool)
+    return grasp_force_figure(w, forces, holds, d.T_max), w, free, blocked
+
+
+def statics_overview(design: Any, path: str) -> None:
+    """Write the free-closing, grasp-force and slider-mode figures of a design to one image file.
+
+    The three figures of the design report's statics sections, rendered and
+    stacked top to bottom (``crawlergrip statics --plot``).
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design (SI).
+    path : str
+        Image file; any format matplotlib writes (.png, .pdf, .svg: the stacked
+        picture is a raster in each).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.image import imsave
+
+    images = []
+    for make in (closing_path_of, grasp_force_of, mode_curve_of):
+        fig = make(design)[0]
+        canvas = FigureCanvasAgg(fig)
+        fig.set_dpi(110)
+        canvas.draw()
+        images.append(np.asarray(canvas.buffer_rgba()))
+    width = max(im.shape[1] for im in images)
+    padded = [np.pad(im, ((0, 0), (0, width - im.shape[1]), (0, 0)), constant_values=255) for im in images]
+    imsave(path, np.vstack(padded))

@@ -51,7 +51,7 @@ def test_unparsable_url_with_userinfo_is_hidden_whole():
 
 
 def test_report_hides_the_user_too():
-    from analysis.report.sections import _redact
+    from analysis.report.sections.study import _redact
 
     assert _redact("postgresql://crawler:p@ss@db.example.org/s") == "postgresql://***@db.example.org/s"
     assert _redact(None) == "the default storage"

@@ -17,6 +17,7 @@ from analysis.report.document import Report, Section
 from analysis.report.html import render_html
 from analysis.report.pdf import write_pdf
 from analysis.report.sections import SUMMARY
+from analysis.report.sections.study import _redact
 from tendon_model import ArgumentError, GripperDesign
 
 # Every figure the full report of a design must carry (without a study), by key.
@@ -305,10 +306,10 @@ def test_cli_best_design_needs_a_study(tmp_path, capsys):
 
 def test_storage_password_is_never_shown():
     assert (
-        S._redact("postgresql://crawler:s3cret@db.example.org:5432/studies")
+        _redact("postgresql://crawler:s3cret@db.example.org:5432/studies")
         == "postgresql://***@db.example.org:5432/studies"
     )
-    assert S._redact("sqlite:///studies.db") == "sqlite:///studies.db"
+    assert _redact("sqlite:///studies.db") == "sqlite:///studies.db"
 
 
 def test_same_design_same_figure_bytes():
