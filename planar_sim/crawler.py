@@ -140,6 +140,12 @@ def belt_update(
         Slider-side tension at the end of the step, N.
     piece : int
         Linear piece of the slider law at the end of the step (see :class:`SliderLaw`).
+
+    Notes
+    -----
+    The trial loop (:mod:`planar_sim.trial`) writes this function out, with the constants
+    computed once per trial by the same expressions; a change here must be made there too
+    (the golden fingerprints, ``tests/integration/test_golden_outputs.py``, would show it).
     """
     c = mass / dt + drag
     A = c / dt

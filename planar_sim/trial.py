@@ -24,9 +24,12 @@ the joint angles and rates read from the bodies; the stops are constraints
 The loop is written for speed (SPEC: Python attribute access dominates the
 step cost): bound methods and constants are cached in locals, only the
 quantities needed are read, and the checks run every ``check_every`` steps.
-The bodies are read and written through Chipmunk's C functions (the same calls
-Pymunk's properties make, without their Python layer: about a third of the
-cost of a property access), and the space is stepped the same way.
+The state of all the bodies is read in one Chipmunk call after each step and
+all the forces and torques are set in one before each Pymunk step
+(:class:`~planar_sim.world.BodyBatch`: the same C accessors Pymunk's properties
+call, so the same doubles); the rest goes through Chipmunk's C functions, and
+the space is stepped the same way. :func:`~planar_sim.crawler.belt_update` is
+written out in the loop with its per-trial constants computed once.
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ import sys
 import time
 import warnings
 from collections.abc import Sequence
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -52,11 +56,11 @@ from tendon_model.design import GripperDesign, named_design
 from tendon_model.errors import CrawlergripError, DesignError
 from tendon_model.scalar import V_EPS, scalar_model
 
-from .crawler import SliderLaw, belt_update
+from .crawler import SliderLaw
 from .objects import ObjectSpec, check_fits
 from .protocol import TrialProtocol
 from .result import TRACE_FIELDS, TrialResult
-from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, World, build_world
+from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, BodyBatch, World, build_world
 
 __all__ = ["run_trial", "run_trials", "package_versions", "check_seed", "can_branch", "SimulationError"]
 
@@ -377,33 +381,50 @@ def _simulate(
     wall_own = wall0
     hand = world.hand
     space = world.space
-    # Chipmunk's own accessors (what Pymunk's properties call) on the raw body pointers.
-    get_a = _cp.cpBodyGetAngle
-    get_w = _cp.cpBodyGetAngularVelocity
-    get_p = _cp.cpBodyGetPosition
-    get_v = _cp.cpBodyGetVelocity
-    set_t = _cp.cpBodySetTorque
-    set_f = _cp.cpBodySetForce
+    pp1, dp1, pp2, dp2, belt, palm = hand.pp1, hand.dp1, hand.pp2, hand.dp2, hand.belt, hand.palm
+    ob = world.body
+    oshape = world.shape
+    # Every body's state is read in one Chipmunk call after each step and every force and torque
+    # set in one before it (BodyBatch: the same C accessors Pymunk's properties call, in C). The
+    # rest goes through Chipmunk's own functions on the raw pointers, and the space is stepped so.
+    batch = BodyBatch(space, (pp1, dp1, pp2, dp2, belt, palm, ob))
+    st = batch.state
+    ld = batch.load
+    each = batch.each
+    g_fn, g_data, g_arr = batch.get_fn, batch.get_data, batch.get_arr
+    s_fn, s_data, s_arr = batch.set_fn, batch.set_data, batch.set_arr
+    si = batch.state_index
+    li = batch.load_index
+    # What every step reads: the finger angles and rates, the position of DP2.
+    read_joints = itemgetter(
+        *(si(b, f) for f in ("angle", "w") for b in (pp1, dp1, pp2, dp2)), si(dp2, "x"), si(dp2, "y")
+    )
+    read_belt = itemgetter(
+        si(belt, "x"), si(belt, "y"), si(belt, "vx"), si(belt, "vy"), si(dp2, "vx"), si(dp2, "vy")
+    )
+    i_y_dp1, i_vy_dp1, i_vy_dp2 = si(dp1, "y"), si(dp1, "vy"), si(dp2, "vy")
+    read_ob = itemgetter(si(ob, "x"), si(ob, "y"))
+    read_ob_v = itemgetter(si(ob, "vx"), si(ob, "vy"))
+    j_pp1, j_dp1, j_pp2, j_dp2 = (li(b, "torque") for b in (pp1, dp1, pp2, dp2))
+    j_bx, j_by, j_dx, j_dy = li(belt, "fx"), li(belt, "fy"), li(dp2, "fx"), li(dp2, "fy")
+    j_ox, j_oy, j_ot = li(ob, "fx"), li(ob, "fy"), li(ob, "torque")
     set_p = _cp.cpBodySetPosition
     set_v = _cp.cpBodySetVelocity
     space_step = _cp.cpSpaceStep
     c_space = space._space
-    pp1, dp1, pp2, dp2, belt, palm = hand.pp1, hand.dp1, hand.pp2, hand.dp2, hand.belt, hand.palm
-    ob = world.body
-    oshape = world.shape
-    c_pp1, c_dp1, c_pp2, c_dp2 = pp1._body, dp1._body, pp2._body, dp2._body
-    c_belt, c_palm, c_ob = belt._body, palm._body, ob._body
+    c_belt, c_palm = belt._body, palm._body
     act = model.actuation
     pas = model.passive
     x_t_of = model.x_t
     # Transmission friction (tendon_model does the arithmetic; only when a constant is non-zero).
     fric, act_f, f_sl, v_eps = model.has_friction, model.actuation_friction, model.F_sl, V_EPS
     sin, cos = math.sin, math.cos
+    newton, newton_metre = NEWTON, NEWTON_METRE
 
     dt = P.dt
     n_sub = P.substeps
     h_sub = dt / n_sub  # Pymunk's step: the controller runs every dt, the solver every h_sub
-    fbx = fby = 0.0
+    more_substeps = range(n_sub - 1)
     n_ramp = int(round(P.ramp_time / dt))
     n_hold_max = int(round(P.hold_max / dt))
     n_settle = max(1, int(round(P.settle_time / dt)))
@@ -419,6 +440,14 @@ def _simulate(
     m_b = P.belt_mass
     b_c = P.belt_drag
     mg_b = m_b * GRAVITY if P.gravity else 0.0
+    # belt_update's constants, computed once with its expressions (the same doubles).
+    bu_c = m_b / dt + b_c
+    bu_A = bu_c / dt
+    (bu_b0, bu_b1, bu_b2), bu_s, bu_o = law.breaks, law.slopes, law.offsets
+    bu_r0 = bu_A * bu_b0
+    bu_r1 = bu_A * bu_b1 + bu_s[1] * bu_b1
+    bu_r2 = bu_A * bu_b2 + bu_s[2] * bu_b2 + bu_o[2]
+    bu_den = tuple(bu_A + s_ for s_ in bu_s)
     feedback = P.palm_feedback
     movable = not P.static_object
     until_contact = P.palm_feedback_until_contact
@@ -444,6 +473,7 @@ def _simulate(
         gF = obj.mass * P.c_a
         gT = ob.moment / (KG * MM * MM) * P.c_alpha if not P.static_object else 0.0
     n_per_draw = max(1, int(round(P.disturbance_period / dt)))
+    k_draw = j_draw = 0  # the lift step of the next draw, and its index
 
     theta_c = 0.0
     v_belt = 0.0
@@ -492,15 +522,10 @@ def _simulate(
     # Bounding radius of the object about its centre, mm: its lowest point is above oy - r_obj.
     r_obj = max(math.hypot(x, y) for x, y in obj.outline()) * MM
 
+    g_arr.num = 0
+    each(c_space, g_fn, g_data)  # the state at the start
     while phase < 3:
-        aP1 = get_a(c_pp1)
-        aD1 = get_a(c_dp1)
-        aP2 = get_a(c_pp2)
-        aD2 = get_a(c_dp2)
-        wP1 = get_w(c_pp1)
-        wD1 = get_w(c_dp1)
-        wP2 = get_w(c_pp2)
-        wD2 = get_w(c_dp2)
+        aP1, aD1, aP2, aD2, wP1, wD1, wP2, wD2, p2x, p2y = read_joints(st)
         qM1 = c1 - aP1
         qI1 = aP1 - aD1
         qM2 = aP2 - c2
@@ -532,26 +557,17 @@ def _simulate(
         # Belt: add this step's slide to theta_c and put the belt body back on its place.
         cd = cos(aD2)
         sd = sin(aD2)
-        p2 = get_p(c_dp2)
-        p2x = p2.x
-        p2y = p2.y
         if blocked:
             x0 = x_t_of(qM2, qI2, theta_c)
             xn = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
             piece = law.piece(xn)
             T_s = law.slopes[piece] * xn + law.offsets[piece]
         else:
-            pb = get_p(c_belt)
+            pbx, pby, vbx, vby, vdx, vdy = read_belt(st)
             nx = p2x + s0 * cd
             ny = p2y + s0 * sd
-            theta_c -= ((pb.x - nx) * cd + (pb.y - ny) * sd) * 1e-3
+            theta_c -= ((pbx - nx) * cd + (pby - ny) * sd) * 1e-3
             set_p(c_belt, (nx, ny))
-            vb = get_v(c_belt)
-            vd = get_v(c_dp2)
-            vbx = vb.x
-            vby = vb.y
-            vdx = vd.x
-            vdy = vd.y
             # Both centres lie on the DP axis, so the DP's turning adds nothing along it.
             v_belt = -((vbx - vdx) * cd + (vby - vdy) * sd) * 1e-3
             # Pymunk moves positions with the current velocities before it applies this
@@ -562,19 +578,26 @@ def _simulate(
             if fric:  # belt drive a_m*T_m - a_s*T_s less the slider's smoothed Coulomb force in mode b
                 a_m, a_s = act_f(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, v_belt, T_m, T_s)[5:]
                 fs = f_sl * math.tanh((w + v_belt) / v_eps) if mode == "b" else 0.0
-                v_new, T_s, piece = belt_update(
-                    law, x1 + dt * v_belt, v_belt, w, (T_m * a_m) / a_s - fs, m_b, b_c, dt
-                )
-                T_s += fs
+                drive = (T_m * a_m) / a_s - fs
             else:
-                v_new, T_s, piece = belt_update(law, x1 + dt * v_belt, v_belt, w, T_m, m_b, b_c, dt)
-            F = (m_b * (v_new - v_belt) / dt - mg_b * sd) * NEWTON
+                fs = 0.0
+                drive = T_m
+            # belt_update(law, x1 + dt*v_belt, v_belt, w, drive, m_b, b_c, dt), written out.
+            xt = x1 + dt * v_belt
+            rhs = drive + m_b * v_belt / dt + bu_c * (xt / dt + w)
+            piece = 0 if rhs <= bu_r0 else 1 if rhs <= bu_r1 else 2 if rhs < bu_r2 else 3
+            x_new = (rhs - bu_o[piece]) / bu_den[piece]
+            v_new = (x_new - xt) / dt - w
+            T_s = bu_s[piece] * x_new + bu_o[piece]
+            if fric:
+                T_s += fs
+            F = (m_b * (v_new - v_belt) / dt - mg_b * sd) * newton
             fx = -F * cd
             fy = -F * sd
-            fbx = fx
-            fby = fy
-            set_f(c_belt, (fx, fy))
-            set_f(c_dp2, (-fx, -fy))
+            ld[j_bx] = fx
+            ld[j_by] = fy
+            ld[j_dx] = -fx
+            ld[j_dy] = -fy
             if tangential:
                 arc.surface_velocity = _tip_surface_velocity(
                     oquery, p2x + ctip * cd, p2y + ctip * sd, cd, sd, v_belt * MM
@@ -589,14 +612,10 @@ def _simulate(
         QI1 = tI1 + pI1
         QM2 = tM2 + pM2
         QI2 = tI2 + pI2
-        tq_p1 = (QI1 - QM1) * NEWTON_METRE
-        tq_d1 = -QI1 * NEWTON_METRE
-        tq_p2 = (QM2 - QI2) * NEWTON_METRE
-        tq_d2 = QI2 * NEWTON_METRE
-        set_t(c_pp1, tq_p1)
-        set_t(c_dp1, tq_d1)
-        set_t(c_pp2, tq_p2)
-        set_t(c_dp2, tq_d2)
+        ld[j_pp1] = (QI1 - QM1) * newton_metre
+        ld[j_dp1] = -QI1 * newton_metre
+        ld[j_pp2] = (QM2 - QI2) * newton_metre
+        ld[j_dp2] = QI2 * newton_metre
 
         if piece != 1 and _MODE_OF_PIECE[piece] != mode:
             new = _MODE_OF_PIECE[piece]
@@ -618,54 +637,50 @@ def _simulate(
                 # Lower tip and its vertical speed relative to the palm (what the joints do to it):
                 # the palm cancels that speed and corrects the height error with time constant
                 # palm_gain_time, so the tip holds its height instead of sagging onto the ground.
-                y1 = get_p(c_dp1).y + ctip * sin(aD1)
+                y1 = st[i_y_dp1] + ctip * sin(aD1)
                 y2 = p2y + ctip * sd
                 if y1 <= y2:
                     low = y1 - rho
-                    v_rel = get_v(c_dp1).y + wD1 * ctip * cos(aD1) - v_palm
+                    v_rel = st[i_vy_dp1] + wD1 * ctip * cos(aD1) - v_palm
                 else:
                     low = y2 - rho
-                    v_rel = get_v(c_dp2).y + wD2 * ctip * cd - v_palm
+                    v_rel = st[i_vy_dp2] + wD2 * ctip * cd - v_palm
                 v = (tip_target - low) * k_fb - v_rel * ff
                 v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
                 set_v(c_palm, (0.0, v))
                 v_palm = v
                 y_palm += v * dt
         else:
-            j, r = divmod(k - k_phase, n_per_draw)
-            if r == 0:
-                a = d_angle[j]
-                fxd = gF * cos(a) * NEWTON
-                fyd = gF * sin(a) * NEWTON
-                tqd = gT * d_sign[j] * NEWTON_METRE
-            h_m = (y_palm - y_lift0) * 1e-3
+            if k == k_draw:  # a new draw every n_per_draw steps of the lift
+                a = d_angle[j_draw]
+                fxd = gF * cos(a) * newton
+                fyd = gF * sin(a) * newton
+                tqd = gT * d_sign[j_draw] * newton_metre
+                j_draw += 1
+                k_draw += n_per_draw
             if movable:
-                set_f(c_ob, (fxd * h_m, fyd * h_m))
-                set_t(c_ob, tqd * h_m)
+                h_m = (y_palm - y_lift0) * 1e-3
+                ld[j_ox] = fxd * h_m
+                ld[j_oy] = fyd * h_m
+                ld[j_ot] = tqd * h_m
             y_palm += v_lift * dt
 
+        # Pymunk clears forces and torques after every step: this dt's values are set before each.
+        s_arr.num = 0
+        each(c_space, s_fn, s_data)
         space_step(c_space, h_sub)
-        for _ in range(n_sub - 1):
-            # Pymunk clears forces and torques after every step: hold this dt's values.
-            set_t(c_pp1, tq_p1)
-            set_t(c_dp1, tq_d1)
-            set_t(c_pp2, tq_p2)
-            set_t(c_dp2, tq_d2)
-            if not blocked:
-                set_f(c_belt, (fbx, fby))
-                set_f(c_dp2, (-fbx, -fby))
-            if phase == 2 and movable:
-                set_f(c_ob, (fxd * h_m, fyd * h_m))
-                set_t(c_ob, tqd * h_m)
+        for _ in more_substeps:
+            s_arr.num = 0
+            each(c_space, s_fn, s_data)
             space_step(c_space, h_sub)
+        g_arr.num = 0
+        each(c_space, g_fn, g_data)
         k += 1
 
         if phase == 2:
             # Every step, so the trial ends at the step the object leaves the hand: nothing that
             # happens after (a finger snapping shut on nothing) can void a score already earned.
-            po = get_p(c_ob)
-            ox = po.x
-            oy = po.y
+            ox, oy = read_ob(st)
             dxr = ox - rel0x
             dyr = (oy - y_palm) - rel0y
             d2 = dxr * dxr + dyr * dyr
@@ -703,8 +718,9 @@ def _simulate(
                     phase, ended_by = 3, "not_grasped"
                 else:
                     phase, k_phase = 2, k
+                    k_draw, j_draw = k, 0
                     y_lift0 = y_palm
-                    ox, oy = ob.position
+                    ox, oy = read_ob(st)
                     rel0x, rel0y = ox, oy - y_palm
                     obj_y0 = oy
                     palm.velocity = (0.0, v_lift)
@@ -719,8 +735,8 @@ def _simulate(
             T_m = fixed if fixed is not None else T_max
 
         if k % check_every == 0 or phase == 3:
-            ox, oy = ob.position
-            vx, vy = ob.velocity
+            ox, oy = read_ob(st)
+            vx, vy = read_ob_v(st)
             x_s = law.position(x0)
             if x_s > x_s_max:
                 x_s_max = x_s

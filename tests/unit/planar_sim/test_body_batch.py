@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import functools
+
 import pymunk
 import pytest
 
+import planar_sim.trial as trial_mod
 from planar_sim.objects import check_fits
 from planar_sim.protocol import TrialProtocol
 from planar_sim.world import LOAD_FIELDS, STATE_FIELDS, BodyBatch, _native_layout, build_world
@@ -63,3 +66,10 @@ def test_a_body_of_another_space_is_refused():
     with pytest.raises(ValueError, match="not in the batch"):
         batch.state_index(pymunk.Body(1.0, 1.0), "angle")
 
+
+def test_trial_through_the_body_by_body_path_is_the_same(monkeypatch):
+    """The fallback (an old Pymunk without batch iterators) gives the same trial bit for bit."""
+    fast = trial_mod.run_trial(PAPER, "box:50x10", seed=1, trace=True)
+    monkeypatch.setattr(trial_mod, "BodyBatch", functools.partial(BodyBatch, native=False))
+    slow = trial_mod.run_trial(PAPER, "box:50x10", seed=1, trace=True)
+    assert slow.fingerprint() == fast.fingerprint()
