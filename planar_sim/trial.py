@@ -65,6 +65,7 @@ from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, BodyBatch, World, buil
 __all__ = ["run_trial", "run_trials", "package_versions", "check_seed", "can_branch", "SimulationError"]
 
 _MODE_OF_PIECE = ("a", "a", "b", "c")
+_isfinite = math.isfinite
 
 
 class SimulationError(RuntimeError):
@@ -509,6 +510,11 @@ def _simulate(
     fall2 = (P.fall_margin * MM) ** 2
     hold2 = (P.hold_margin * MM) ** 2
     pivots = hand.pivots
+    c_pivots = [(parent._body, tuple(anchor), child._body) for parent, anchor, child in pivots]
+    c_ground_shape = oshape._shape if world.ground is not None else None
+    has_ground = world.ground is not None
+    h_cap = P.lift_cap * MM
+    mode_of_piece = _MODE_OF_PIECE
     T_m = 0.0
     # Extreme joint angles over the trial (rad), tracked every step so a transient is not missed.
     loM1 = hiM1 = loM2 = hiM2 = 0.0
@@ -617,8 +623,8 @@ def _simulate(
         ld[j_pp2] = (QM2 - QI2) * newton_metre
         ld[j_dp2] = QI2 * newton_metre
 
-        if piece != 1 and _MODE_OF_PIECE[piece] != mode:
-            new = _MODE_OF_PIECE[piece]
+        if piece != 1 and mode_of_piece[piece] != mode:
+            new = mode_of_piece[piece]
             if new not in mode_times:
                 mode_times[new] = k * dt
             if new == "c":
@@ -695,13 +701,13 @@ def _simulate(
                 phase, ended_by = 3, "fell"
             elif oy - r_obj >= 2.0:
                 left_ground = True
-            elif world.ground is not None:
+            elif has_ground:
                 bottom = oshape.bb.bottom
                 if bottom > 2.0:
                     left_ground = True
                 elif left_ground and bottom < 0.5:
                     phase, ended_by = 3, "ground"
-            if phase == 2 and (k - k_phase >= n_lift_max or h >= P.lift_cap * MM):
+            if phase == 2 and (k - k_phase >= n_lift_max or h >= h_cap):
                 phase, ended_by = 3, "cap"
         elif phase == 1:
             if abs(dqM1) < settle and abs(dqI1) < settle and abs(dqM2) < settle and abs(dqI2) < settle:
@@ -775,8 +781,9 @@ def _simulate(
                 th,
                 stop_tol,
                 pivots,
+                c_pivots,
                 max_gap,
-                world,
+                c_ground_shape,
                 max_pen,
                 dqM1,
                 dqI1,
@@ -913,8 +920,9 @@ def _check(
     th: float,
     stop_tol: float,
     pivots: list,
+    c_pivots: list,
     max_gap: float,
-    world: World,
+    c_ground_shape: Any,
     max_pen: float,
     *dq: float,
 ) -> tuple[str, float, float]:
@@ -922,24 +930,26 @@ def _check(
 
     Pymunk units (mm). ``mp_low`` is the lowest MP angle and ``mp_over``/``ip_over`` the
     largest overshoot of an MP/IP past its range since the start (rad), so a range stop
-    overrun between two checks is caught. Returns ``(reason, gap_mm, ground_penetration_mm)``.
+    overrun between two checks is caught. ``c_pivots`` are the ``pivots`` with Chipmunk's
+    body pointers (read through its C accessors, as Pymunk's properties do);
+    ``c_ground_shape`` is the object shape's pointer when there is a ground, else None.
+    Returns ``(reason, gap_mm, ground_penetration_mm)``.
     """
-    vals = (ox, oy, vx, vy, qM1, qI1, qM2, qI2, *dq)
-    if not all(math.isfinite(v) for v in vals):
+    if not all(map(_isfinite, (ox, oy, vx, vy, qM1, qI1, qM2, qI2, *dq))):
         return "NaN or infinite state", 0.0, 0.0
     gap = 0.0
-    for parent, anchor, child in pivots:
-        px, py = parent.local_to_world(anchor)
-        cx, cy = child.position
-        g = (px - cx) ** 2 + (py - cy) ** 2
+    for parent, anchor, child in c_pivots:
+        pp = _cp.cpBodyLocalToWorld(parent, anchor)
+        cp = _cp.cpBodyGetPosition(child)
+        g = (pp.x - cp.x) ** 2 + (pp.y - cp.y) ** 2
         if g > gap:
             gap = g
     gap = math.sqrt(gap)
-    pen = -world.shape.bb.bottom if world.ground is not None else 0.0
+    pen = -_cp.cpShapeGetBB(c_ground_shape).b if c_ground_shape is not None else 0.0
     pen = pen if pen > 0.0 else 0.0
     if vx * vx + vy * vy > max_v * max_v:
         return f"object speed {math.hypot(vx, vy) * 1e-3:.3g} m/s above the limit", gap, pen
-    if max(abs(d) for d in dq) > 500.0:
+    if max(map(abs, dq)) > 500.0:
         return "joint speed above 500 rad/s (runaway)", gap, pen
     if mp_low < -stop_tol:
         return f"MP stop violated by {-mp_low:.3g} rad", gap, pen
