@@ -75,10 +75,10 @@ def compare(baseline: str, rounds: int, seeds: int, out: str) -> None:
     for r in range(rounds):
         for label in ("this", "baseline") if r % 2 == 0 else ("baseline", "this"):
             env = dict(os.environ)
-            if label == "baseline":
-                env["PYTHONPATH"] = str(Path(baseline).resolve())
-            else:
-                env.pop("PYTHONPATH", None)
+            # Each side imports its own checkout (this one: the folder above bench/), not whatever
+            # the interpreter has installed (an editable install may point at another worktree).
+            root = Path(baseline).resolve() if label == "baseline" else Path(me).parents[1]
+            env["PYTHONPATH"] = str(root)
             res = subprocess.run(
                 [sys.executable, me, "--child", "--seeds", str(seeds)],
                 env=env,
