@@ -218,7 +218,6 @@ def _bar(total: int, initial: int, progress: bool | None, desc: str | None):
     return progress_bar(total, desc, progress, initial=initial)
 
 
-# --------------------------------------------------------------------------------------
 # keys and the results table
 
 

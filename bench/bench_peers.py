@@ -64,7 +64,6 @@ _PROC_CODE = {
 }
 
 
-# --------------------------------------------------------------------------------------
 # children
 
 
@@ -157,7 +156,6 @@ def _time_process(argv: list[str]) -> dict[str, float]:
     return {"wall": wall, "cpu": (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)}
 
 
-# --------------------------------------------------------------------------------------
 # the machine
 
 
@@ -187,7 +185,6 @@ def _versions(peers: list[str]) -> str:
     return ", ".join(f"{k} {val}" for k, val in v.items())
 
 
-# --------------------------------------------------------------------------------------
 # the report
 
 

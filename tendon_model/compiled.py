@@ -136,7 +136,6 @@ class SliderState(NamedTuple):
     mode: np.ndarray
 
 
-# --------------------------------------------------------------------------------------
 # symbolic sources
 
 
@@ -231,7 +230,6 @@ def _evaluate(
     return np.stack([np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out], axis=-1)
 
 
-# --------------------------------------------------------------------------------------
 # public NumPy API
 
 
@@ -445,7 +443,6 @@ def design_derivatives(
     return {n: out[..., PARAM_NAMES.index(n), :] for n in names}
 
 
-# --------------------------------------------------------------------------------------
 # CasADi
 
 
@@ -563,7 +560,6 @@ def casadi_functions(variant: Variant | tuple[bool, bool] = DEFAULT_VARIANT) -> 
     return out
 
 
-# --------------------------------------------------------------------------------------
 # scalar fast path
 
 

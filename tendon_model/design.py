@@ -264,7 +264,6 @@ class GripperDesign:
         return load_design(path)
 
 
-# --------------------------------------------------------------------------------------
 # validation shared by GripperDesign and DesignBatch
 
 
@@ -364,7 +363,6 @@ def _raise(name: str, v: np.ndarray, bad: np.ndarray, bound: str, index: np.ndar
     raise DesignError(label, float(v[i]), bound, shown=_shown(name, float(v[i])))
 
 
-# --------------------------------------------------------------------------------------
 # mm convention
 
 
@@ -394,7 +392,6 @@ def _from_mm_dict(d: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-# --------------------------------------------------------------------------------------
 # files
 
 
@@ -553,7 +550,6 @@ def named_design(name_or_path: str | Path) -> GripperDesign:
     raise UnknownKeyError("design", s, [*NAMED_DESIGNS, "<file>.toml", "<file>.json"])
 
 
-# --------------------------------------------------------------------------------------
 # the paper's search box
 
 
@@ -695,7 +691,6 @@ class DesignSpace:
 DESIGN_SPACE = DesignSpace()
 
 
-# --------------------------------------------------------------------------------------
 # many designs
 
 

@@ -128,7 +128,6 @@ P: dict[str, sp.Expr] = dict(zip(PARAM_NAMES, PARAMS, strict=True))
 P["r_M"] = P["R_M"] - P["delta"]
 
 
-# --------------------------------------------------------------------------------------
 # one joint
 
 
@@ -184,7 +183,6 @@ def pulley_run_length(r: sp.Expr, theta: sp.Expr, flexing: bool) -> sp.Expr:
     return -r * theta if flexing else r * theta
 
 
-# --------------------------------------------------------------------------------------
 # the two tendon runs
 
 
@@ -268,7 +266,6 @@ def actuation_exprs(q: tuple[sp.Expr, ...] = Q) -> sp.Matrix:
     return actuation_from_tensions_exprs(q).subs(T_S, sl.T_s)
 
 
-# --------------------------------------------------------------------------------------
 # the tendon path and transmission friction
 
 
@@ -556,7 +553,6 @@ def single_capstan(T_in: sp.Expr, mu: sp.Expr, phi: sp.Expr, direction: sp.Expr 
     return T_in * sp.exp(-direction * mu * phi)
 
 
-# --------------------------------------------------------------------------------------
 # springs, stopper, damping (eq. 7-10)
 
 
@@ -627,7 +623,6 @@ def design_derivative_exprs(variant: Variant = DEFAULT_VARIANT) -> dict[str, sp.
     return {n: tau.diff(s) for n, s in zip(PARAM_NAMES, PARAMS, strict=True)}
 
 
-# --------------------------------------------------------------------------------------
 # proofs
 
 

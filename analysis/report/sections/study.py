@@ -224,4 +224,3 @@ def build_conclusions(ctx: ReportContext, sec: Section) -> None:
         sec.note(n)
 
 
-# --------------------------------------------------------------------------------------
