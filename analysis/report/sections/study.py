@@ -222,5 +222,3 @@ def build_conclusions(ctx: ReportContext, sec: Section) -> None:
     )
     for n in found.notes:
         sec.note(n)
-
-
