@@ -21,7 +21,7 @@ def _filmstrip_task(design: GripperDesign, obj: str, seed: int) -> dict[str, Any
 
     from planar_sim import run_trial
 
-    from .document import FIGURE_DPI
+    from ..document import FIGURE_DPI
 
     r = run_trial(design, obj, seed=seed, trace=True)
     fd, tmp = tempfile.mkstemp(suffix=".png")
