@@ -58,14 +58,16 @@ if TYPE_CHECKING:
         SAMPLERS,
         AnalyticObjective,
         StudyError,
+        StudyRecord,
         StudySummary,
         fail_stale_trials,
         open_study,
         optimize,
+        paper_comparison,
+        parameter_effects,
         resolve_storage,
         suggest_design,
     )
-    from .study_record import StudyRecord, paper_comparison, parameter_effects
 
 __all__ = [
     "ReportPaths",
@@ -134,7 +136,7 @@ _LAZY: dict[str, str] = {
     "ScreeningResult": "screening",
     "SobolResult": "sensitivity",
     "StudyError": "study",
-    "StudyRecord": "study_record",
+    "StudyRecord": "study",
     "StudySummary": "study",
     "build_report": "report",
     "combine_scores": "scoring",
@@ -147,8 +149,8 @@ _LAZY: dict[str, str] = {
     "morris": "sensitivity",
     "open_study": "study",
     "optimize": "study",
-    "paper_comparison": "study_record",
-    "parameter_effects": "study_record",
+    "paper_comparison": "study",
+    "parameter_effects": "study",
     "read_batch_table": "batch",
     "refine": "screening",
     "resolve_storage": "study",

@@ -6,7 +6,7 @@ Usage::
                                 [--workers W] [--no-rescore]
 
 The summary holds the trial counts, the re-scoring of the study's 10 best
-designs at reference settings (``analysis.rescore``: the recorded protocol's
+designs at reference settings (``analysis.study.rescore``: the recorded protocol's
 ``reference()``, 16 trials per object; cached in the study) with the best
 design and the robust best design at those settings and their per-object
 outcomes, the best design against the paper's Table I, whether R_M and l_M
@@ -26,10 +26,8 @@ import math
 import os
 from pathlib import Path
 
-from analysis import rescore
-from analysis.redact import redact_url
-from analysis.study import open_study
-from analysis.study_record import StudyRecord, paper_comparison
+from analysis._util import redact_url
+from analysis.study import StudyRecord, merge_rescore, open_study, paper_comparison, rescore_study
 from tendon_model.design import GripperDesign
 
 
@@ -135,15 +133,15 @@ def summarize(
     plot_dir : Path, optional
         Also write the history, importance and effect figures there.
     rescore_designs : bool
-        Re-score the best designs at reference settings (:func:`analysis.rescore.rescore_study`;
+        Re-score the best designs at reference settings (:func:`analysis.study.rescore_study`;
         cached in the study).
     workers : int, optional
-        Processes for the re-scoring (default :data:`analysis.rescore.RESCORE_WORKERS`).
+        Processes for the re-scoring (default :data:`analysis.study.rescore.RESCORE_WORKERS`).
     """
     st = open_study(study, storage, create=False, heartbeat_interval=None)
-    res = rescore.rescore_study(st, workers=workers) if rescore_designs else None
+    res = rescore_study(st, workers=workers) if rescore_designs else None
     rec = StudyRecord.from_study(st, storage=storage)
-    d = rescore.merge_rescore(rec.to_dict(), res, None if rescore_designs else "skipped (--no-rescore)")
+    d = merge_rescore(rec.to_dict(), res, None if rescore_designs else "skipped (--no-rescore)")
     d["storage"] = relative_storage(storage)
     constants = d["config"].get("constants_mm") or {}
     best = _design(d["best_params"], constants)

@@ -116,28 +116,23 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the study; print a summary; exit 0."""
     from analysis.study import AnalyticObjective, optimize
-    from tendon_model.errors import DesignError, UnknownKeyError
+    from tendon_model.errors import ArgumentError, UnknownKeyError
 
     t0 = time.perf_counter()
     _check_flags(args)
     objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
     if objects is not None and not objects:
-        raise DesignError("--objects", args.objects, "must name at least one object")
+        raise ArgumentError("--objects", args.objects, "must name at least one object")
+    if args.objective not in ("simulation", "analytic"):
+        raise UnknownKeyError("objective", args.objective, ["simulation", "analytic"])
+    kw = {}
     if args.objective == "analytic":
-        objective = AnalyticObjective(
+        kw["objective"] = AnalyticObjective(
             delay_s=args.analytic_delay,
             trials=args.trials_per_object,
             seed=args.seed,
             objects=tuple(objects) if objects else None,
         )
-        objective_name = "analytic"
-    elif args.objective == "simulation":
-        objective, objective_name = None, "simulation"
-    else:
-        raise UnknownKeyError("objective", args.objective, ["simulation", "analytic"])
-    kw = {}
-    if objective is not None:
-        kw["objective"] = objective
     if args.robust is not None:
         kw["randomize"] = args.robust
     s = optimize(
@@ -169,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     robust = bool(s.study.user_attrs.get("crawlergrip_config", {}).get("randomization"))
     print(
-        f"study {s.study_name} ({s.storage}), objective {objective_name}"
+        f"study {s.study_name} ({s.storage}), objective {args.objective}"
         + (" (robust: randomized trials)" if robust else "")
         + f", sampler {s.sampler}, {s.workers} worker(s), {s.wall_time_s:.1f} s"
     )
@@ -192,27 +187,27 @@ def _check_flags(args: argparse.Namespace) -> None:
 
     from analysis.batch import default_workers
     from analysis.study import MAX_ANALYTIC_DELAY, MAX_HEARTBEAT
-    from tendon_model.errors import DesignError
+    from tendon_model.errors import ArgumentError
 
     cores = default_workers()
     if args.workers is None:
         args.workers = 1 if args.storage in (":memory:", "memory") else cores
     if args.workers < 1:
-        raise DesignError("--workers", args.workers, "must be an integer >= 1")
+        raise ArgumentError("--workers", args.workers, "must be an integer >= 1")
     if args.workers > cores and not args.oversubscribe:
-        raise DesignError(
+        raise ArgumentError(
             "--workers",
             args.workers,
             f"must be <= {cores}, the cores of this machine (give --oversubscribe to start more processes)",
         )
     if not 0 <= args.heartbeat <= MAX_HEARTBEAT:
-        raise DesignError("--heartbeat", args.heartbeat, f"must be 0 (off) or in [1, {MAX_HEARTBEAT}] s")
+        raise ArgumentError("--heartbeat", args.heartbeat, f"must be 0 (off) or in [1, {MAX_HEARTBEAT}] s")
     if not (math.isfinite(args.analytic_delay) and 0 <= args.analytic_delay <= MAX_ANALYTIC_DELAY):
-        raise DesignError(
+        raise ArgumentError(
             "--analytic-delay", args.analytic_delay, f"must be in [0, {MAX_ANALYTIC_DELAY:g}] s"
         )
     for flag, v in (("--stale-after", args.stale_after), ("--timeout", args.timeout)):
         if v is not None and not (math.isfinite(v) and v > 0):
-            raise DesignError(flag, v, "must be a finite number of seconds > 0")
+            raise ArgumentError(flag, v, "must be a finite number of seconds > 0")
     if args.warm_start_k < 0:
-        raise DesignError("--warm-start-k", args.warm_start_k, "must be >= 0 (0: every design of a list)")
+        raise ArgumentError("--warm-start-k", args.warm_start_k, "must be >= 0 (0: every design of a list)")

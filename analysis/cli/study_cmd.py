@@ -27,7 +27,7 @@ import math
 
 from analysis.cli import add_workers_argument, choices_metavar, describe, resolve_workers
 from analysis.progress import add_quiet_argument, progress_flag
-from analysis.study_record import IMPORTANCE_METHODS
+from analysis.study import IMPORTANCE_METHODS
 
 __all__ = ["register", "run_show"]
 
@@ -77,6 +77,22 @@ def _params(p: dict) -> str:
     return "  " + "  ".join(f"{k}={_f(v)}" for k, v in p.items()) + "   (mm; k_s N/mm; T_pt N)"
 
 
+def _rescore_table(res) -> list[str]:
+    """The re-scoring table as plain-text lines (scores dimensionless, worst object in mm)."""
+    lines = [
+        f"{'rank':>4}  {'trial':>6}  {'default':>9}  {'reference':>9}  {'ratio':>6}  "
+        f"{'worst object (mm)':>17}  {'invalid':>7}"
+    ]
+    for d in res.designs:
+        m = d.reference_minimum
+        lines.append(
+            f"{d.rank:>4}  {d.number:>6}  {_f(d.value):>9}  {_f(d.reference_score):>9}  "
+            f"{_f(d.ratio, '.3f'):>6}  {_f(None if m is None else 1e3 * m, '.0f'):>17}  "
+            f"{int(d.reference.get('n_invalid', 0)):>7}"
+        )
+    return lines
+
+
 def _outcomes(per_object: dict) -> str:
     return "; ".join(
         f"{o} " + " ".join(f"{k} {n}" for k, n in c.items() if n) for o, c in (per_object or {}).items()
@@ -85,17 +101,15 @@ def _outcomes(per_object: dict) -> str:
 
 def run_show(args: argparse.Namespace) -> int:
     """Print the study record; exit 0."""
-    from analysis import rescore
-    from analysis.study import open_study
-    from analysis.study_record import StudyRecord
-    from tendon_model.errors import DesignError, UnknownKeyError
+    from analysis._util import check_int
+    from analysis.study import StudyRecord, merge_rescore, open_study, rescore_study
+    from tendon_model.errors import UnknownKeyError
 
     if args.importance not in IMPORTANCE_METHODS:
         raise UnknownKeyError("importance method", args.importance, IMPORTANCE_METHODS)
-    if args.n_boot < 0:
-        raise DesignError("--n-boot", args.n_boot, "must be >= 0")
-    if args.workers is not None and args.workers < 1:
-        raise DesignError("--workers", args.workers, "must be >= 1")
+    check_int("--n-boot", args.n_boot, 0)
+    if args.workers is not None:
+        check_int("--workers", args.workers, 1)
     if args.plot:
         from tendon_model.io import check_output_dir
 
@@ -105,11 +119,11 @@ def run_show(args: argparse.Namespace) -> int:
         res, note = None, "skipped (--no-rescore)"
     else:
         workers = resolve_workers(args.workers)
-        res, note = rescore.rescore_study(study, workers=workers, progress=progress_flag(args)), None
+        res, note = rescore_study(study, workers=workers, progress=progress_flag(args)), None
     rec = StudyRecord.from_study(
         study, storage=args.storage, importance=args.importance, n_boot=args.n_boot, seed=args.seed
     )
-    d = rescore.merge_rescore(rec.to_dict(), res, note)
+    d = merge_rescore(rec.to_dict(), res, note)
     if args.plot:
         d["plots"] = [str(p) for p in rec.plot(args.plot)]
     if args.json:
@@ -137,7 +151,7 @@ def run_show(args: argparse.Namespace) -> int:
             + (", randomized" if st["randomization"] else "")
             + f"): {r['n_designs']} designs, {r['n_cached']} from the cache, {r['wall_time_s']:.1f} s"
         )
-        for line in res.table_lines():
+        for line in _rescore_table(res):
             print("  " + line)
         if d["best_params_source"] == "reference":
             print(

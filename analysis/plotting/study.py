@@ -27,9 +27,18 @@ def history_figure(
     ----------
     history : mapping
         ``number``, ``value`` (score, NaN for trials that did not complete), ``best_so_far`` and
-        ``h_<object>_m`` (m) arrays, as :meth:`analysis.study_record.StudyRecord.history` gives.
+        ``h_<object>_m`` (m) arrays, as :meth:`analysis.study.StudyRecord.history` gives.
     objects : sequence of str
         Objects whose ``h_<object>_m`` to draw.
+    title : str
+        Title of the upper panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Upper panel: mean lift height (m) per object against the trial number; lower
+        panel: trial scores (eq. 11, dimensionless; log scale when they span over 20x)
+        and the best score so far.
     """
     n = np.asarray(history["number"], dtype=float)
     v = np.asarray(history["value"], dtype=float)
@@ -66,7 +75,14 @@ def effects_figure(effects: Sequence[Mapping[str, Any]], title: str = "parameter
     Parameters
     ----------
     effects : sequence of mapping
-        Each with ``feature``, ``rho``, ``ci_low``, ``ci_high`` (dimensionless).
+        Each with ``feature``, ``rho``, ``ci_low``, ``ci_high`` (dimensionless), as
+        :func:`analysis.study.parameter_effects` gives; NaN correlations are left out.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     eff = [e for e in effects if np.isfinite(e.get("rho", np.nan))][::-1]
     with house_style():
@@ -87,7 +103,19 @@ def effects_figure(effects: Sequence[Mapping[str, Any]], title: str = "parameter
 
 
 def importance_figure(importances: Mapping[str, float], title: str = "parameter importances (fANOVA)"):
-    """Horizontal bars of parameter importances (fraction of explained variance)."""
+    """Horizontal bars of parameter importances (fraction of explained variance).
+
+    Parameters
+    ----------
+    importances : mapping of str to float
+        Normalized importance (dimensionless, summing to 1) of each Optuna parameter.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     items = sorted(importances.items(), key=lambda kv: kv[1])
     with house_style():
         fig, ax = bare_subplots(figsize=(6.0, 0.6 + 0.32 * max(len(items), 1)))

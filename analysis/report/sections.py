@@ -866,8 +866,8 @@ def build_study(ctx: ReportContext, sec: Section) -> None:
         "the score with parameters and ratios (the paper's future work: a statistical reading of the "
         "optimization record)."
     )
-    with sec.attempt("the study record (analysis.study_record.StudyRecord)"):
-        from analysis.study_record import StudyRecord
+    with sec.attempt("the study record (analysis.study.StudyRecord)"):
+        from analysis.study import StudyRecord
 
         rec = StudyRecord.load(ctx.study, ctx.storage, importance="fanova", n_boot=300, seed=ctx.seed)
         best = rec.best

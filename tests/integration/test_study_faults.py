@@ -156,13 +156,13 @@ def test_kill_9_then_resume_sqlite_heartbeat(tmp_path):
     before, lost = _kill_mid_trial("h", st, ["--heartbeat", "1"])
     time.sleep(6.5)  # grace period = 4 heartbeats of 1 s, with margin for a loaded machine
     # resume without our pid check: Optuna's heartbeat alone must fail the lost trial
-    import analysis.study as study_mod
+    import analysis.study._workers as workers_mod
 
-    orig = study_mod._pid_alive
-    study_mod._pid_alive = lambda pid: True
+    orig = workers_mod.pid_is_running
+    workers_mod.pid_is_running = lambda pid: True
     try:
         trials = _resume_and_check("h", st, before, lost, heartbeat_interval=1)
     finally:
-        study_mod._pid_alive = orig
+        workers_mod.pid_is_running = orig
     lost_t = next(t for t in trials if t.number == lost)
     assert "lost" not in lost_t.user_attrs

@@ -13,7 +13,7 @@ import optuna
 import pytest
 
 from analysis.study import open_study
-from analysis.study_workers import pid_is_running
+from analysis.study._workers import pid_is_running
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 S = optuna.trial.TrialState

@@ -150,9 +150,9 @@ def test_sensitivity_outputs_checked_first(tmp_path, capsys, monkeypatch):
 
 
 def test_study_show_plot_checked_first(tmp_path, capsys, monkeypatch):
-    import analysis.study as study_mod
+    import analysis.study._storage as storage_mod
 
-    _no_work(monkeypatch, study_mod, "resolve_storage")
+    _no_work(monkeypatch, storage_mod, "resolve_storage")
     f = tmp_path / "file"
     f.write_text("")
     argv = ["study", "show", "--study", "s", "--storage", f"sqlite:///{tmp_path}/s.db", "--plot", str(f)]

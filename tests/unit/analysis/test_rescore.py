@@ -16,14 +16,12 @@ import pytest
 from analysis_fakes import FakeTrial, dt_objective, dt_trial
 
 import analysis.scoring
-import analysis.study
-from analysis import rescore
+import analysis.study._objective
 from analysis.cli import main
 from analysis.scoring import ROBUST_RANDOMIZATION
-from analysis.study import AnalyticObjective, StudyError, open_study, optimize
-from analysis.study_record import StudyRecord
+from analysis.study import AnalyticObjective, StudyError, StudyRecord, open_study, optimize, rescore
 from planar_sim.protocol import TrialProtocol
-from tendon_model.errors import DesignError
+from tendon_model.errors import ArgumentError
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
@@ -194,11 +192,11 @@ def test_analytic_study_is_not_rescored(tmp_path):
 
 def test_bad_rescore_input_names_the_field(tmp_path):
     study = open_study("r", _study(tmp_path, n=2))
-    with pytest.raises(DesignError, match="workers"):
+    with pytest.raises(ArgumentError, match="workers"):
         rescore.rescore_study(study, workers=0)
-    with pytest.raises(DesignError, match="top"):
+    with pytest.raises(ArgumentError, match="top"):
         rescore.rescore_study(study, top=0)
-    with pytest.raises(DesignError, match="trials"):
+    with pytest.raises(ArgumentError, match="trials"):
         rescore.rescore_study(study, trials=0)
 
 
@@ -260,7 +258,7 @@ def test_robust_flag_is_recorded_used_and_a_different_resume_is_refused(tmp_path
     assert open_study("plain", st).user_attrs["crawlergrip_config"]["randomization"] is None
     with pytest.raises(StudyError, match="randomization none; this run asks robust"):
         optimize("plain", st, n_trials=2, randomize=True, **kw)
-    with pytest.raises(DesignError, match="randomize"):
+    with pytest.raises(ArgumentError, match="randomize"):
         optimize("an", st, n_trials=1, objective=AnalyticObjective(), randomize=True, prune_infeasible=False)
 
 
@@ -278,7 +276,7 @@ def test_rescoring_a_robust_study_keeps_its_randomization(tmp_path, monkeypatch)
 
 
 def test_default_switch_is_one_constant(tmp_path, monkeypatch):
-    monkeypatch.setattr(analysis.study, "ROBUST_BY_DEFAULT", True)
+    monkeypatch.setattr(analysis.study._objective, "ROBUST_BY_DEFAULT", True)
     monkeypatch.setattr(
         analysis.scoring, "_default_trial_fn", lambda: lambda d, o, protocol, seed: FakeTrial(0.1, "pinch")
     )

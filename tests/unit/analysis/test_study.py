@@ -22,7 +22,7 @@ from analysis.study import (
     suggest_design,
 )
 from tendon_model.design import DESIGN_SPACE, GripperDesign
-from tendon_model.errors import CrawlergripError, DesignError, UnknownKeyError
+from tendon_model.errors import ArgumentError, CrawlergripError, DesignError, UnknownKeyError
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
@@ -242,7 +242,7 @@ def test_bad_input_raises_readable_errors(tmp_path):
     st = f"sqlite:///{tmp_path}/x.db"
     with pytest.raises(UnknownKeyError, match="unknown sampler 'bayes'; valid: tpe, cmaes, random"):
         optimize("x", st, n_trials=2, sampler="bayes", objective=AnalyticObjective())
-    with pytest.raises(DesignError, match="n_trials=0 violates must be an integer >= 1"):
+    with pytest.raises(ArgumentError, match="n_trials=0 violates must be an integer >= 1"):
         optimize("x", st, n_trials=0, objective=AnalyticObjective())
     with pytest.raises(StudyError, match="not understood"):
         resolve_storage("mysqlish:/nowhere")
@@ -374,7 +374,7 @@ def test_analytic_stand_in_records_no_protocol(tmp_path):
 @pytest.mark.parametrize("name", ["../evil", "a/b", "a\\b", "my study", "..", "x;rm", ""])
 def test_unsafe_names_are_refused_for_the_default_storage(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    with pytest.raises((StudyError, DesignError)):
+    with pytest.raises((StudyError, ArgumentError)):
         optimize(name, None, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
     if name:
         with pytest.raises(StudyError, match="letters, digits and _ . -"):

@@ -1,4 +1,4 @@
-"""Tests of analysis.study_record and the optimize / study show commands."""
+"""Tests of analysis.study.record and the optimize / study show commands."""
 
 from __future__ import annotations
 
@@ -10,8 +10,14 @@ import numpy as np
 import pytest
 
 from analysis.cli import main
-from analysis.study import AnalyticObjective, AnalyticScore, optimize
-from analysis.study_record import StudyRecord, paper_comparison, parameter_effects
+from analysis.study import (
+    AnalyticObjective,
+    AnalyticScore,
+    StudyRecord,
+    optimize,
+    paper_comparison,
+    parameter_effects,
+)
 from tendon_model.design import GripperDesign
 
 
@@ -194,7 +200,7 @@ def test_cli_show_unknown_study_lists_names(tmp_path, capsys):
 
 def test_show_prints_lengths_in_mm_only(tmp_path, capsys):
     """Every length study show prints is in mm, the derived R_I - r_I too (ranks do not change)."""
-    from analysis.study_record import EFFECT_FEATURES, _features
+    from analysis.study.record import EFFECT_FEATURES, _features
 
     assert EFFECT_FEATURES["R_I-r_I"].endswith(", mm")
     paper = GripperDesign.paper_optimum()

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import os
+import socket
 import subprocess
 import sys
 
 import optuna
 import pytest
 
-from analysis import study as S
-from analysis.study import AnalyticObjective, _Objective, _run_worker, _WorkerJob, optimize
+from analysis.study import AnalyticObjective, optimize
+from analysis.study._objective import TrialObjective
+from analysis.study._workers import WorkerJob, join_all, pid_is_running, run_worker
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
@@ -20,9 +22,9 @@ def test_surplus_trial_is_one_log_line_not_a_traceback(tmp_path):
 
     st = f"sqlite:///{tmp_path}/s.db"
     optimize("s", st, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
-    obj = _Objective(evaluate=AnalyticObjective(), rules=None, n_trials=1, constants={})
+    obj = TrialObjective(evaluate=AnalyticObjective(), rules=None, n_trials=1, constants={})
     # A worker that finds the budget taken does nothing (and sets up its logging).
-    assert _run_worker(_WorkerJob("s", st, "random", 0, 0, obj, None, None, None)) == 0
+    assert run_worker(WorkerJob("s", st, "random", 0, 0, obj, None, None, None)) == 0
     records: list[logging.LogRecord] = []
     handler = logging.Handler()
     handler.emit = records.append
@@ -47,7 +49,7 @@ def test_a_running_worker_fails_lost_local_trials(tmp_path):
     gone = subprocess.run(
         [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
     )
-    dead = {"host": S.socket.gethostname(), "pid": int(gone.stdout)}
+    dead = {"host": socket.gethostname(), "pid": int(gone.stdout)}
     made = []
 
     def objective(design):
@@ -65,8 +67,6 @@ def test_a_running_worker_fails_lost_local_trials(tmp_path):
 
 
 def test_zombie_counts_as_gone():
-    from analysis.study_workers import pid_is_running
-
     p = subprocess.Popen([sys.executable, "-c", "pass"])
     os.waitid(os.P_PID, p.pid, os.WEXITED | os.WNOWAIT)  # wait for the exit, leave it unreaped
     assert not pid_is_running(p.pid)  # exited, not yet reaped
@@ -77,8 +77,6 @@ def test_zombie_counts_as_gone():
 @pytest.mark.parametrize("n", [1, 3])
 def test_join_all_reaps_in_finishing_order(n):
     import multiprocessing
-
-    from analysis.study_workers import join_all
 
     ctx = multiprocessing.get_context("spawn")
     procs = [ctx.Process(target=os._exit, args=(k,)) for k in range(n)]

@@ -40,6 +40,7 @@ convention (lengths mm, ``k_s`` N/mm, ``T_pt`` N).
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -50,7 +51,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from tendon_model.design import GripperDesign
-from tendon_model.errors import CrawlergripError, DesignError
+from tendon_model.errors import CrawlergripError
+
+from .._util import check_int, json_safe
+from ._objective import CONFIG_ATTR, SimulationObjective, protocol_hash
 
 __all__ = [
     "RESCORE_TOP",
@@ -120,15 +124,7 @@ class RescoreSettings:
 
     def key_dict(self) -> dict[str, Any]:
         """The settings that enter the cache digest."""
-        return {
-            "protocol": self.protocol,
-            "objects": self.objects,
-            "trials": self.trials,
-            "seed": self.seed,
-            "randomization": self.randomization,
-            "constants_mm": self.constants_mm,
-            "trial_fn": self.trial_fn,
-        }
+        return {k: v for k, v in dataclasses.asdict(self).items() if k != "note"}
 
     def digest(self) -> str:
         """SHA-256 (first 16 hex digits) of :meth:`key_dict` as canonical JSON."""
@@ -137,8 +133,6 @@ class RescoreSettings:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able summary: dt (s), iterations, protocol hash, objects, trials, seed, randomization."""
-        from .study import protocol_hash
-
         return {
             "dt": self.protocol.get("dt"),
             "iterations": self.protocol.get("iterations"),
@@ -323,30 +317,9 @@ class RescoreResult:
             },
         }
 
-    def table_lines(self) -> list[str]:
-        """The re-scoring table as plain-text lines (scores dimensionless, worst object in mm)."""
-        lines = [
-            f"{'rank':>4}  {'trial':>6}  {'default':>9}  {'reference':>9}  {'ratio':>6}  "
-            f"{'worst object (mm)':>17}  {'invalid':>7}"
-        ]
-        for d in self.designs:
-            m = d.reference_minimum
-            lines.append(
-                f"{d.rank:>4}  {d.number:>6}  {_fmt(d.value):>9}  {_fmt(d.reference_score):>9}  "
-                f"{_fmt(d.ratio, '.3f'):>6}  {_fmt(None if m is None else 1e3 * m, '.0f'):>17}  "
-                f"{int(d.reference.get('n_invalid', 0)):>7}"
-            )
-        return lines
-
-
-def _fmt(v: float | None, fmt: str = ".4g") -> str:
-    return "-" if v is None or not math.isfinite(v) else format(v, fmt)
-
 
 def _config(study: Any) -> dict[str, Any]:
-    from .study import _ATTR_CONFIG
-
-    return dict(study.user_attrs.get(_ATTR_CONFIG) or {})
+    return dict(study.user_attrs.get(CONFIG_ATTR) or {})
 
 
 def rescore_settings(
@@ -377,9 +350,7 @@ def rescore_settings(
     """
     from planar_sim.protocol import TrialProtocol
 
-    trials = RESCORE_TRIALS if trials is None else trials
-    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
-        raise DesignError("trials", trials, "must be an integer >= 1 (trials per object)")
+    trials = check_int("trials", RESCORE_TRIALS if trials is None else trials, 1, what="trials per object")
     note = None
     if "protocol" not in config:
         base = TrialProtocol()
@@ -394,9 +365,7 @@ def rescore_settings(
         except CrawlergripError as e:
             return None, f"the study's recorded protocol cannot be rebuilt by this simulator ({e})"
     eval_seed = int(config.get("eval_seed") or 0)
-    seed = eval_seed + 1 if seed is None else seed
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise DesignError("seed", seed, "must be an integer >= 0")
+    seed = check_int("seed", eval_seed + 1 if seed is None else seed, 0)
     objects = config.get("objects")
     return (
         RescoreSettings(
@@ -430,10 +399,8 @@ def _top_trials(study: Any, top: int) -> list[Any]:
 
 
 def _reference_dict(score: Any) -> dict[str, Any]:
-    from .study import _json_safe
-
     d = score.to_dict()
-    return _json_safe(
+    return json_safe(
         {
             "score": d["score"],
             "mean": d["mean"],
@@ -493,15 +460,11 @@ def rescore_study(
     -------
     RescoreResult
     """
-    from .batch import _bar, _make_pool
-    from .scoring import Randomization, score_design
+    from ..batch import _bar, _make_pool
+    from ..scoring import Randomization
 
-    top = RESCORE_TOP if top is None else top
-    if isinstance(top, bool) or not isinstance(top, int) or top < 1:
-        raise DesignError("top", top, "must be an integer >= 1 (designs to re-score)")
-    workers = RESCORE_WORKERS if workers is None else workers
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise DesignError("workers", workers, "must be an integer >= 1")
+    top = check_int("top", RESCORE_TOP if top is None else top, 1, what="designs to re-score")
+    workers = check_int("workers", RESCORE_WORKERS if workers is None else workers, 1)
     config = _config(study)
     settings, note = rescore_settings(config, trials, seed, trial_fn)
     if settings is None:
@@ -512,13 +475,18 @@ def rescore_study(
     attr = _CACHE_PREFIX + settings.digest()
     cache = dict((study.user_attrs.get(attr) or {}).get("designs", {})) if use_cache else {}
     todo = [t for t in chosen if str(t.number) not in cache]
-    protocol = None
-    randomize = None
+    score = None
     if todo:
         from planar_sim.protocol import TrialProtocol
 
-        protocol = TrialProtocol.from_dict(settings.protocol)
-        randomize = Randomization.from_dict(settings.randomization) if settings.randomization else None
+        score = SimulationObjective(
+            None if settings.objects is None else tuple(settings.objects),
+            settings.trials,
+            settings.seed,
+            TrialProtocol.from_dict(settings.protocol),
+            Randomization.from_dict(settings.randomization) if settings.randomization else None,
+            trial_fn,
+        )
     show = sys.stderr.isatty() if progress is None else bool(progress)
     t0 = time.perf_counter()
     pool = None
@@ -529,18 +497,7 @@ def rescore_study(
     try:
         for t in todo:
             design = GripperDesign.from_mm(**{**settings.constants_mm, **t.user_attrs["design_mm"]})
-            ex = executor if executor is not None else pool
-            s = score_design(
-                design,
-                objects=settings.objects,
-                trials=settings.trials,
-                seed=settings.seed,
-                protocol=protocol,
-                randomize=randomize,
-                executor=ex,
-                workers=1,
-                trial_fn=trial_fn,
-            )
+            s = score(design, executor=executor if executor is not None else pool)
             cache[str(t.number)] = {
                 "design_mm": dict(t.user_attrs["design_mm"]),
                 "reference": _reference_dict(s),

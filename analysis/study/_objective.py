@@ -1,0 +1,538 @@
+"""What a study's trial evaluates: the simulation or the analytic objective, and the record of how.
+
+:func:`resolve_objective` is the one place that tells the objectives apart:
+``None`` or ``"simulation"`` is the simulator (:class:`SimulationObjective`,
+the one wrapper around :func:`analysis.scoring.score_design`), ``"analytic"``
+or an :class:`AnalyticObjective` the cheap stand-in (no simulator, no
+protocol), any other callable a custom objective.
+
+Comparable scores
+-----------------
+A study's configuration (user attribute ``crawlergrip_config``,
+:data:`CONFIG_ATTR`) records how scores are made: objective, objects, trials
+per object, scoring seed, constants and the simulation protocol
+(``protocol``: every field of :class:`planar_sim.protocol.TrialProtocol`) and
+the domain randomization of the robust objective (``randomization``, null
+without one). A run that joins the study with any of these different is
+refused with a :class:`~analysis.study.StudyError` naming what differs
+(:func:`check_protocol`, :func:`check_randomization`). Studies created before
+the protocol was recorded have no ``protocol`` entry and are joined as
+compatible; studies created before the randomization was recorded were
+scored without one. Each trial also records ``protocol`` = ``{"dt": s,
+"hash": ...}`` (:func:`protocol_hash`) next to ``versions``. The analytic
+objective uses no simulator: its studies record ``protocol`` as null.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import socket
+import time
+import traceback
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from tendon_model.design import DESIGN_SPACE, DesignSpace, GripperDesign
+from tendon_model.errors import ArgumentError, UnknownKeyError
+
+from .._util import check_float, check_int, json_safe, versions
+from ..scoring import combine_scores
+from ._space import design_mm, suggest_design
+from ._storage import StudyError
+from ._workers import BUDGET_FAIL_ATTR, SurplusTrial, budget_count, fail_lost_local_trials
+
+__all__ = [
+    "AnalyticObjective",
+    "AnalyticScore",
+    "SimulationObjective",
+    "TrialObjective",
+    "CONFIG_ATTR",
+    "ROBUST_BY_DEFAULT",
+    "MAX_ANALYTIC_DELAY",
+    "resolve_objective",
+    "resolve_randomize",
+    "protocol_config",
+    "protocol_hash",
+    "check_protocol",
+    "check_randomization",
+    "default_rules",
+]
+
+#: The study user attribute that holds its configuration.
+CONFIG_ATTR = "crawlergrip_config"
+#: Config key of the simulation protocol (absent in studies created before it was recorded).
+_PROTOCOL_KEY = "protocol"
+#: Config key of the domain randomization of the scores (absent: none, as before it existed).
+_RANDOMIZATION_KEY = "randomization"
+#: Whether a new study uses the robust objective (scores under
+#: :data:`analysis.scoring.ROBUST_RANDOMIZATION`) when ``optimize`` is not told
+#: (``randomize=None``; ``crawlergrip optimize`` without ``--robust``/``--no-robust``).
+ROBUST_BY_DEFAULT: bool = False
+#: Longest sleep of one analytic evaluation, s.
+MAX_ANALYTIC_DELAY: float = 3600.0
+#: Object names used by :class:`AnalyticObjective` (the paper's seven).
+_ANALYTIC_OBJECTS = ("box:50x10", "box:50x30", "box:150x10", "box:150x30", "cyl:8", "cyl:20", "cyl:80")
+
+
+@dataclass
+class AnalyticScore:
+    """Score of :class:`AnalyticObjective`, shaped like :class:`analysis.scoring.DesignScore`.
+
+    Attributes
+    ----------
+    design : GripperDesign
+        The design scored (SI).
+    objects : list of dict
+        Per object: ``object``, ``mean_lift_height`` (m), ``lift_heights`` (m), ``outcomes``, ``seeds``.
+    seed : int
+        Seed of the noise.
+    wall_time : float
+        Time of the evaluation, s.
+    """
+
+    design: GripperDesign
+    objects: list[dict[str, Any]]
+    seed: int
+    wall_time: float
+
+    @property
+    def valid(self) -> bool:
+        """Always True."""
+        return True
+
+    def _scores(self) -> dict[str, float]:
+        return combine_scores([o["mean_lift_height"] for o in self.objects])
+
+    @property
+    def score(self) -> float:
+        """``prod_i (1 + mean h_i)`` (eq. 11), dimensionless."""
+        return self._scores()["score"]
+
+    @property
+    def mean(self) -> float:
+        """Mean of the per-object mean heights, m."""
+        return self._scores()["mean"]
+
+    @property
+    def minimum(self) -> float:
+        """Smallest per-object mean height, m."""
+        return self._scores()["minimum"]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict with the keys of ``DesignScore.to_dict``."""
+        return {
+            **self._scores(),
+            "valid": True,
+            "n_invalid": 0,
+            "objects": self.objects,
+            "seed": self.seed,
+            "wall_time_s": self.wall_time,
+        }
+
+
+@dataclass(frozen=True)
+class AnalyticObjective:
+    """A cheap, smooth stand-in for the simulator, for testing storages and workers.
+
+    Each object's "lift height" (m) is a Gaussian bump in the unit cube of the
+    search box, highest near the paper's optimum, with a per-object width, plus
+    seeded noise; nothing physical. Picklable, so worker processes can use it.
+
+    Parameters
+    ----------
+    delay_s : float
+        Sleep per evaluation, s (to mimic an expensive simulation), in [0, :data:`MAX_ANALYTIC_DELAY`].
+    noise : float
+        Standard deviation of the per-trial noise on each height, m (>= 0).
+    trials : int
+        Noisy "trials" per object.
+    seed : int
+        Seed of the noise (the same for every design: common random numbers).
+    objects : tuple of str, optional
+        Object names; default the paper's seven.
+    """
+
+    delay_s: float = 0.0
+    noise: float = 0.0
+    trials: int = 1
+    seed: int = 0
+    objects: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        check_float("delay_s", self.delay_s, 0, MAX_ANALYTIC_DELAY, what="s")
+        check_float("noise", self.noise, 0, what="m")
+        check_int("trials", self.trials, 1)
+        check_int("seed", self.seed, 0)
+
+    def __call__(self, design: GripperDesign) -> AnalyticScore:
+        t0 = time.perf_counter()
+        if self.delay_s > 0:
+            time.sleep(self.delay_s)
+        u = DESIGN_SPACE.to_unit(design.to_vector())[0]
+        target = DESIGN_SPACE.to_unit(GripperDesign.paper_optimum().to_vector())[0]
+        objs = tuple(self.objects) if self.objects else _ANALYTIC_OBJECTS
+        rng = np.random.default_rng(self.seed)
+        out = []
+        for i, name in enumerate(objs):
+            width = 0.15 + 0.05 * i
+            h0 = 3.0 * math.exp(-float(np.sum((u - target) ** 2)) / (2 * width**2))
+            heights = [max(0.0, h0 + self.noise * float(rng.standard_normal())) for _ in range(self.trials)]
+            out.append(
+                {
+                    "object": name,
+                    "mean_lift_height": float(np.mean(heights)),
+                    "lift_heights": heights,
+                    "outcomes": ["analytic"] * self.trials,
+                    "seeds": [self.seed] * self.trials,
+                }
+            )
+        return AnalyticScore(design=design, objects=out, seed=self.seed, wall_time=time.perf_counter() - t0)
+
+
+@dataclass(frozen=True)
+class SimulationObjective:
+    """:func:`analysis.scoring.score_design` with fixed objects, trials, seed, protocol and randomization.
+
+    The study's objective and the re-scoring of its best designs both score
+    through it. Picklable (for worker processes).
+
+    Attributes
+    ----------
+    objects : tuple of str or None
+        Object specs; None: the paper's seven.
+    trials : int
+        Trials per object.
+    seed : int
+        Base scoring seed.
+    protocol : planar_sim.protocol.TrialProtocol, optional
+        How a trial runs (default ``TrialProtocol()``).
+    randomize : analysis.scoring.Randomization, optional
+        Domain randomization of each trial.
+    trial_fn : callable, optional
+        Replacement for :func:`planar_sim.run_trial` (tests).
+    """
+
+    objects: tuple[str, ...] | None
+    trials: int
+    seed: int
+    protocol: Any = None
+    randomize: Any = None
+    trial_fn: Callable[..., Any] | None = None
+
+    def __call__(self, design: GripperDesign, executor: Any = None) -> Any:
+        """The design's :class:`~analysis.scoring.DesignScore`; trials on ``executor`` when given."""
+        from ..scoring import score_design
+
+        return score_design(
+            design,
+            objects=self.objects,
+            trials=self.trials,
+            seed=self.seed,
+            protocol=self.protocol,
+            executor=executor,
+            randomize=self.randomize,
+            trial_fn=self.trial_fn,
+        )
+
+
+def objective_kind(objective: Any) -> str:
+    """``"simulation"``, ``"analytic"`` or ``"custom"`` for ``optimize(objective=...)``.
+
+    Parameters
+    ----------
+    objective : None, {"simulation", "analytic"} or callable
+        ``None`` is the simulation objective; an :class:`AnalyticObjective` is ``"analytic"``.
+    """
+    if objective is None or objective == "simulation":
+        return "simulation"
+    if objective == "analytic" or isinstance(objective, AnalyticObjective):
+        return "analytic"
+    if isinstance(objective, str):
+        raise UnknownKeyError("objective", objective, ["simulation", "analytic", "(a callable)"])
+    if not callable(objective):
+        raise ArgumentError("objective", type(objective).__name__, "must be callable (design -> score)")
+    return "custom"
+
+
+def resolve_objective(
+    objective: Any,
+    objects: Sequence[str] | None,
+    trials_per_object: int,
+    seed: int,
+    protocol: Any = None,
+    randomize: Any = None,
+) -> tuple[Callable[[GripperDesign], Any], str]:
+    """The evaluation ``design -> score`` of ``optimize(objective=...)`` and the name the study records.
+
+    Parameters
+    ----------
+    objective : None, {"simulation", "analytic"} or callable
+        As :func:`analysis.study.optimize`.
+    objects : sequence of str, optional
+        Object specs; default the paper's seven.
+    trials_per_object : int
+        Trials per object.
+    seed : int
+        Scoring seed.
+    protocol, randomize
+        The simulation objective's protocol and randomization.
+
+    Returns
+    -------
+    (callable, str)
+        The evaluation and ``"simulation"``, ``"analytic"`` or the callable's name.
+    """
+    kind = objective_kind(objective)
+    if kind == "simulation":
+        objs = tuple(objects) if objects is not None else None
+        return SimulationObjective(objs, trials_per_object, seed, protocol, randomize), "simulation"
+    if objective == "analytic":
+        objs = tuple(objects) if objects else None
+        return AnalyticObjective(trials=trials_per_object, seed=seed, objects=objs), "analytic"
+    return objective, str(getattr(objective, "__name__", None) or type(objective).__name__)
+
+
+def resolve_randomize(randomize: Any, kind: str) -> Any:
+    """The Randomization a study's scores use (or None) from ``optimize(randomize=...)``.
+
+    Parameters
+    ----------
+    randomize : None, bool, "robust" or analysis.scoring.Randomization
+        As :func:`analysis.study.optimize`.
+    kind : str
+        :func:`objective_kind` of the objective; only the simulation objective is randomized.
+    """
+    from ..scoring import ROBUST_RANDOMIZATION, Randomization
+
+    simulation = kind == "simulation"
+    if randomize is None:  # not asked: the default, for the simulation objective only
+        return ROBUST_RANDOMIZATION if ROBUST_BY_DEFAULT and simulation else None
+    if randomize is False:
+        return None
+    if randomize is True or randomize == "robust":
+        randomize = ROBUST_RANDOMIZATION
+    if not isinstance(randomize, Randomization):
+        raise ArgumentError(
+            "randomize", type(randomize).__name__, "must be None, True/False, 'robust' or a Randomization"
+        )
+    if not randomize.active:
+        return None
+    if not simulation:
+        raise ArgumentError(
+            "randomize", True, "needs the simulation objective (it randomizes the simulator's trials)"
+        )
+    return randomize
+
+
+def default_rules() -> Callable[[GripperDesign], list[str]] | None:
+    """``FeasibilityRules().check`` when its model can run here (sympy, casadi), else None with a warning."""
+    import importlib.util
+
+    missing = [m for m in ("sympy", "casadi") if importlib.util.find_spec(m) is None]
+    if missing:
+        warnings.warn(
+            f"quasi-static pruning is off: the feasibility rules cannot run (no module named {missing[0]!r})",
+            stacklevel=3,
+        )
+        return None
+    from ..screening import FeasibilityRules
+
+    return FeasibilityRules().check
+
+
+def protocol_config(kind: str, protocol: Any) -> dict[str, Any] | None:
+    """The simulation protocol scores are made with, as a JSON-safe dict; None for the analytic objective.
+
+    Parameters
+    ----------
+    kind : str
+        :func:`objective_kind` of the objective.
+    protocol : planar_sim.protocol.TrialProtocol or mapping, optional
+        Default ``TrialProtocol()`` (None when the simulator is not installed).
+    """
+    if kind == "analytic":
+        return None
+    if protocol is None:
+        try:
+            from planar_sim.protocol import TrialProtocol
+        except ImportError:  # no simulator here: nothing to record
+            return None
+        protocol = TrialProtocol()
+    d = protocol.to_dict() if hasattr(protocol, "to_dict") else dict(protocol)
+    return json_safe(d)
+
+
+def protocol_hash(protocol: Mapping[str, Any]) -> str:
+    """A short (12 hex digits) SHA-256 of a protocol's fields, to tell protocols apart in trial records.
+
+    Parameters
+    ----------
+    protocol : mapping
+        ``TrialProtocol.to_dict()`` (SI values).
+
+    Returns
+    -------
+    str
+    """
+    text = json.dumps(json_safe(dict(protocol)), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def _protocol_difference(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[str]:
+    """``field old -> new`` for every field where two protocol dicts differ (missing: "absent")."""
+    out = []
+    for k in [*new, *(k for k in old if k not in new)]:
+        a, b = old.get(k, "absent"), new.get(k, "absent")
+        if a != b:
+            out.append(f"{k} {a!r} -> {b!r}")
+    return out
+
+
+def check_protocol(study_name: str, old_config: Mapping[str, Any], protocol: dict[str, Any] | None) -> None:
+    """Refuse (:class:`StudyError`) to join a study scored with another protocol (no record: compatible)."""
+    if _PROTOCOL_KEY not in old_config:
+        return  # created before protocols were recorded: unknown, treated as compatible
+    old = old_config[_PROTOCOL_KEY]
+    if old == protocol:
+        return
+    if old is None or protocol is None:
+
+        def word(d: Any) -> str:
+            return "none (no simulator)" if d is None else "recorded"
+
+        diff = [f"protocol {word(old)} -> {word(protocol)}"]
+    else:
+        diff = _protocol_difference(old, protocol)
+    shown = ", ".join(diff[:4]) + (f" (+{len(diff) - 4} more)" if len(diff) > 4 else "")
+    raise StudyError(
+        f"study {study_name!r} was scored with another simulation protocol: {shown}; scores "
+        "would not be comparable (start a new study)"
+    )
+
+
+def check_randomization(study_name: str, old_config: Mapping[str, Any], new: dict[str, Any] | None) -> None:
+    """Refuse (:class:`StudyError`) to join a study scored with another randomization (absent: none)."""
+    old = old_config.get(_RANDOMIZATION_KEY)
+    if old == new:
+        return
+
+    def word(d: Any) -> str:
+        if d is None:
+            return "none"
+        from ..scoring import ROBUST_RANDOMIZATION
+
+        return "robust" if d == json_safe(ROBUST_RANDOMIZATION.to_dict()) else json.dumps(d)
+
+    hint = "; resume it with --robust (randomize=True)" if word(old) == "robust" and new is None else ""
+    hint = "; resume it with --no-robust (randomize=False)" if old is None else hint
+    raise StudyError(
+        f"study {study_name!r} was scored with randomization {word(old)}; this run asks "
+        f"{word(new)} (scores would not be comparable{hint})"
+    )
+
+
+def _score_fields(res: Any) -> dict[str, Any]:
+    """The user attributes of a scored trial from a ``DesignScore``-like result (JSON-safe)."""
+    d = res.to_dict() if hasattr(res, "to_dict") else {}
+    objs = []
+    for o in d.get("objects", getattr(res, "objects", [])):
+        o = o.to_dict() if hasattr(o, "to_dict") else dict(o)
+        objs.append(
+            {
+                "object": o.get("object"),
+                "mean_lift_height": o.get("mean_lift_height"),
+                "heights": o.get("lift_heights", o.get("heights")),
+                "outcomes": o.get("outcomes"),
+                "seeds": o.get("seeds"),
+                "invalid_reasons": o.get("invalid_reasons"),
+            }
+        )
+    out = {
+        "score": getattr(res, "score", d.get("score")),
+        "mean": getattr(res, "mean", d.get("mean")),
+        "minimum": getattr(res, "minimum", d.get("minimum")),
+        "valid": bool(getattr(res, "valid", d.get("valid", True))),
+        "objects": objs,
+    }
+    if "score_valid_trials" in d:
+        out["score_valid_trials"] = d["score_valid_trials"]
+    return json_safe(out)
+
+
+@dataclass
+class TrialObjective:
+    """The function each worker hands to ``study.optimize``: budget guard, pruning, evaluation, record.
+
+    Picklable. ``evaluate`` is ``design -> DesignScore``-like, ``rules`` is
+    ``design -> list of failed rule names`` (None: no pruning), ``n_trials``
+    the study's budget, ``constants`` the non-optimized fields (SI).
+    """
+
+    evaluate: Callable[[GripperDesign], Any]
+    rules: Callable[[GripperDesign], list[str]] | None
+    n_trials: int
+    constants: dict[str, Any]
+    space: DesignSpace = DESIGN_SPACE
+    host: str = field(default_factory=socket.gethostname)
+    #: ``{"dt": s, "hash": ...}`` of the simulation protocol, recorded on every scored trial.
+    protocol_info: dict[str, Any] | None = None
+
+    def __call__(self, trial: Any) -> float:
+        import optuna
+
+        trial.set_user_attr("worker", {"host": self.host, "pid": os.getpid()})
+        # Trials of local processes that are gone are failed first: they must not hold the budget.
+        trials = trial.study.get_trials(deepcopy=False)
+        if fail_lost_local_trials(trial.study, trials):
+            trials = trial.study.get_trials(deepcopy=False)
+        # Budget guard: count the budgeted trials numbered before this one.
+        before = [t for t in trials if t.number < trial.number]
+        if budget_count(before) >= self.n_trials:
+            trial.set_user_attr("surplus", True)
+            trial.study.stop()
+            raise SurplusTrial(f"trial {trial.number} is over the budget of {self.n_trials}")
+        if "origin" not in trial.user_attrs:
+            trial.set_user_attr("origin", "sampler")
+        t0 = time.perf_counter()
+        try:
+            return self._evaluate(trial, t0)
+        except optuna.TrialPruned:
+            raise
+        except Exception as e:
+            trial.set_user_attr(BUDGET_FAIL_ATTR, f"{type(e).__name__}: {e}"[:2000])
+            trial.set_user_attr("traceback", traceback.format_exc()[-4000:])
+            trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
+            raise
+
+    def _evaluate(self, trial: Any, t0: float) -> float:
+        import optuna
+
+        design = suggest_design(trial, self.space, self.constants)
+        trial.set_user_attr("design_mm", design_mm(design))
+        if self.rules is not None:
+            failed = list(self.rules(design))
+            if failed:
+                trial.set_user_attr("pruned_reason", "infeasible")
+                trial.set_user_attr("failed_rules", [str(r) for r in failed])
+                trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
+                raise optuna.TrialPruned(f"fails quasi-static rules: {', '.join(map(str, failed))}")
+        res = self.evaluate(design)
+        fields_ = _score_fields(res)
+        for k, v in fields_.items():
+            trial.set_user_attr(k, v)
+        trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
+        trial.set_user_attr("versions", versions("optuna", "SQLAlchemy"))
+        if self.protocol_info is not None:
+            trial.set_user_attr("protocol", dict(self.protocol_info))
+        value = fields_["score"]
+        if not fields_["valid"] or value is None:
+            trial.set_user_attr("pruned_reason", "invalid_simulation")
+            raise optuna.TrialPruned("the simulation became unphysical in at least one trial")
+        return float(value)
