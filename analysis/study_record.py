@@ -7,6 +7,6 @@ Kept only so that ``from analysis.study_record import StudyRecord`` (in
 
 from __future__ import annotations
 
-from .study.record import StudyRecord, plot_effects, plot_history, plot_importances
+from .study.record import StudyRecord, plot_history
 
-__all__ = ["StudyRecord", "plot_effects", "plot_history", "plot_importances"]
+__all__ = ["StudyRecord", "plot_history"]

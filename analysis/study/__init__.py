@@ -61,9 +61,7 @@ from .record import (
     StudyRecord,
     paper_comparison,
     parameter_effects,
-    plot_effects,
     plot_history,
-    plot_importances,
 )
 from .rescore import (
     RescoredDesign,
@@ -105,9 +103,7 @@ __all__ = [
     "optimize",
     "paper_comparison",
     "parameter_effects",
-    "plot_effects",
     "plot_history",
-    "plot_importances",
     "protocol_hash",
     "rescore_settings",
     "rescore_study",

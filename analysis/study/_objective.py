@@ -95,40 +95,32 @@ class AnalyticScore:
         Seed of the noise.
     wall_time : float
         Time of the evaluation, s.
+    score, mean, minimum : float
+        :func:`analysis.scoring.combine_scores` of the per-object mean heights: eq. 11
+        ``prod_i (1 + mean h_i)`` (dimensionless), their mean and their minimum (m).
+    valid : bool
+        Always True.
     """
 
     design: GripperDesign
     objects: list[dict[str, Any]]
     seed: int
     wall_time: float
+    score: float = field(init=False)
+    mean: float = field(init=False)
+    minimum: float = field(init=False)
+    valid: bool = field(default=True, init=False)
 
-    @property
-    def valid(self) -> bool:
-        """Always True."""
-        return True
-
-    def _scores(self) -> dict[str, float]:
-        return combine_scores([o["mean_lift_height"] for o in self.objects])
-
-    @property
-    def score(self) -> float:
-        """``prod_i (1 + mean h_i)`` (eq. 11), dimensionless."""
-        return self._scores()["score"]
-
-    @property
-    def mean(self) -> float:
-        """Mean of the per-object mean heights, m."""
-        return self._scores()["mean"]
-
-    @property
-    def minimum(self) -> float:
-        """Smallest per-object mean height, m."""
-        return self._scores()["minimum"]
+    def __post_init__(self) -> None:
+        scores = combine_scores([o["mean_lift_height"] for o in self.objects])
+        self.score, self.mean, self.minimum = scores["score"], scores["mean"], scores["minimum"]
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict with the keys of ``DesignScore.to_dict``."""
         return {
-            **self._scores(),
+            "score": self.score,
+            "mean": self.mean,
+            "minimum": self.minimum,
             "valid": True,
             "n_invalid": 0,
             "objects": self.objects,

@@ -39,7 +39,8 @@ from typing import Any, TypeVar
 
 from tendon_model.errors import CrawlergripError, CrawlergripWarning, UnknownKeyError
 
-from ..redact import redact_text, redact_url, unencoded_userinfo
+from .._util import redact_text, redact_url
+from ..redact import unencoded_userinfo
 
 __all__ = [
     "StudyError",

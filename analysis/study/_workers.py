@@ -47,7 +47,7 @@ import numpy as np
 
 from tendon_model.errors import CrawlergripError, UnknownKeyError
 
-from ..redact import redact_url
+from .._util import redact_url
 from ._storage import StudyError, default_storage, resolve_storage
 
 __all__ = [

@@ -47,8 +47,6 @@ __all__ = [
     "parameter_effects",
     "paper_comparison",
     "plot_history",
-    "plot_importances",
-    "plot_effects",
 ]
 
 #: Importance evaluators by name.
@@ -442,18 +440,40 @@ class StudyRecord:
             }
         )
 
+    def history_figure(self) -> Any:
+        """The history figure (:func:`analysis.plotting.history_figure`): per-object mean lift
+        height (m) of every complete trial and the best score so far against the trial number."""
+        from ..plotting.study import history_figure
+
+        title = f"study {self.study_name}: {self.n_complete} complete, {self.n_pruned} pruned"
+        return history_figure(self.history(), self.objects(), title)
+
+    def figures(self) -> dict[str, Any]:
+        """The study's figures by name (bare matplotlib Figures): ``history``, ``importances``
+        (when computed; :func:`analysis.plotting.importance_figure`) and ``effects`` (Spearman rho
+        of the score with each parameter and ratio, with bootstrap intervals; when computed)."""
+        from ..plotting.study import effects_figure, importance_figure
+
+        out = {"history": self.history_figure()}
+        if self.importances:
+            title = f"parameter importances ({self.importance_method}, normalized)"
+            out["importances"] = importance_figure(self.importances, title)
+        if self.effects:
+            out["effects"] = effects_figure(self.effects)
+        return out
+
     def plot(self, directory: str | Path) -> list[Path]:
-        """Write ``history.png``, ``importances.png`` (when computed) and ``effects.png`` to a folder.
+        """Write ``history.png``, ``importances.png`` and ``effects.png`` (those of :meth:`figures`)
+        to a folder (created if missing).
 
         Returns the paths written.
         """
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
-        out = [plot_history(self, d / "history.png")]
-        if self.importances:
-            out.append(plot_importances(self, d / "importances.png"))
-        if self.effects:
-            out.append(plot_effects(self, d / "effects.png"))
+        out = []
+        for name, fig in self.figures().items():
+            out.append(d / f"{name}.png")
+            fig.savefig(out[-1], dpi=120)
         return out
 
 
@@ -522,14 +542,8 @@ def paper_comparison(design: GripperDesign, tol: float = 0.05) -> dict[str, Any]
     return {"table": rows, "findings": findings}
 
 
-def _save(fig: Any, path: str | Path) -> Path:
-    fig.savefig(path, dpi=120)
-    return Path(path)
-
-
 def plot_history(record: StudyRecord, path: str | Path) -> Path:
-    """The history figure (:func:`analysis.plotting.history_figure`): per-object mean lift height (m)
-    of every complete trial and the best score so far against the trial number; written to ``path``.
+    """Write the record's history figure (:meth:`StudyRecord.history_figure`) to ``path``.
 
     Parameters
     ----------
@@ -542,47 +556,5 @@ def plot_history(record: StudyRecord, path: str | Path) -> Path:
     -------
     Path
     """
-    from ..plotting.study import history_figure
-
-    title = f"study {record.study_name}: {record.n_complete} complete, {record.n_pruned} pruned"
-    return _save(history_figure(record.history(), record.objects(), title), path)
-
-
-def plot_importances(record: StudyRecord, path: str | Path) -> Path:
-    """Horizontal bars of the parameter importances (:func:`analysis.plotting.importance_figure`).
-
-    Parameters
-    ----------
-    record : StudyRecord
-        The study's record (with importances).
-    path : str or Path
-        Image file.
-
-    Returns
-    -------
-    Path
-    """
-    from ..plotting.study import importance_figure
-
-    title = f"parameter importances ({record.importance_method}, normalized)"
-    return _save(importance_figure(record.importances or {}, title), path)
-
-
-def plot_effects(record: StudyRecord, path: str | Path) -> Path:
-    """Spearman correlation of the score with each parameter and ratio, with bootstrap intervals
-    (:func:`analysis.plotting.effects_figure`).
-
-    Parameters
-    ----------
-    record : StudyRecord
-        The study's record (with effects).
-    path : str or Path
-        Image file.
-
-    Returns
-    -------
-    Path
-    """
-    from ..plotting.study import effects_figure
-
-    return _save(effects_figure(record.effects), path)
+    record.history_figure().savefig(path, dpi=120)
+    return Path(path)

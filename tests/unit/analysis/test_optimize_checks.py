@@ -122,9 +122,6 @@ def test_good_run_still_works(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["n_complete"] == 2
 
 
-# -- outputs are checked before the work, in every command ---------------------------------------------------
-
-
 def _no_work(monkeypatch, target, name):
     monkeypatch.setattr(target, name, lambda *a, **k: pytest.fail(f"{name} ran before the output check"))
 

@@ -67,9 +67,6 @@ def _tiny_rescore(monkeypatch, top=3, trials=2, trial_fn=dt_trial):
     monkeypatch.setattr(analysis.scoring, "_default_trial_fn", lambda: trial_fn)
 
 
-# -- re-scoring -------------------------------------------------------------------------------
-
-
 def test_best_params_is_the_best_at_reference_not_the_best_at_default(tmp_path):
     st = _study(tmp_path)
     study = open_study("r", st)
@@ -220,9 +217,6 @@ def test_summary_has_the_table_both_designs_and_no_machine_path(tmp_path, monkey
     assert "| rank | trial | score (study settings) | score (reference) |" in md
     assert "robust best (reference)" in md and "best (study settings)" in md
     assert "Per-object outcomes at reference settings" in md and "pinch 2" in md
-
-
-# -- the robust objective ------------------------------------------------------------------------
 
 
 @pytest.mark.slow

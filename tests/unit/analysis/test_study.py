@@ -31,9 +31,6 @@ def _trials(name: str, storage: str):
     return open_study(name, storage).get_trials(deepcopy=False)
 
 
-# -- search space -------------------------------------------------------------------------
-
-
 @pytest.mark.parametrize("frac", [0.0, 1.0])
 @pytest.mark.parametrize("R_I", [DESIGN_SPACE.lower[4], DESIGN_SPACE.upper[4]])
 def test_extreme_corners_are_feasible(frac, R_I):
@@ -83,9 +80,6 @@ def test_design_outside_box_cannot_be_enqueued():
     d = GripperDesign.paper_optimum(l_D=0.090)
     with pytest.raises(DesignError, match="l_D"):
         design_params(d)
-
-
-# -- sampling, seeds and budget -----------------------------------------------------------------
 
 
 def _params(name, storage):
@@ -138,21 +132,11 @@ def test_user_attributes_recorded(tmp_path):
     assert ua["design_mm"]["r_I"] == pytest.approx(r_I, abs=1e-9)
 
 
-# -- warm start and pruning -------------------------------------------------------------------------
-
-
 def test_warm_start_enqueues_once(tmp_path):
     st = f"sqlite:///{tmp_path}/w.db"
     warm = [GripperDesign.from_vector(x) for x in DESIGN_SPACE.sample(3, seed=5, method="random")]
-    optimize(
-        "w",
-        st,
-        n_trials=6,
-        objective=AnalyticObjective(),
-        warm_start=warm,
-        enqueue_paper=True,
-        prune_infeasible=False,
-    )
+    kw = dict(objective=AnalyticObjective(), warm_start=warm, enqueue_paper=True, prune_infeasible=False)
+    optimize("w", st, n_trials=6, **kw)
     trials = sorted(_trials("w", st), key=lambda t: t.number)
     expected = [GripperDesign.paper_optimum(), *warm]
     for t, d in zip(trials[:4], expected, strict=True):
@@ -162,15 +146,7 @@ def test_warm_start_enqueues_once(tmp_path):
             rtol=1e-9,
         )
     assert [t.user_attrs["origin"] for t in trials] == ["paper"] + ["warm_start"] * 3 + ["sampler"] * 2
-    s = optimize(
-        "w",
-        st,
-        n_trials=7,
-        objective=AnalyticObjective(),
-        warm_start=warm,
-        enqueue_paper=True,
-        prune_infeasible=False,
-    )
+    s = optimize("w", st, n_trials=7, **kw)
     assert s.n_complete == 7
     assert sum(t.user_attrs.get("origin") == "warm_start" for t in _trials("w", st)) == 3
 
@@ -235,9 +211,6 @@ def test_errors_are_recorded_and_repeated_errors_stop(tmp_path):
     assert all("RuntimeError: simulator exploded" in t.user_attrs["error"] for t in trials)
 
 
-# -- bad input ------------------------------------------------------------------------------------------
-
-
 def test_bad_input_raises_readable_errors(tmp_path):
     st = f"sqlite:///{tmp_path}/x.db"
     with pytest.raises(UnknownKeyError, match="unknown sampler 'bayes'; valid: tpe, cmaes, random"):
@@ -270,9 +243,6 @@ def test_joined_study_must_have_same_scoring(tmp_path):
         )
 
 
-# -- the real objective, tiny budget -----------------------------------------------------------------------
-
-
 @pytest.mark.slow
 def test_real_objective_tiny_budget(tmp_path):
     pytest.importorskip("planar_sim")
@@ -295,9 +265,6 @@ def test_real_objective_tiny_budget(tmp_path):
             assert [o["object"] for o in objs] == ["box:50x10", "cyl:20"]
             assert all(len(o["heights"]) == 1 and o["outcomes"][0] != "invalid" for o in objs)
             assert t.value == pytest.approx(math.prod(1 + o["mean_lift_height"] for o in objs))
-
-
-# -- the simulation protocol is part of a study's configuration -------------------------------------------
 
 
 def _cheap(design):
@@ -366,9 +333,6 @@ def test_analytic_stand_in_records_no_protocol(tmp_path):
     optimize("an", st, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
     assert _config("an", st)["protocol"] is None
     assert "protocol" not in _trials("an", st)[0].user_attrs
-
-
-# -- study names used as file names --------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("name", ["../evil", "a/b", "a\\b", "my study", "..", "x;rm", ""])

@@ -43,9 +43,6 @@ class MonotoneRM:
         )
 
 
-# -- effect statistics on data with a known answer ---------------------------------------------
-
-
 def test_effects_exact_and_independent():
     rng = np.random.default_rng(0)
     x = rng.random(200)
@@ -100,9 +97,6 @@ def test_paper_comparison_of_paper_design():
     assert f["effective_IP_arm_mm"]["design"]["theta_90deg"] == pytest.approx(8 * math.sqrt(2) - 7)
     rows = {r["parameter"]: r for r in c["table"]}
     assert rows["k_s"]["design"] == pytest.approx(3.1) and rows["r_I"]["upper"] == pytest.approx(7.0)
-
-
-# -- command line ---------------------------------------------------------------------------------
 
 
 def test_cli_optimize_then_show_json(tmp_path, capsys):
