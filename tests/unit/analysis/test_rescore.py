@@ -16,14 +16,12 @@ import pytest
 from analysis_fakes import FakeTrial, dt_objective, dt_trial
 
 import analysis.scoring
-import analysis.study
-from analysis import rescore
+import analysis.study._objective
 from analysis.cli import main
 from analysis.scoring import ROBUST_RANDOMIZATION
-from analysis.study import AnalyticObjective, StudyError, open_study, optimize
-from analysis.study_record import StudyRecord
+from analysis.study import AnalyticObjective, StudyError, StudyRecord, open_study, optimize, rescore
 from planar_sim.protocol import TrialProtocol
-from tendon_model.errors import DesignError
+from tendon_model.errors import ArgumentError
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
@@ -67,9 +65,6 @@ def _tiny_rescore(monkeypatch, top=3, trials=2, trial_fn=dt_trial):
     monkeypatch.setattr(rescore, "RESCORE_TOP", top)
     monkeypatch.setattr(rescore, "RESCORE_TRIALS", trials)
     monkeypatch.setattr(analysis.scoring, "_default_trial_fn", lambda: trial_fn)
-
-
-# -- re-scoring -------------------------------------------------------------------------------
 
 
 def test_best_params_is_the_best_at_reference_not_the_best_at_default(tmp_path):
@@ -194,11 +189,11 @@ def test_analytic_study_is_not_rescored(tmp_path):
 
 def test_bad_rescore_input_names_the_field(tmp_path):
     study = open_study("r", _study(tmp_path, n=2))
-    with pytest.raises(DesignError, match="workers"):
+    with pytest.raises(ArgumentError, match="workers"):
         rescore.rescore_study(study, workers=0)
-    with pytest.raises(DesignError, match="top"):
+    with pytest.raises(ArgumentError, match="top"):
         rescore.rescore_study(study, top=0)
-    with pytest.raises(DesignError, match="trials"):
+    with pytest.raises(ArgumentError, match="trials"):
         rescore.rescore_study(study, trials=0)
 
 
@@ -222,9 +217,6 @@ def test_summary_has_the_table_both_designs_and_no_machine_path(tmp_path, monkey
     assert "| rank | trial | score (study settings) | score (reference) |" in md
     assert "robust best (reference)" in md and "best (study settings)" in md
     assert "Per-object outcomes at reference settings" in md and "pinch 2" in md
-
-
-# -- the robust objective ------------------------------------------------------------------------
 
 
 @pytest.mark.slow
@@ -260,7 +252,7 @@ def test_robust_flag_is_recorded_used_and_a_different_resume_is_refused(tmp_path
     assert open_study("plain", st).user_attrs["crawlergrip_config"]["randomization"] is None
     with pytest.raises(StudyError, match="randomization none; this run asks robust"):
         optimize("plain", st, n_trials=2, randomize=True, **kw)
-    with pytest.raises(DesignError, match="randomize"):
+    with pytest.raises(ArgumentError, match="randomize"):
         optimize("an", st, n_trials=1, objective=AnalyticObjective(), randomize=True, prune_infeasible=False)
 
 
@@ -278,7 +270,7 @@ def test_rescoring_a_robust_study_keeps_its_randomization(tmp_path, monkeypatch)
 
 
 def test_default_switch_is_one_constant(tmp_path, monkeypatch):
-    monkeypatch.setattr(analysis.study, "ROBUST_BY_DEFAULT", True)
+    monkeypatch.setattr(analysis.study._objective, "ROBUST_BY_DEFAULT", True)
     monkeypatch.setattr(
         analysis.scoring, "_default_trial_fn", lambda: lambda d, o, protocol, seed: FakeTrial(0.1, "pinch")
     )

@@ -22,16 +22,13 @@ from analysis.study import (
     suggest_design,
 )
 from tendon_model.design import DESIGN_SPACE, GripperDesign
-from tendon_model.errors import CrawlergripError, DesignError, UnknownKeyError
+from tendon_model.errors import ArgumentError, CrawlergripError, DesignError, UnknownKeyError
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 
 
 def _trials(name: str, storage: str):
     return open_study(name, storage).get_trials(deepcopy=False)
-
-
-# -- search space -------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("frac", [0.0, 1.0])
@@ -85,9 +82,6 @@ def test_design_outside_box_cannot_be_enqueued():
         design_params(d)
 
 
-# -- sampling, seeds and budget -----------------------------------------------------------------
-
-
 def _params(name, storage):
     return [t.params for t in _trials(name, storage)]
 
@@ -138,21 +132,11 @@ def test_user_attributes_recorded(tmp_path):
     assert ua["design_mm"]["r_I"] == pytest.approx(r_I, abs=1e-9)
 
 
-# -- warm start and pruning -------------------------------------------------------------------------
-
-
 def test_warm_start_enqueues_once(tmp_path):
     st = f"sqlite:///{tmp_path}/w.db"
     warm = [GripperDesign.from_vector(x) for x in DESIGN_SPACE.sample(3, seed=5, method="random")]
-    optimize(
-        "w",
-        st,
-        n_trials=6,
-        objective=AnalyticObjective(),
-        warm_start=warm,
-        enqueue_paper=True,
-        prune_infeasible=False,
-    )
+    kw = dict(objective=AnalyticObjective(), warm_start=warm, enqueue_paper=True, prune_infeasible=False)
+    optimize("w", st, n_trials=6, **kw)
     trials = sorted(_trials("w", st), key=lambda t: t.number)
     expected = [GripperDesign.paper_optimum(), *warm]
     for t, d in zip(trials[:4], expected, strict=True):
@@ -162,15 +146,7 @@ def test_warm_start_enqueues_once(tmp_path):
             rtol=1e-9,
         )
     assert [t.user_attrs["origin"] for t in trials] == ["paper"] + ["warm_start"] * 3 + ["sampler"] * 2
-    s = optimize(
-        "w",
-        st,
-        n_trials=7,
-        objective=AnalyticObjective(),
-        warm_start=warm,
-        enqueue_paper=True,
-        prune_infeasible=False,
-    )
+    s = optimize("w", st, n_trials=7, **kw)
     assert s.n_complete == 7
     assert sum(t.user_attrs.get("origin") == "warm_start" for t in _trials("w", st)) == 3
 
@@ -235,14 +211,11 @@ def test_errors_are_recorded_and_repeated_errors_stop(tmp_path):
     assert all("RuntimeError: simulator exploded" in t.user_attrs["error"] for t in trials)
 
 
-# -- bad input ------------------------------------------------------------------------------------------
-
-
 def test_bad_input_raises_readable_errors(tmp_path):
     st = f"sqlite:///{tmp_path}/x.db"
     with pytest.raises(UnknownKeyError, match="unknown sampler 'bayes'; valid: tpe, cmaes, random"):
         optimize("x", st, n_trials=2, sampler="bayes", objective=AnalyticObjective())
-    with pytest.raises(DesignError, match="n_trials=0 violates must be an integer >= 1"):
+    with pytest.raises(ArgumentError, match="n_trials=0 violates must be an integer >= 1"):
         optimize("x", st, n_trials=0, objective=AnalyticObjective())
     with pytest.raises(StudyError, match="not understood"):
         resolve_storage("mysqlish:/nowhere")
@@ -270,9 +243,6 @@ def test_joined_study_must_have_same_scoring(tmp_path):
         )
 
 
-# -- the real objective, tiny budget -----------------------------------------------------------------------
-
-
 @pytest.mark.slow
 def test_real_objective_tiny_budget(tmp_path):
     pytest.importorskip("planar_sim")
@@ -295,9 +265,6 @@ def test_real_objective_tiny_budget(tmp_path):
             assert [o["object"] for o in objs] == ["box:50x10", "cyl:20"]
             assert all(len(o["heights"]) == 1 and o["outcomes"][0] != "invalid" for o in objs)
             assert t.value == pytest.approx(math.prod(1 + o["mean_lift_height"] for o in objs))
-
-
-# -- the simulation protocol is part of a study's configuration -------------------------------------------
 
 
 def _cheap(design):
@@ -368,13 +335,10 @@ def test_analytic_stand_in_records_no_protocol(tmp_path):
     assert "protocol" not in _trials("an", st)[0].user_attrs
 
 
-# -- study names used as file names --------------------------------------------------------------------------
-
-
 @pytest.mark.parametrize("name", ["../evil", "a/b", "a\\b", "my study", "..", "x;rm", ""])
 def test_unsafe_names_are_refused_for_the_default_storage(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    with pytest.raises((StudyError, DesignError)):
+    with pytest.raises((StudyError, ArgumentError)):
         optimize(name, None, n_trials=1, objective=AnalyticObjective(), prune_infeasible=False)
     if name:
         with pytest.raises(StudyError, match="letters, digits and _ . -"):
