@@ -48,27 +48,21 @@ def run(args: argparse.Namespace) -> int:
     """Screen, save, print; exit 0."""
     from pathlib import Path
 
-    from analysis.screening import FeasibilityRules, screen
-    from tendon_model.errors import DesignError, UnknownKeyError
+    from analysis._util import check_int, json_safe
+    from analysis.screening import METRICS_CHUNK, FeasibilityRules, screen
+    from tendon_model.errors import UnknownKeyError
     from tendon_model.io import check_output_file
 
     t0 = time.perf_counter()
     out = Path(args.out) if args.out else None
     if out is not None and out.suffix not in (".csv", ".parquet"):
         raise UnknownKeyError("--out suffix", out.suffix, [".csv", ".parquet"])
-    if args.top < 0:
-        raise DesignError("--top", args.top, "must be >= 0")
-    if args.samples < 1:
-        raise DesignError("--samples", args.samples, "must be an integer >= 1")
+    check_int("--top", args.top, 0)
+    check_int("--samples", args.samples, 1)
     if out is not None:
         check_output_file(out, "--out")
         check_output_file(Path(str(out) + ".meta.json"), "--out (metadata file)")
-    import inspect
-
-    from analysis.screening import compute_metrics
-
-    chunk = inspect.signature(compute_metrics).parameters["chunk"].default  # designs per task
-    workers = resolve_workers(args.workers, -(-args.samples // chunk))
+    workers = resolve_workers(args.workers, -(-args.samples // METRICS_CHUNK))  # one task per chunk
     r = screen(
         args.samples,
         seed=args.seed,
@@ -90,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
                 for k, (i, d) in enumerate(zip(order, best, strict=True))
             ],
         }
-        print(json.dumps(body, indent=2, default=str))
+        print(json.dumps(json_safe(body), indent=2))
         finished("screen", f"{r.n} designs", time.perf_counter() - t0)
         return 0
     s = r.summary()

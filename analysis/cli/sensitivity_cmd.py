@@ -29,6 +29,9 @@ from analysis.progress import add_quiet_argument, finished, progress_flag
 
 __all__ = ["register", "run"]
 
+METHODS: tuple[str, ...] = ("sobol", "morris", "local", "friction")
+TARGETS: tuple[str, ...] = ("metrics", "score")
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sensitivity`` subcommand."""
@@ -40,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--method",
         default="sobol",
-        metavar=choices_metavar(("sobol", "morris", "local", "friction")),
+        metavar=choices_metavar(METHODS),
         help="Sobol indices, Morris screening, local elasticities, or friction (metrics per unit of mu_t, "
         "F_sl, tau_f) (default sobol)",
     )
@@ -50,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--target",
         default="metrics",
-        metavar=choices_metavar(("metrics", "score")),
+        metavar=choices_metavar(TARGETS),
         help="the statics metrics (default) or the simulated score (Morris only)",
     )
     p.add_argument(
@@ -73,16 +76,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compute, print (table or JSON), optionally plot; exit 0."""
     from analysis import sensitivity as S
+    from analysis._util import check_int, json_safe
     from tendon_model.design import named_design
-    from tendon_model.errors import DesignError, UnknownKeyError
+    from tendon_model.errors import UnknownKeyError
 
     t0 = time.perf_counter()
-    if args.method not in ("sobol", "morris", "local", "friction"):
-        raise UnknownKeyError("sensitivity method", args.method, ["sobol", "morris", "local", "friction"])
-    if args.target not in ("metrics", "score"):
-        raise UnknownKeyError("sensitivity target", args.target, ["metrics", "score"])
-    if args.samples is not None and args.samples < 2:
-        raise DesignError("--samples", args.samples, "--samples >= 2 (an integer)")
+    if args.method not in METHODS:
+        raise UnknownKeyError("sensitivity method", args.method, list(METHODS))
+    if args.target not in TARGETS:
+        raise UnknownKeyError("sensitivity target", args.target, list(TARGETS))
+    check_int("--samples", args.samples, 2, allow_none=True)
     if args.plot:
         check_figure_file(args.plot, "--plot")  # outputs before any evaluation
     if args.out:
@@ -99,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     if args.method == "friction":
         res = S.friction_sensitivity(named_design(args.design), metrics)
         if args.json:
-            print(json.dumps(res, indent=2))
+            print(json.dumps(json_safe(res), indent=2))  # NaN (e.g. an infinite onset tension) as null
             return 0
         print("change of each metric per unit of friction (mu_t per 1, F_sl per N, tau_f per N m):")
         for k, d in res.items():
@@ -124,16 +127,13 @@ def run(args: argparse.Namespace) -> int:
         res = S.morris(S.MetricFunction(metrics), trajectories=args.samples or 20, seed=args.seed)
     else:
         res = S.local_sensitivity(named_design(args.design), metrics)
-    if args.plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
+    if args.plot:  # a bare Figure: saving it needs no backend switch
         kw = {} if args.method == "local" else {"output": (args.metric or [None])[0]}
         ax = res.plot(**kw)
         ax.figure.savefig(args.plot, dpi=120)
         print(f"plot written to {args.plot}", file=sys.stderr)
     if args.json:
-        print(json.dumps(res.to_dict(), indent=2, default=str))
+        print(json.dumps(json_safe(res.to_dict()), indent=2))
     else:
         _print_table(res, args.method)
     what = f"{args.method} sensitivity of the {'simulated score' if args.target == 'score' else 'metrics'}"
@@ -157,10 +157,6 @@ def _print_table(res, method: str) -> None:
             w = max((len(m) for m in notes), default=0)
             for m, why in notes.items():
                 print(f"{m:<{w}}  {why}")
-        elif method == "sobol":
-            for o, g in df.groupby("output", sort=False):
-                print(f"\n{o}:")
-                print(g.drop(columns="output").to_string(index=False))
         else:
             for o, g in df.groupby("output", sort=False):
                 print(f"\n{o}:")

@@ -12,24 +12,17 @@ import numpy as np
 
 from tendon_model.errors import UnknownKeyError
 
-from ._style import (
-    _axes,
-)
+from ._style import _axes
 
 
 def _scaled(name: str, v: np.ndarray) -> tuple[np.ndarray, str]:
-    from tendon_model.design import MM_FIELDS, N_PER_MM_FIELDS
+    """A column in the units of screening tables (mm, N/mm, N; see ``table_unit``) and its axis label."""
+    from ..screening.io import table_unit
 
-    try:
-        from tendon_model.statics.metrics import METRICS
-    except ImportError:
-        METRICS = {}
-    if name in MM_FIELDS or METRICS.get(name, ("",))[0] == "m":
-        return 1e3 * v, f"{name} (mm)"
-    if name in N_PER_MM_FIELDS:
-        return 1e-3 * v, f"{name} (N/mm)"
-    unit = METRICS.get(name, ("",))[0] or ("N" if name == "T_pt" else "")
-    return v, f"{name} ({unit})" if unit and unit != "1" else name
+    u = table_unit(name)
+    if u is None:
+        return v, name
+    return u[1] * v, f"{name} ({u[0].replace('_per_', '/')})"
 
 
 def plot_screening(
@@ -38,6 +31,18 @@ def plot_screening(
     """Scatter of two columns of a screening table: infeasible grey, feasible coloured by objective.
 
     With ``y="objective"`` only feasible designs are drawn (the objective of the others is undefined).
+
+    Parameters
+    ----------
+    result : ScreeningResult
+    x, y : str
+        Columns of ``result.to_dataframe()`` (SI; drawn in mm, N/mm and N).
+    ax : matplotlib.axes.Axes, optional
+        Default the axes of a new bare figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
     """
     ax = _axes(ax)
     df = result.to_dataframe()

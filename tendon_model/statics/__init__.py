@@ -11,7 +11,8 @@ SI units throughout. See ``docs/statics.md``.
 Modules: :mod:`.closing` (free closing), :mod:`.grasp` (parallel grasp),
 :mod:`.modes` (slider modes), :mod:`.contacts` (enveloping contact forces,
 ejection map), :mod:`.crawler` (draw-in band), :mod:`.reach` (draw-in needed to
-reach a PP), :mod:`.metrics` (one row per design), :mod:`.solvers` (active-set equilibrium, three backends).
+reach a PP), :mod:`.metrics` (one row per design), :mod:`.solvers` (active-set equilibrium, three backends),
+:mod:`.smooth` (the parallel-grasp balance as one smooth CasADi Function, for gradients).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from .grasp import ParallelGraspResult, parallel_grasp
 from .metrics import METRIC_WIDTHS, METRICS, STOPPER_CONTACT_FRACTION, DesignMetrics, design_metrics
 from .modes import ModeCurve, free_switch_tensions, mode_curve
 from .reach import PAPER_BOXES, BoxReach, box_reach
+from .smooth import SMOOTH_OUTPUTS, casadi_statics
 from .solvers import CONSTRAINTS, CRAWLER_MODES, SOLVERS, Equilibrium
 
 __all__ = [
@@ -32,6 +34,7 @@ __all__ = [
     "METRICS",
     "METRIC_WIDTHS",
     "PAPER_BOXES",
+    "SMOOTH_OUTPUTS",
     "SOLVERS",
     "STOPPER_CONTACT_FRACTION",
     "BoxReach",
@@ -47,6 +50,7 @@ __all__ = [
     "ParallelPath",
     "balanced_force",
     "box_reach",
+    "casadi_statics",
     "contact_forces",
     "crawler_band",
     "design_metrics",

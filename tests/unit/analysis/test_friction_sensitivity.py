@@ -16,3 +16,12 @@ def test_friction_sensitivity_by_hand():
     assert res["F_sl"]["T_switch_c"] == pytest.approx(1.0, abs=1e-6)
     assert res["mu_t"]["grasp_force_min"] < 0 and res["tau_f"]["grasp_force_min"] < 0
     assert res["mu_t"]["T_switch_b"] > 0
+
+
+def test_friction_steps_are_checked():
+    from tendon_model.errors import ArgumentError, UnknownKeyError
+
+    with pytest.raises(ArgumentError, match="F_sl"):
+        friction_sensitivity(GripperDesign.paper_optimum(), ["T_switch_b"], {"F_sl": 0.0})
+    with pytest.raises(UnknownKeyError, match="friction constant"):
+        friction_sensitivity(GripperDesign.paper_optimum(), ["T_switch_b"], {"k_s": 1.0})

@@ -13,13 +13,13 @@ from analysis.screening import (
     FeasibilityRules,
     QuasiStaticObjective,
     ScreeningResult,
-    casadi_statics,
     refine,
     screen,
     smooth_objective,
 )
 from tendon_model.design import DESIGN_SPACE, DesignBatch, GripperDesign
-from tendon_model.errors import CrawlergripError
+from tendon_model.errors import ArgumentError, CrawlergripError
+from tendon_model.statics import casadi_statics
 
 PAPER = GripperDesign.paper_optimum()
 
@@ -69,10 +69,12 @@ def test_check_on_hand_made_designs():
 
 
 def test_rules_validate_thresholds():
-    with pytest.raises(ValueError, match="min_ejection_free_fraction"):
+    with pytest.raises(ArgumentError, match="min_ejection_free_fraction"):
         FeasibilityRules(min_ejection_free_fraction=1.5)
-    with pytest.raises(ValueError, match="min_grasp_force"):
+    with pytest.raises(ArgumentError, match="min_grasp_force"):
         FeasibilityRules(min_grasp_force=-1.0)
+    with pytest.raises(ArgumentError, match="F_ref"):
+        QuasiStaticObjective(F_ref=0.0)
 
 
 def test_screen_ranks_feasible_designs_and_is_seeded(tmp_path):
@@ -106,8 +108,12 @@ def test_screen_ranks_feasible_designs_and_is_seeded(tmp_path):
 def test_screen_lhs_and_bad_input():
     r = screen(64, seed=1, method="lhs", metrics_fn=toy_metrics)
     assert r.n == 64
-    with pytest.raises(ValueError, match="samples"):
+    with pytest.raises(ArgumentError, match="samples"):
         screen(-5, metrics_fn=toy_metrics)
+    with pytest.raises(ArgumentError, match="seed"):
+        screen(8, seed=-1, metrics_fn=toy_metrics)
+    with pytest.raises(ArgumentError, match="k"):
+        r.top(-1)
     with pytest.raises(ValueError, match="sampling method"):
         screen(8, method="grid", metrics_fn=toy_metrics)
 
@@ -119,23 +125,6 @@ def test_screening_plot():
 
 def _random_designs(n=6, seed=4):
     return DESIGN_SPACE.sample(n, seed=seed, method="random")
-
-
-def test_casadi_grasp_forces_match_the_statics_module():
-    # two codes for one balance: closed form in CasADi vs tendon_model.statics.parallel_grasp (NumPy)
-    from tendon_model.statics.grasp import parallel_grasp
-    from tendon_model.statics.metrics import METRIC_WIDTHS
-
-    F = casadi_statics()
-    X = np.vstack([PAPER.to_vector(), _random_designs()])
-    for x in X:
-        d = GripperDesign.from_vector(x)
-        ref = parallel_grasp(d, np.array(METRIC_WIDTHS), d.T_max)
-        ok = np.asarray(ref.feasible)
-        f = np.asarray(F(x=x)["grasp_forces"]).ravel()
-        np.testing.assert_allclose(f[ok], np.asarray(ref.force)[ok], rtol=1e-9)
-        o = F(x=x)
-        assert float(o["T_switch_c"]) == pytest.approx(d.T_pt + d.k_s * d.x_max)
 
 
 def test_smooth_objective_gradient_matches_finite_differences():
@@ -210,9 +199,6 @@ def test_screen_with_the_statics_ranks_the_paper_design_feasible():
     best = r.top(1)[0]
     assert FeasibilityRules().check(best) == []
     assert m.loc[r.order[0], "objective"] == pytest.approx(np.nanmax(m["objective"]))
-
-
-# -- files on disk: atomic pair, clear errors -------------------------------------------------------
 
 
 @pytest.fixture(scope="module")

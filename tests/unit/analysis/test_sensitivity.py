@@ -18,6 +18,7 @@ from analysis.sensitivity import (
     sobol_indices,
 )
 from tendon_model.design import DESIGN_SPACE, GripperDesign
+from tendon_model.errors import ArgumentError
 
 TOY = ("grasp_force_min", "aperture_rest", "T_switch_c", "ejection_free_fraction")
 
@@ -115,8 +116,24 @@ def test_score_morris_batch_evaluated():
 
 @pytest.mark.parametrize("kw, field", [({"n": -3}, "samples"), ({"seed": -1}, "seed")])
 def test_bad_sobol_input(kw, field):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(ArgumentError, match=field):
         sobol_indices(ishigami, ISHIGAMI_SPACE, **{"n": 8, **kw})
+
+
+@pytest.mark.parametrize(
+    "kw, field",
+    [({"trajectories": 1}, "trajectories"), ({"num_levels": 3}, "num_levels"), ({"seed": 1.0}, "seed")],
+)
+def test_bad_morris_input(kw, field):
+    with pytest.raises(ArgumentError, match=field):
+        morris(ishigami, ISHIGAMI_SPACE, **{"trajectories": 4, **kw})
+
+
+def test_bad_box_and_step():
+    with pytest.raises(ArgumentError, match="x"):
+        BoxSpace(("x",), (1.0,), (0.0,))
+    with pytest.raises(ArgumentError, match="rel_step"):
+        local_sensitivity(GripperDesign.paper_optimum(), TOY, rel_step=0.5, metrics_fn=toy_metrics)
 
 
 def test_unknown_metric():
