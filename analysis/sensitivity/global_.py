@@ -332,8 +332,12 @@ def sobol_indices(
         warnings.filterwarnings("ignore", message=".*balance properties.*")
         U = sobol_sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
 
-    def analyze(y: np.ndarray, **bootstrap: Any) -> Any:
-        return sobol_analyze.analyze(problem, y, calc_second_order=False, **bootstrap)
+    def analyze(y: np.ndarray, seed: int, **bootstrap: Any) -> Any:
+        # SALib (1.6) takes seed 0 for "no seed" (``if seed:``) and then draws the bootstrap from
+        # NumPy's global state; a Generator is always used, and default_rng(seed) is the very
+        # stream SALib makes of any other seed, so only seed 0 changes: it becomes reproducible.
+        rng = np.random.default_rng(seed)
+        return sobol_analyze.analyze(problem, y, calc_second_order=False, seed=rng, **bootstrap)
 
     res = _run(fn, space, U, SOBOL_ARRAYS, analyze, seed=seed, **options)
     return SobolResult(n_base=n, seed=seed, wall_time=time.perf_counter() - t0, **res)

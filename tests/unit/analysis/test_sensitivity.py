@@ -42,6 +42,16 @@ def test_sobol_of_ishigami_through_the_same_path():
     assert r.plot() is not None
 
 
+@pytest.mark.parametrize("seed", [0, 3])
+def test_sobol_intervals_are_reproducible(seed):
+    # SALib alone would draw the bootstrap of seed 0 from NumPy's global state
+    a = sobol_indices(ishigami, ISHIGAMI_SPACE, n=64, seed=seed, num_resamples=50)
+    np.random.seed(12345)
+    b = sobol_indices(ishigami, ISHIGAMI_SPACE, n=64, seed=seed, num_resamples=50)
+    np.testing.assert_array_equal(a.S1_conf, b.S1_conf)
+    np.testing.assert_array_equal(a.ST_conf, b.ST_conf)
+
+
 def test_sobol_row_wise_on_executor_matches_vectorized():
     def rowwise(x):
         return ishigami(x[None, :])[0]
