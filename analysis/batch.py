@@ -44,7 +44,8 @@ import numpy as np
 from tendon_model.design import OPTIMIZED
 from tendon_model.errors import ArgumentError, CrawlergripError, UnknownKeyError
 
-from ._util import check_workers, versions
+from ._util import check_workers
+from .progress import progress_bar
 
 __all__ = [
     "evaluate_batch",
@@ -57,7 +58,6 @@ __all__ = [
     "shared_pool",
     "close_shared_pools",
     "BatchError",
-    "versions",
 ]
 
 _KEY_COL = "key"
@@ -81,7 +81,8 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _make_pool(workers: int | None) -> cf.Executor:
+def make_pool(workers: int | None) -> cf.Executor:
+    """A new process pool of ``workers`` processes (all cores by default) whose workers ignore Ctrl-C."""
     n = default_workers() if workers is None else int(workers)
     return cf.ProcessPoolExecutor(max_workers=n, initializer=_ignore_sigint)
 
@@ -109,7 +110,7 @@ def shared_pool(workers: int | None = None) -> cf.Executor:
     n = default_workers() if workers is None else int(workers)
     pool = _SHARED.get(n)
     if pool is None or getattr(pool, "_broken", False) or getattr(pool, "_shutdown_thread", False):
-        pool = _SHARED[n] = _make_pool(n)
+        pool = _SHARED[n] = make_pool(n)
     return pool
 
 
@@ -171,7 +172,7 @@ def map_tasks(
     args = list(args)
     if not args:
         return
-    bar = _bar(len(args), 0, progress, desc)
+    bar = progress_bar(len(args), desc, progress, initial=0)
     try:
         if executor is None and workers == 1:
             for i, a in enumerate(args):
@@ -210,12 +211,6 @@ def map_tasks(
                 close_shared_pools(wait=False)
     finally:
         bar.close()
-
-
-def _bar(total: int, initial: int, progress: bool | None, desc: str | None):
-    from analysis.progress import progress_bar
-
-    return progress_bar(total, desc, progress, initial=initial)
 
 
 # keys and the results table
@@ -528,7 +523,8 @@ def evaluate_batch(
                 table = _Table(path, header)
             table.append(keys[i], i, X[i], y)
 
-    bar = _bar(n, n - len(todo), progress if todo else False, getattr(fn, "desc", None) or "batch")
+    desc = getattr(fn, "desc", None) or "batch"
+    bar = progress_bar(n, desc, progress if todo else False, initial=n - len(todo))
     tasks = map_tasks(_guarded, [(fn, X[i], on_error) for i in todo], executor, workers, progress=False)
     try:
         for j, r in tasks:

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.batch import _ignore_sigint, map_tasks, versions
+from analysis._util import versions
+from analysis.batch import make_pool, map_tasks
 from analysis.scoring import _run_one, score_design, trial_seeds
 from analysis.screening import screen
 from tendon_model.design import GripperDesign
@@ -76,7 +77,7 @@ def _trials_per_second(workers: int, n_trials: int) -> float:
         t0 = time.perf_counter()
         list(map_tasks(_run_one, tasks, workers=1))
         return n_trials / (time.perf_counter() - t0)
-    with cf.ProcessPoolExecutor(workers, initializer=_ignore_sigint) as ex:
+    with make_pool(workers) as ex:
         _warm(ex, workers)
         t0 = time.perf_counter()
         list(map_tasks(_run_one, tasks, executor=ex))
@@ -100,7 +101,7 @@ def main(argv: list[str] | None = None) -> None:
     rows.append(
         (f"paper design scored, 7 objects x {args.trials} trials, 2 workers, fresh pool", f"{cold:.2f} s")
     )
-    with cf.ProcessPoolExecutor(2, initializer=_ignore_sigint) as ex:
+    with make_pool(2) as ex:
         _warm(ex, 2)
         t0 = time.perf_counter()
         s2 = score_design(d, trials=args.trials, seed=SEED, executor=ex)

@@ -20,7 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from analysis.study import AnalyticObjective, optimize, versions
+from analysis._util import versions
+from analysis.study import AnalyticObjective, optimize
 
 PAPER_TRIALS = 2000
 PAPER_HOURS = 72.0
@@ -73,7 +74,7 @@ def main() -> None:
         f"Machine: {platform.machine()}, {os.cpu_count()} CPUs. Python "
         + platform.python_version()
         + ", "
-        + ", ".join(f"{k} {v}" for k, v in versions().items() if k != "python")
+        + ", ".join(f"{k} {v}" for k, v in versions("optuna", "SQLAlchemy").items() if k != "python")
         + ".",
         "",
         f"One Optuna trial = one design scored over {len(objects)} objects x {a.trials_per_object} "

@@ -35,12 +35,9 @@ written out in the loop with its per-trial constants computed once.
 from __future__ import annotations
 
 import dataclasses
-import functools
-import importlib.metadata
 import math
 import os
 import pickle
-import platform
 import sys
 import time
 import warnings
@@ -52,8 +49,9 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk_cffi import lib as _cp
 
+from tendon_model._util import versions
 from tendon_model.design import GripperDesign, named_design
-from tendon_model.errors import CrawlergripError, DesignError
+from tendon_model.errors import ArgumentError, CrawlergripError
 from tendon_model.scalar import V_EPS, scalar_model
 
 from .crawler import SliderLaw
@@ -76,27 +74,13 @@ _PIVOT_NAMES = ("MP1", "IP1", "MP2", "IP2")
 _PHASE_NAMES = ("closing", "hold", "lift")
 
 
-@functools.cache
-def _versions() -> tuple[tuple[str, str], ...]:
-    try:
-        cg = importlib.metadata.version("crawlergrip")
-    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - not installed
-        cg = "unknown"
-    return (
-        ("python", platform.python_version()),
-        ("pymunk", pymunk.version),
-        ("numpy", np.__version__),
-        ("crawlergrip", cg),
-    )
-
-
 def package_versions() -> dict[str, str]:
     """Versions of Python, Pymunk, NumPy and crawlergrip (collected once per process)."""
-    return dict(_versions())
+    return versions(packages=("pymunk", "numpy", "crawlergrip"))
 
 
 def check_seed(seed: Any) -> int:
-    """A trial seed as an int, or a :class:`~tendon_model.errors.DesignError` naming ``seed``.
+    """A trial seed as an int, or a :class:`~tendon_model.errors.ArgumentError` naming ``seed``.
 
     Parameters
     ----------
@@ -110,15 +94,15 @@ def check_seed(seed: Any) -> int:
     """
     bound = "seed >= 0 (an integer)"
     if isinstance(seed, (bool, np.bool_)):
-        raise DesignError("seed", seed, bound)
+        raise ArgumentError("seed", seed, bound)
     if isinstance(seed, (int, np.integer)):
         value = int(seed)
     elif isinstance(seed, (float, np.floating)) and math.isfinite(seed) and float(seed).is_integer():
         value = int(seed)
     else:
-        raise DesignError("seed", seed, bound)
+        raise ArgumentError("seed", seed, bound)
     if value < 0:
-        raise DesignError("seed", seed, bound)
+        raise ArgumentError("seed", seed, bound)
     return value
 
 
@@ -176,7 +160,7 @@ def run_trial(
 
     Raises
     ------
-    DesignError
+    ArgumentError
         ``seed`` is not an integer >= 0 (see :func:`check_seed`).
     CrawlergripError
         The object is wider than the design's open hand (:func:`planar_sim.objects.check_fits`:
@@ -250,14 +234,14 @@ def run_trials(
 
     Raises
     ------
-    DesignError, CrawlergripError
+    ArgumentError, CrawlergripError
         As :func:`run_trial`; ``seeds`` empty.
     SimulationError
         A branch's child process died without a result.
     """
     seeds = [check_seed(s) for s in seeds]
     if not seeds:
-        raise DesignError("seeds", seeds, "at least one seed")
+        raise ArgumentError("seeds", seeds, "at least one seed")
     return _run(design, obj, protocol, seeds, trace, branch=branch and len(seeds) > 1 and can_branch())
 
 

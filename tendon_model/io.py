@@ -7,10 +7,6 @@ target's folder, flushed to disk and renamed over the target, so a reader
 sees either the old file or the complete new one, never half of it, and an
 error leaves no temporary file behind.
 
-:func:`check_output_file` and :func:`check_output_dir` let a command refuse
-an unusable output path (missing or read-only folder, a folder where a file
-is needed, ...) before it spends minutes computing.
-
 :func:`read_input_file` and :func:`parse_data_file` are the one way an input
 file (a design file, a list of designs) is read: the suffix, the file type
 (regular file) and the size are checked before a byte is read, and every way
@@ -27,14 +23,12 @@ import tomllib
 from collections.abc import Callable
 from pathlib import Path
 
-from .errors import CrawlergripError, InputFileError, UnknownKeyError
+from .errors import InputFileError, UnknownKeyError
 
 __all__ = [
     "atomic_write_text",
     "atomic_write",
     "temp_beside",
-    "check_output_file",
-    "check_output_dir",
     "read_input_file",
     "parse_data_file",
     "MAX_INPUT_BYTES",
@@ -118,92 +112,6 @@ def atomic_write_text(path: str | Path, text: str, encoding: str = "utf-8") -> P
         ``path``.
     """
     return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding=encoding))
-
-
-def _writable_dir(d: Path, what: str) -> None:
-    if not d.exists():
-        raise CrawlergripError(f"{what}: folder {d} does not exist")
-    if not d.is_dir():
-        raise CrawlergripError(f"{what}: {d} is not a folder")
-    if not os.access(d, os.W_OK | os.X_OK):
-        raise CrawlergripError(f"{what}: folder {d} is not writable")
-
-
-def check_output_file(
-    path: str | Path, what: str = "output file", suffixes: tuple[str, ...] | None = None
-) -> Path:
-    """Check that a file can be written at ``path``, without creating it.
-
-    Parameters
-    ----------
-    path : str or Path
-        The file to be written later.
-    what : str
-        How the path is named in the error (e.g. ``"--out"``).
-    suffixes : tuple of str, optional
-        The suffixes the writer produces (e.g. ``(".png", ".pdf", ".svg")``);
-        any other suffix, or none, is refused. Default: any.
-
-    Returns
-    -------
-    Path
-        ``path``.
-
-    Raises
-    ------
-    CrawlergripError
-        ``path`` is an existing folder, an existing read-only file, its
-        folder is missing or not writable, or its suffix is not one of
-        ``suffixes`` (one readable line).
-    """
-    p = Path(path)
-    if suffixes is not None and p.suffix.lower() not in suffixes:
-        raise CrawlergripError(
-            f"{what} {p}: writes {', '.join(suffixes)} files, not "
-            f"{repr(p.suffix) if p.suffix else 'a file without suffix'}"
-        )
-    if p.is_dir():
-        raise CrawlergripError(f"{what}: {p} is a folder; give a file name")
-    if p.exists() and not os.access(p, os.W_OK):
-        raise CrawlergripError(f"{what}: file {p} is not writable")
-    _writable_dir(p.parent if str(p.parent) else Path("."), what)
-    return p
-
-
-def check_output_dir(path: str | Path, what: str = "output folder") -> Path:
-    """Check that ``path`` is (or can be created as) a writable folder, without creating it.
-
-    Parameters
-    ----------
-    path : str or Path
-        The folder to be written into later (created with its parents when missing).
-    what : str
-        How the path is named in the error (e.g. ``"--out"``).
-
-    Returns
-    -------
-    Path
-        ``path``.
-
-    Raises
-    ------
-    CrawlergripError
-        ``path`` (or one of its ancestors) is an existing file, or the nearest
-        existing ancestor is not writable.
-    """
-    p = Path(path)
-    if p.exists():
-        if not p.is_dir():
-            raise CrawlergripError(f"{what}: {p} exists and is a file, not a folder")
-        _writable_dir(p, what)
-        return p
-    anc = p.parent
-    while not anc.exists() and anc != anc.parent:
-        anc = anc.parent
-    if not anc.is_dir():
-        raise CrawlergripError(f"{what}: cannot create folder {p}: {anc} is a file")
-    _writable_dir(anc, what)
-    return p
 
 
 def read_input_file(

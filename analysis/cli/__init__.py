@@ -244,7 +244,7 @@ def check_figure_file(path: str, flag: str) -> None:
     """
     from matplotlib.backend_bases import FigureCanvasBase
 
-    from tendon_model.io import check_output_file
+    from analysis.cli._output import check_output_file
 
     kinds = tuple(f".{k}" for k in FigureCanvasBase.get_supported_filetypes())
     check_output_file(path, flag)

@@ -25,7 +25,7 @@ _SHOW = {"N": (1.0, "N"), "rad": (57.29577951308232, "deg")}
 
 def _run(args: argparse.Namespace) -> int:
     from analysis.calibrate import calibrate
-    from tendon_model.io import check_output_file
+    from analysis.cli._output import check_output_file
 
     if args.out:
         check_output_file(args.out, "--out")

@@ -58,10 +58,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the report; print where it went and any section that could not be built."""
+    from analysis.cli._output import check_output_dir
     from analysis.report import build_report
     from tendon_model.design import named_design
     from tendon_model.errors import CrawlergripError
-    from tendon_model.io import check_output_dir
 
     t0 = time.perf_counter()
     workers = resolve_workers(args.workers)
@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
                 "--design best needs a study to take the best design from: give --study NAME "
                 "(and --storage URL)"
             )
-        from analysis.study_record import StudyRecord
+        from analysis.study import StudyRecord
 
         design = StudyRecord.load(args.study, args.storage, importance="none", n_boot=1).best_design()
         if design is None:

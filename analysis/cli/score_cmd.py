@@ -42,10 +42,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Score the design and print the result; exit 0 (a design with invalid trials is a result too)."""
+    from analysis.cli._output import check_output_file
     from analysis.scoring import score_design
     from tendon_model.design import named_design
     from tendon_model.errors import DesignError
-    from tendon_model.io import check_output_file
 
     t0 = time.perf_counter()
     if args.out:

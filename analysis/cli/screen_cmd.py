@@ -49,9 +49,9 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from analysis._util import check_int, json_safe
+    from analysis.cli._output import check_output_file
     from analysis.screening import METRICS_CHUNK, FeasibilityRules, screen
     from tendon_model.errors import UnknownKeyError
-    from tendon_model.io import check_output_file
 
     t0 = time.perf_counter()
     out = Path(args.out) if args.out else None

@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         check_figure_file(args.plot, "--plot")  # outputs before any evaluation
     if args.out:
-        from tendon_model.io import check_output_file
+        from analysis.cli._output import check_output_file
 
         check_output_file(args.out, "--out", (".csv",))
     metrics = None

@@ -14,8 +14,8 @@ import sys
 from pathlib import Path
 
 from analysis.cli import add_design_argument
+from analysis.cli._output import check_output_file
 from tendon_model.errors import CrawlergripError
-from tendon_model.io import check_output_file
 
 __all__ = ["register", "run"]
 

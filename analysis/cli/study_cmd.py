@@ -111,7 +111,7 @@ def run_show(args: argparse.Namespace) -> int:
     if args.workers is not None:
         check_int("--workers", args.workers, 1)
     if args.plot:
-        from tendon_model.io import check_output_dir
+        from analysis.cli._output import check_output_dir
 
         check_output_dir(args.plot, "--plot")  # before the record is loaded and re-scored
     study = open_study(args.study, args.storage, create=False, heartbeat_interval=None)

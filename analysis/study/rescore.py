@@ -460,7 +460,8 @@ def rescore_study(
     -------
     RescoreResult
     """
-    from ..batch import _bar, _make_pool
+    from ..batch import make_pool
+    from ..progress import progress_bar
     from ..scoring import Randomization
 
     top = check_int("top", RESCORE_TOP if top is None else top, 1, what="designs to re-score")
@@ -491,8 +492,8 @@ def rescore_study(
     t0 = time.perf_counter()
     pool = None
     if todo and executor is None and workers > 1:
-        pool = _make_pool(workers)
-    bar = _bar(len(todo), 0, show and bool(todo), "re-scoring at reference settings")
+        pool = make_pool(workers)
+    bar = progress_bar(len(todo), "re-scoring at reference settings", show and bool(todo), initial=0)
     finished = False
     try:
         for t in todo:

@@ -18,7 +18,7 @@ def fake_sim(monkeypatch):
 
 @pytest.fixture
 def fake_statics(monkeypatch):
-    monkeypatch.setattr(screening, "_default_metrics_fn", lambda: toy_metrics)
+    monkeypatch.setattr(screening.metrics, "default_metrics_fn", lambda: toy_metrics)
 
 
 def _one_line_error(capsys, argv, *needles):
@@ -290,7 +290,7 @@ def test_score_out_is_written(tmp_path, monkeypatch, capsys):
 
 def test_screen_out_checked_before_screening(tmp_path, monkeypatch, capsys):
     calls = []
-    monkeypatch.setattr(screening, "_default_metrics_fn", lambda: calls.append(1) or toy_metrics)
+    monkeypatch.setattr(screening.metrics, "default_metrics_fn", lambda: calls.append(1) or toy_metrics)
     _one_line_error(
         capsys,
         ["screen", "--samples", "8", "--out", str(tmp_path / "nope" / "s.csv")],

@@ -65,8 +65,7 @@ def test_redact_text_removes_each_secret():
 
 
 def test_summary_record_and_errors_use_it(tmp_path):
-    from analysis.study import AnalyticObjective, StudyError, optimize, resolve_storage
-    from analysis.study_record import StudyRecord
+    from analysis.study import AnalyticObjective, StudyError, StudyRecord, optimize, resolve_storage
 
     st = f"sqlite:///{tmp_path}/r.db?password=hunter2"
     with pytest.warns(Warning):  # SQLAlchemy: the sqlite driver ignores the query argument

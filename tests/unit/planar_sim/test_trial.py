@@ -137,9 +137,9 @@ def test_to_json_is_atomic(box_result, tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("seed", [-1, 1.5, float("nan"), float("inf"), True, "3", None])
 def test_bad_seed_names_the_field(seed):
-    from tendon_model.errors import DesignError
+    from tendon_model.errors import ArgumentError
 
-    with pytest.raises(DesignError, match=r"seed=.* violates seed >= 0 \(an integer\)") as e:
+    with pytest.raises(ArgumentError, match=r"seed=.* violates seed >= 0 \(an integer\)") as e:
         run_trial(PAPER, "cyl:20", TrialProtocol(ramp_time=0.01, hold_max=0.0, lift=False), seed=seed)
     assert e.value.field == "seed"
 

@@ -9,7 +9,7 @@ import pytest
 
 from tendon_model.design import GripperDesign, design_from_table, load_design
 from tendon_model.errors import CrawlergripError, DesignError, InputFileError
-from tendon_model.io import MAX_INPUT_BYTES, check_output_file, read_input_file
+from tendon_model.io import MAX_INPUT_BYTES, read_input_file
 
 TABLE_I_MM = dict(l_D=74, l_P=92, l_M=80, r_I=7, R_I=8, R_M=20, k_s=3.1, T_pt=24)
 
@@ -127,11 +127,3 @@ def test_size_folder_and_suffix_are_checked_before_reading(tmp_path):
         read_input_file("/dev/zero", "design file", (".toml", ".json"))
     with pytest.raises(FileNotFoundError, match="design file not found"):
         load_design(tmp_path / "none.json")
-
-
-def test_output_suffix_is_checked(tmp_path):
-    assert check_output_file(tmp_path / "a.png", "--plot", (".png", ".pdf")) == tmp_path / "a.png"
-    with pytest.raises(CrawlergripError, match=r"--plot .*a\.txt: writes .png, .pdf files, not '.txt'"):
-        check_output_file(tmp_path / "a.txt", "--plot", (".png", ".pdf"))
-    with pytest.raises(CrawlergripError, match="without suffix"):
-        check_output_file(tmp_path / "a", "--plot", (".png",))

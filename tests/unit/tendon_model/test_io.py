@@ -8,8 +8,7 @@ import os
 import pytest
 
 from tendon_model.design import GripperDesign, load_design, save_design
-from tendon_model.errors import CrawlergripError
-from tendon_model.io import atomic_write, atomic_write_text, check_output_dir, check_output_file
+from tendon_model.io import atomic_write, atomic_write_text
 
 
 def _leftovers(folder):
@@ -58,29 +57,3 @@ def test_save_design_uses_the_helper(tmp_path, monkeypatch):
     assert load_design(p) == GripperDesign.paper_optimum()
     assert json.loads(p.read_text())["units"] == "mm"
     assert _leftovers(tmp_path) == []
-
-
-def test_check_output_file(tmp_path, monkeypatch):
-    assert check_output_file(tmp_path / "ok.json") == tmp_path / "ok.json"
-    with pytest.raises(CrawlergripError, match="--out: folder .*nope does not exist"):
-        check_output_file(tmp_path / "nope" / "x.json", "--out")
-    with pytest.raises(CrawlergripError, match="is a folder"):
-        check_output_file(tmp_path, "--out")
-    (tmp_path / "f").write_text("")
-    with pytest.raises(CrawlergripError, match="not a folder"):
-        check_output_file(tmp_path / "f" / "x.json", "--out")
-    # no permission (simulated: the tests may run as root, for whom every folder is writable)
-    monkeypatch.setattr(os, "access", lambda path, mode: False)
-    with pytest.raises(CrawlergripError, match="not writable"):
-        check_output_file(tmp_path / "ok.json", "--out")
-    assert not (tmp_path / "ok.json").exists()  # checking creates nothing
-
-
-def test_check_output_dir(tmp_path):
-    assert check_output_dir(tmp_path / "new" / "deeper") == tmp_path / "new" / "deeper"
-    assert not (tmp_path / "new").exists()
-    (tmp_path / "file").write_text("")
-    with pytest.raises(CrawlergripError, match="is a file, not a folder"):
-        check_output_dir(tmp_path / "file", "--out")
-    with pytest.raises(CrawlergripError, match="is a file"):
-        check_output_dir(tmp_path / "file" / "sub", "--out")
