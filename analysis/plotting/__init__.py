@@ -23,16 +23,16 @@ from ._style import (
     house_style,
     shade_modes,
 )
+from .friction import friction_grasp_figure, tension_decay_figure
+from .grasp import crawler_band_figure, grasp_state_figure
 from .score import lift_heights_figure, plot_design_score
 from .screening import plot_screening
 from .sensitivity import elasticity_figure, plot_local, plot_morris, plot_sobol, sobol_figure
 from .statics import (
     closing_path_figure,
     closing_path_of,
-    crawler_band_figure,
     grasp_force_figure,
     grasp_force_of,
-    grasp_state_figure,
     mode_curve_figure,
     mode_curve_of,
     moment_arms_figure,
@@ -55,6 +55,7 @@ __all__ = [
     "effects_figure",
     "elasticity_figure",
     "empty_figure",
+    "friction_grasp_figure",
     "grasp_force_figure",
     "grasp_state_figure",
     "history_figure",
@@ -70,4 +71,5 @@ __all__ = [
     "plot_sobol",
     "shade_modes",
     "sobol_figure",
+    "tension_decay_figure",
 ]

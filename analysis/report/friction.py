@@ -108,28 +108,8 @@ def tension_path_figure(
     -------
     matplotlib.figure.Figure
     """
-    with F.house_style():
-        fig, axes = F.bare_subplots(1, len(postures), figsize=(5.2 * len(postures), 3.6), squeeze=False)
-        for ax, (title, q) in zip(axes[0], postures, strict=True):
-            names, w = path_wraps(design, q)
-            edges = np.concatenate([[0.0], np.cumsum(w)])
-            phi = np.linspace(0.0, edges[-1], 400)
-            for mu in mus:
-                ax.plot(phi, np.exp(-mu * phi), label=f"mu_t = {mu:g}: slider {np.exp(-mu * edges[-1]):.2f}")
-            for e in edges[1:-1]:
-                ax.axvline(e, color="0.85", lw=0.6, zorder=0)
-            mids = 0.5 * (edges[:-1] + edges[1:])
-            for m, n, wi in zip(mids, names, w, strict=True):
-                if wi > 0.05:
-                    ax.text(m, 0.02, n, rotation=90, fontsize=6.5, ha="center", va="bottom", color="0.35")
-            ax.set_xlim(0.0, edges[-1])
-            ax.set_ylim(0.0, 1.3)
-            ax.set_xlabel(f"wrap from the motor (rad); total {edges[-1]:.2f} rad")
-            ax.set_ylabel("tension / T_m (1)")
-            ax.set_title(title)
-            ax.legend(loc="upper right")
-        fig.tight_layout()
-    return fig
+    paths = [(title, *path_wraps(design, q)) for title, q in postures]
+    return F.tension_decay_figure(paths, mus)
 
 
 def _measured_forces(path: str, T_max: float) -> tuple[np.ndarray, np.ndarray, str] | None:
@@ -139,33 +119,6 @@ def _measured_forces(path: str, T_max: float) -> tuple[np.ndarray, np.ndarray, s
     m = read_measurements(path)
     sel = (m.quantity == "grasp_force") & np.isclose(m.T_m, T_max) & (m.direction == "closing")
     return (m.width[sel], m.value[sel], Path(path).name) if sel.any() else None
-
-
-def _grasp_figure(
-    w: np.ndarray,
-    f0: np.ndarray,
-    f1: np.ndarray,
-    design: GripperDesign,
-    meas: tuple[np.ndarray, np.ndarray, str] | None = None,
-):
-    with F.house_style():
-        fig, ax = F.bare_subplots(figsize=(6.4, 3.6))
-        ax.plot(1e3 * w, f0, label="frictionless")
-        ax.plot(
-            1e3 * w,
-            f1,
-            label=f"with friction (mu_t = {design.mu_t:.3g}, F_sl = {design.F_sl:.3g} N, "
-            f"tau_f = {design.tau_f:.3g} N m)",
-        )
-        if meas is not None:
-            ax.plot(1e3 * meas[0], meas[1], "ko", ms=4, label=f"measured ({meas[2]})")
-        ax.axhspan(20.0, max(20.0, float(np.nanmax(f0))) + 5.0, color="tab:green", alpha=0.07, lw=0)
-        ax.set_xlabel("object width (mm)")
-        ax.set_ylabel(f"parallel-grasp force at T_m = {design.T_max:.0f} N (N)")
-        ax.set_ylim(0.0, None)
-        ax.legend(loc="lower right")
-        fig.tight_layout()
-    return fig
 
 
 def _fmt(v: float) -> str:
@@ -227,7 +180,14 @@ def build_friction(ctx: Any, sec: Section) -> None:
             )
             + "Green band: the prototype's measured 'above 20 N' (paper, Fig. 7)."
             + (f" Points: the grasp forces measured at {d.T_max:.0f} N in {meas[2]}." if meas else ""),
-            _grasp_figure(w, f0, f1, d, meas),
+            F.friction_grasp_figure(
+                w,
+                f0,
+                f1,
+                f"with friction (mu_t = {d.mu_t:.3g}, F_sl = {d.F_sl:.3g} N, tau_f = {d.tau_f:.3g} N m)",
+                d.T_max,
+                meas,
+            ),
         )
     if meas_path is not None:
         with sec.attempt(f"the measurements of {meas_path} against the model (analysis.calibrate.predict)"):

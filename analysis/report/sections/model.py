@@ -89,6 +89,51 @@ def build_transmission(ctx: ReportContext, sec: Section) -> None:
         "tension, so they are the model's own numbers, not a retyped formula."
     )
     with sec.attempt("the moment-arm figure"):
+        from tendon_model.compiled import actuation_from_tensions
+
+        th = np.linspace(0.0, d.theta_ofs, 121)
+        q = np.zeros((th.size, 5))
+        q[:, 0] = q[:, 1] = q[:, 2] = q[:, 3] = th
+        per_tm = actuation_from_tensions(d, q, 1.0, 0.0)
+        per_ts = actuation_from_tensions(d, q, 0.0, 1.0)
+        arms = {
+            "MP: finger 1 (direct + pulley)": per_tm[:, 0],
+            "MP: finger 2, motor side": per_tm[:, 2],
+            "MP: finger 2, slider side": per_ts[:, 2],
+            "IP: finger 1 (direct - pulley)": per_tm[:, 1],
+            "IP: finger 2, motor side": per_tm[:, 3],
+            "IP: finger 2, slider side": per_ts[:, 3],
+        }
+        fig = F.moment_arms_figure(th, arms)
+        sec.add_figure(
+            "moment-arms",
+            "Moment arms against joint flexion",
+            "Torque per newton of tendon tension (mm = N mm/N) at each joint as the joint flexes. Finger 1's "
+            "IP arm is the small difference R_I*sqrt(1+sin theta_I) - r_I: the paper found that a large "
+            "distal "
+            f"arm ejects objects (here R_I - r_I = {1e3 * (d.R_I - d.r_I):.1f} mm at full extension). On "
+            "finger 2 the slider-side run adds r_M at the MP and takes r_I at the IP once the slider carries "
+            "tension.",
+            fig,
+        )
+        ctx.cache["moment_arms"] = arms
+
+
+def build_modes(ctx: ReportContext, sec: Section) -> None:
+    """Joint torques, slider position and tension against motor tension, mode bands shaded."""
+    d = ctx.design
+    T_b, T_c = d.T_pt, d.T_pt + d.k_s * d.x_max
+    sec.paragraphs.append(
+        "As the motor tension T_m rises the slider stays on its pretension (mode a: parallel approach), "
+        "then yields and lets the crawler pull (mode b), then hits its end stop (mode c: a plain "
+        f"underactuated gripper). With an unloaded crawler the switches sit at T_pt = {T_b:.1f} N and "
+        f"T_pt + k_s*x_max = {T_c:.1f} N; T_max = {d.T_max:.0f} N."
+    )
+    if T_c > d.T_max:
+        sec.note(
+            f"The slider never reaches its end within T_max: mode (c) needs {T_c:.1f} N > {d.T_max:.0f} N."
+        )
+    with sec.attempt("the mode curve (tendon_model.statics.modes.mode_curve)"):
         fig, res = F.mode_curve_of(d)
         ctx.cache["mode_curve"] = res
         Tb, Tc = float(res.T_switch_b), float(res.T_switch_c)
