@@ -47,7 +47,7 @@ from tendon_model.design import GripperDesign
 from tendon_model.errors import ArgumentError, UnknownKeyError
 from tendon_model.io import atomic_write_text
 
-from ._util import check_int, check_workers, versions
+from ._util import check_int, check_workers, json_safe, versions
 from .batch import map_tasks
 
 __all__ = [
@@ -136,17 +136,13 @@ class ObjectScore:
         """JSON-able dict (heights in m)."""
         return {
             "object": self.object,
-            "mean_lift_height": _json_float(self.mean_lift_height),
-            "lift_heights": [_json_float(h) for h in self.lift_heights],
+            "mean_lift_height": json_safe(self.mean_lift_height),
+            "lift_heights": [json_safe(h) for h in self.lift_heights],
             "outcomes": list(self.outcomes),
             "invalid_reasons": list(self.invalid_reasons),
             "seeds": list(self.seeds),
             "randomized": list(self.randomized),
         }
-
-
-def _json_float(v: float) -> float | None:
-    return None if v is None or not math.isfinite(v) else float(v)
 
 
 def combine_scores(mean_heights: Sequence[float]) -> dict[str, float]:
@@ -237,9 +233,9 @@ class DesignScore:
         """JSON-able dict: scores, per-object trials, design (SI), seed, protocol, versions."""
         c = self._combined()
         return {
-            "score": _json_float(c["score"]),
-            "mean": _json_float(c["mean"]),
-            "minimum": _json_float(c["minimum"]),
+            "score": json_safe(c["score"]),
+            "mean": json_safe(c["mean"]),
+            "minimum": json_safe(c["minimum"]),
             "valid": self.valid,
             "n_invalid": self.n_invalid,
             "score_valid_trials": self.score_valid_trials,
@@ -251,7 +247,7 @@ class DesignScore:
             "protocol": self.protocol,
             "randomization": self.randomization,
             "versions": self.versions,
-            "wall_time_s": _json_float(self.wall_time),
+            "wall_time_s": json_safe(self.wall_time),
         }
 
     def to_json(self, path: str | Path | None = None, indent: int = 2) -> str:

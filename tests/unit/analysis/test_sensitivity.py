@@ -39,7 +39,10 @@ def test_sobol_of_ishigami_through_the_same_path():
     assert np.all(r.S1_conf[0] < 0.1)
     df = r.to_dataframe()
     assert list(df["parameter"]) == ["x1", "x2", "x3"]
-    assert r.plot() is not None
+    ax = r.plot()  # the bars are the indices (negative estimates at 0), S1 then ST
+    heights = [p.get_height() for p in ax.patches]
+    np.testing.assert_allclose(heights, np.r_[np.clip(r.S1[0], 0, None), np.clip(r.ST[0], 0, None)])
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["x1", "x2", "x3"]
 
 
 @pytest.mark.parametrize("seed", [0, 3])
@@ -70,7 +73,10 @@ def test_morris_of_linear_function_is_exact():
     np.testing.assert_allclose(r.mu[0], c * rng, atol=1e-12)
     np.testing.assert_allclose(r.mu_star[0], np.abs(c * rng), atol=1e-12)
     np.testing.assert_allclose(r.sigma[0], 0.0, atol=1e-12)
-    assert r.plot() is not None
+    ax = r.plot()  # one point per parameter at (mu*, sigma), labelled with its name
+    xy = np.asarray(ax.lines[0].get_xydata())
+    np.testing.assert_allclose(xy, np.c_[r.mu_star[0], r.sigma[0]])
+    assert sorted(t.get_text() for t in ax.texts) == ["a", "b", "c"]
 
 
 def test_global_metrics_respect_dependent_bound():
@@ -106,7 +112,11 @@ def test_local_elasticities_match_closed_form():
     e = 1 - 2 * (d.R_I - d.r_I) / d.R_I
     assert E.loc["ejection_free_fraction", "r_I"] == pytest.approx(2 * d.r_I / d.R_I / e, rel=1e-5)
     assert set(loc.method) == {"fd"}
-    assert loc.plot() is not None
+    ax = loc.plot()  # the heat map shows the elasticities, clipped to its colour range
+    shown = np.ma.filled(ax.images[0].get_array().astype(float), np.nan)
+    lim = ax.images[0].norm.vmax
+    E_all = np.asarray(loc.elasticity, dtype=float)
+    np.testing.assert_allclose(shown, np.clip(E_all, -lim, lim), equal_nan=True)
 
 
 def test_score_morris_batch_evaluated():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 from dataclasses import dataclass
@@ -169,9 +170,13 @@ def test_cli_optimize_then_show_json(tmp_path, capsys):
         (["optimize", "--study", "b", "--trials", "0"], "n_trials=0"),
         (["optimize", "--study", "b", "--trials", "-2"], "n_trials=-2"),
         (["optimize", "--study", "b", "--trials", "3", "--storage", "nowhere"], "storage 'nowhere'"),
-        (
+        pytest.param(
             ["optimize", "--study", "b", "--trials", "3", "--storage", "postgresql://u:pw@127.0.0.1:1/x"],
             "cannot open storage",
+            marks=pytest.mark.skipif(
+                importlib.util.find_spec("psycopg2") is None,
+                reason="psycopg2 (PostgreSQL driver) not installed",
+            ),
         ),
         (["optimize", "--study", "b", "--trials", "3", "--objective", "magic"], "unknown objective"),
         (["study", "show", "--study", "b", "--storage", "sqlite:///missing.db"], "does not exist"),
