@@ -2,7 +2,12 @@
 
 The reference, ``golden/golden.json``, was recorded by ``golden/outputs.py --record``
 on the code before the clean-up of ``analysis/`` (issue 15): the clean-up must not
-change a single number. Wall times, versions and machine paths are removed on
+change a single number. It was re-recorded once, after the clean-up, for two
+intended changes and nothing else (121 values, listed in the commit): the
+confidence intervals of ``sensitivity --method sobol`` at seed 0, which were random
+before (SALib seeds its bootstrap only for a truthy seed; ``sobol_indices`` now
+passes a seeded generator), and three ``NaN`` tokens of ``sensitivity --method
+friction --json``, which is not JSON, now ``null``. Wall times, versions and machine paths are removed on
 both sides. Floats are compared exactly: the simulation is deterministic, and a
 refactoring that moves code does not change floating-point operations.
 """
