@@ -151,7 +151,7 @@ def statics_report(design: GripperDesign, tension: float | None = None) -> dict[
             raise ArgumentError(
                 "--tension",
                 tension,
-                f"<= {cap:g} N ({TENSION_FACTOR_MAX:g} x the design's T_max = {design.T_max:g} N)",
+                f"must be <= {cap:g} N ({TENSION_FACTOR_MAX:g} x the design's T_max = {design.T_max:g} N)",
             )
         design = design.replace(T_max=float(tension))
     m = design_metrics(design).row(0)

@@ -86,6 +86,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser(argv[0] if argv and not argv[0].startswith("-") else None)
     args = parser.parse_args(argv)
     with warnings.catch_warnings():
+        # crawlergrip's own warnings are messages to the user (what was repaired), printed as
+        # one line, even where the interpreter turns other warnings into errors (-W error).
+        warnings.simplefilter("default", CrawlergripWarning)
         warnings.showwarning = _one_line_warning(warnings.showwarning)
         return _run(args)
 

@@ -58,7 +58,8 @@ def test_bad_tension_is_one_line_error(capsys):
 def test_tension_above_ten_times_t_max_is_refused_naming_the_bound(tension, capsys):
     assert main(["statics", "--tension", tension]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "above the bound 1000 N" in err and "T_max = 100 N" in err
+    assert err.count("\n") == 1 and "--tension" in err
+    assert "must be <= 1000 N" in err and "T_max = 100 N" in err
 
 
 def test_tension_on_the_bound_is_accepted(capsys):

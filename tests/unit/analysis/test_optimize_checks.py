@@ -114,6 +114,7 @@ def test_analytic_objective_checks_its_fields(kw):
         AnalyticObjective(**kw)
 
 
+@pytest.mark.slow  # over 10 s
 def test_good_run_still_works(tmp_path, capsys):
     db, argv = _opt(
         tmp_path, "--objective", "analytic", "--no-prune", "--objects", "box:50x10,cyl:20", "--json"

@@ -81,6 +81,7 @@ def test_summary_record_and_errors_use_it(tmp_path):
     assert "hunter2" not in str(e.value)
 
 
+@pytest.mark.slow  # over 10 s
 def test_cli_prints_no_query_password(tmp_path, capsys):
     import warnings
 

@@ -101,6 +101,7 @@ def test_attempt_does_not_swallow_keyboard_interrupt():
     assert sec.status == "ok"
 
 
+@pytest.mark.slow  # over 10 s
 def test_pdf_has_a_title_page_and_flows_sections(tmp_path):
     path = write_pdf(_toy_report(), tmp_path / "r.pdf")
     data = path.read_bytes()
@@ -193,6 +194,7 @@ def test_moment_arms_match_the_routing_geometry():
     assert [f.key for f in sec.figures] == ["moment-arms"]
 
 
+@pytest.mark.slow  # over 10 s
 def test_mode_switch_tensions_in_the_text_follow_the_slider_spring():
     # Unloaded crawler: switches at T_pt and T_pt + k_s*x_max (SPEC, "Modes").
     d = GripperDesign.paper_optimum(T_pt=10.0, k_s=2000.0, x_max=0.015)
@@ -366,6 +368,7 @@ def test_pdf_embeds_figures_at_their_own_resolution(tmp_path):
     assert widths == [1300], widths
 
 
+@pytest.mark.slow  # over 10 s
 def test_pdf_keeps_each_heading_on_the_page_of_its_first_figure(tmp_path):
     caption = "What to read from it, at some length. " * 14  # a caption of several lines
     for filler in range(0, 40, 3):

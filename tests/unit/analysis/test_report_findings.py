@@ -102,7 +102,7 @@ def built(monkeypatch):
     import analysis.scoring
 
     monkeypatch.setattr(analysis.scoring, "score_design", _fake_score)
-    monkeypatch.setattr(S, "_filmstrip_task", _fake_filmstrip)
+    monkeypatch.setattr(S.trials, "_filmstrip_task", _fake_filmstrip)
     d = GripperDesign.paper_optimum()
     ctx = S.ReportContext(design=d, label="paper", trials=4, seed=0)
     ctx.cache["box_reach"] = _reach()
@@ -196,7 +196,7 @@ def test_a_filmstrip_that_disagrees_with_the_score_is_said(monkeypatch):
         return {**r, "lift_height": r["lift_height"] + 0.1}
 
     monkeypatch.setattr(analysis.scoring, "score_design", _fake_score)
-    monkeypatch.setattr(S, "_filmstrip_task", other)
+    monkeypatch.setattr(S.trials, "_filmstrip_task", other)
     sec = Section("trials", "t")
     S.build_trials(S.ReportContext(design=GripperDesign.paper_optimum(), label="p", trials=4), sec)
     assert any("filmstrip trial of box:50x10" in n for n in sec.notes)

@@ -54,7 +54,7 @@ def test_trials_section_in_mm_and_plain_stop_reasons(monkeypatch):
     import analysis.scoring
 
     monkeypatch.setattr(analysis.scoring, "score_design", _fake_score)
-    monkeypatch.setattr(S, "_filmstrip_task", _fake_filmstrip)
+    monkeypatch.setattr(S.trials, "_filmstrip_task", _fake_filmstrip)
     sec = Section("trials", "t")
     S.build_trials(S.ReportContext(design=GripperDesign.paper_optimum(), label="p", trials=2), sec)
     assert sec.status == "ok", sec.notes

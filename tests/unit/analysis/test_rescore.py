@@ -67,6 +67,7 @@ def _tiny_rescore(monkeypatch, top=3, trials=2, trial_fn=dt_trial):
     monkeypatch.setattr(analysis.scoring, "_default_trial_fn", lambda: trial_fn)
 
 
+@pytest.mark.slow  # over 10 s
 def test_best_params_is_the_best_at_reference_not_the_best_at_default(tmp_path):
     st = _study(tmp_path)
     study = open_study("r", st)
@@ -197,6 +198,7 @@ def test_bad_rescore_input_names_the_field(tmp_path):
         rescore.rescore_study(study, trials=0)
 
 
+@pytest.mark.slow  # over 10 s
 def test_summary_has_the_table_both_designs_and_no_machine_path(tmp_path, monkeypatch):
     spec = importlib.util.spec_from_file_location(
         "summarize", Path(__file__).parents[3] / "studies" / "summarize.py"

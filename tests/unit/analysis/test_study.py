@@ -106,6 +106,7 @@ def test_same_seed_same_trials(tmp_path, sampler):
     assert len(runs[0]) == 14
 
 
+@pytest.mark.slow  # over 10 s
 def test_budget_is_total_and_join_continues(tmp_path):
     st = f"sqlite:///{tmp_path}/b.db"
     s1 = optimize("b", st, n_trials=5, objective=AnalyticObjective(), prune_infeasible=False)
@@ -132,6 +133,7 @@ def test_user_attributes_recorded(tmp_path):
     assert ua["design_mm"]["r_I"] == pytest.approx(r_I, abs=1e-9)
 
 
+@pytest.mark.slow  # over 10 s
 def test_warm_start_enqueues_once(tmp_path):
     st = f"sqlite:///{tmp_path}/w.db"
     warm = [GripperDesign.from_vector(x) for x in DESIGN_SPACE.sample(3, seed=5, method="random")]
@@ -164,6 +166,7 @@ def test_warm_start_from_screening_like_object(tmp_path):
     assert first.user_attrs["design_mm"]["l_D"] == pytest.approx(50.0)
 
 
+@pytest.mark.slow  # over 10 s
 def test_pruning_records_failed_rules_and_skips_evaluation(tmp_path):
     calls = []
 

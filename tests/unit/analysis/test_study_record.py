@@ -100,6 +100,7 @@ def test_paper_comparison_of_paper_design():
     assert rows["k_s"]["design"] == pytest.approx(3.1) and rows["r_I"]["upper"] == pytest.approx(7.0)
 
 
+@pytest.mark.slow  # over 10 s
 def test_cli_optimize_then_show_json(tmp_path, capsys):
     st = f"sqlite:///{tmp_path}/c.db"
     assert (

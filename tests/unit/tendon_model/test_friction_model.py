@@ -175,6 +175,7 @@ def test_friction_lowers_every_motor_side_torque_when_closing():
     assert np.all(lo[:, [0, 2]] < hi[:, [0, 2]])
 
 
+@pytest.mark.slow  # over 10 s
 def test_wraps_derived_from_routing_points():
     assert sym.verify_wraps() == {"at_A": True, "at_B": True}
     # The path's lengths are the ones eq. 1 is derived from.

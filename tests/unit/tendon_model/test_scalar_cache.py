@@ -106,6 +106,7 @@ def test_unwritable_cache_still_works(tmp_path, monkeypatch):
         scalar.scalar_model.cache_clear()
 
 
+@pytest.mark.slow  # over 10 s
 def test_a_simulating_process_imports_no_sympy(fresh_cache):
     env = dict(os.environ, CRAWLERGRIP_CACHE_DIR=str(fresh_cache))
     code = (
