@@ -234,12 +234,16 @@ def link_point(
         raise UnknownKeyError("link side", side, list(_SIDES))
     if link not in ("P", "D"):
         raise UnknownKeyError("link", link, ["P", "D"])
-    nd = q.ndim - 1
-    mp, ip, uP, uD = _frames(design, q, f, y_palm)
+    return _link_point_at(design, _frames(design, q, f, y_palm), q.ndim - 1, f, link, s, side)
+
+
+def _link_point_at(design: Design, frames, nd: int, finger: int, link: str, s, side: str) -> np.ndarray:
+    """:func:`link_point` from the finger's :func:`_frames` (arguments already checked)."""
+    mp, ip, uP, uD = frames
     half_t = np.asarray(_field(design, "link_thickness", nd))[..., None] / 2
     s = np.asarray(s, dtype=float)[..., None]
     base, u = (mp, uP) if link == "P" else (ip, uD)
-    return base + s * u + _SIDES[side] * half_t * _inward(u, f)
+    return base + s * u + _SIDES[side] * half_t * _inward(u, finger)
 
 
 def dp_inner_point(
@@ -441,8 +445,17 @@ def contact_jacobian(
     """
     q = _q(q)
     f = _finger(finger)
-    p = link_point(design, q, f, link, s, side)
-    mp, ip, _, _ = _frames(design, q, f, 0.0)
+    if side not in _SIDES:
+        raise UnknownKeyError("link side", side, list(_SIDES))
+    if link not in ("P", "D"):
+        raise UnknownKeyError("link", link, ["P", "D"])
+    return _contact_jacobian_at(design, _frames(design, q, f, 0.0), q.ndim - 1, f, link, s, side)
+
+
+def _contact_jacobian_at(design: Design, frames, nd: int, f: int, link: str, s, side: str) -> np.ndarray:
+    """:func:`contact_jacobian` from the finger's :func:`_frames` at ``y_palm = 0`` (arguments checked)."""
+    p = _link_point_at(design, frames, nd, f, link, s, side)
+    mp, ip = frames[0], frames[1]
     # d(alpha)/d(theta) is -1 on finger 1 and +1 on finger 2 for every link
     # downstream of the joint; a point turning with alpha moves by perp(r).
     sgn = -1.0 if f == 1 else 1.0

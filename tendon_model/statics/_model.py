@@ -49,6 +49,8 @@ __all__ = [
     "PairedBatch",
     "as_paired",
     "act",
+    "act_terms",
+    "spring_terms",
     "springs",
     "slider",
     "joint_dim",
@@ -61,7 +63,7 @@ __all__ = [
 class PairedBatch(DesignBatch):
     """A design batch paired element-wise with states whose first axis is the design axis."""
 
-    __slots__ = ("_sigma",)
+    __slots__ = ("_sigma", "_param_cols")
 
     @property
     def sigma(self) -> float:
@@ -91,6 +93,21 @@ class PairedBatch(DesignBatch):
         object.__setattr__(out, "_n", n)
         object.__setattr__(out, "_sigma", self.sigma)
         return out
+
+    def param_columns(self, state_ndim: int) -> list[np.ndarray]:
+        """:meth:`column` of every field of :data:`~tendon_model.symbolic.PARAM_NAMES`, in order (cached).
+
+        The ``p`` arguments of the compiled functions for states of ``state_ndim``
+        dimensions before the component axis.
+        """
+        cache = getattr(self, "_param_cols", None)
+        if cache is None:
+            cache = {}
+            object.__setattr__(self, "_param_cols", cache)
+        cols = cache.get(state_ndim)
+        if cols is None:
+            cols = cache[state_ndim] = [self.column(n, state_ndim) for n in symbolic.PARAM_NAMES]
+        return cols
 
 
 def as_paired(
@@ -177,6 +194,39 @@ def act(db: PairedBatch, q: np.ndarray, T_m: Any, T_s: Any) -> np.ndarray:
     if has_capstan(db):
         return compiled.actuation_friction(db, q, T_m, T_s, db.sigma)
     return compiled.actuation_from_tensions(db, q, T_m, T_s)
+
+
+def act_terms(db: PairedBatch, cols, T_m: Any, T_s: Any, state_ndim: int) -> list[Any]:
+    """:func:`act` at paired states given as their five components, unstacked.
+
+    ``cols`` are ``(theta_M1, theta_I1, theta_M2, theta_I2, theta_c)`` (arrays of
+    shape ``(N,) + S'`` or scalars; rad, m) and ``state_ndim = 1 + len(S')``.
+    Returns the compiled function's five outputs (N m and N) as it computes them,
+    not broadcast to a common shape: the same numbers as ``act(...)[..., i]``
+    without building the state array or stacking the result.
+    """
+    params = db.param_columns(state_ndim)
+    T_m, T_s = np.asarray(T_m, dtype=float), np.asarray(T_s, dtype=float)
+    variant = compiled.variant_of(db)
+    if has_capstan(db):
+        f = compiled._numpy_function(*compiled._key("actuation_friction", variant))
+        return f(*cols, T_m, T_s, np.asarray(db.sigma, dtype=float), *params)
+    f = compiled._numpy_function(*compiled._key("actuation_from_tensions", variant))
+    return f(*cols, T_m, T_s, *params)
+
+
+def spring_terms(db: PairedBatch, cols, state_ndim: int) -> list[Any]:
+    """:func:`springs` at paired states given as their five components, unstacked (N m).
+
+    Arguments as :func:`act_terms`; the four outputs (M1, I1, M2, I2) are the
+    same numbers as ``springs(...)[..., i]``, not broadcast to a common shape.
+    """
+    f = _spring_function(tuple(compiled.variant_of(db)))
+    out = f(*cols, *db.param_columns(state_ndim))
+    if np.any(db._data["tau_f"] != 0):
+        tf = db.column("tau_f", state_ndim) * db.sigma
+        out = [o + tf * sg for o, sg in zip(out, (-1.0, 1.0, -1.0, 1.0), strict=True)]
+    return out
 
 
 def free_tension(db: PairedBatch, q: np.ndarray, T_m: Any) -> np.ndarray:

@@ -48,7 +48,17 @@ import numpy as np
 from .. import kinematics
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
-from ._model import PairedBatch, act, as_paired, free_tension, slider, springs
+from ._model import (
+    PairedBatch,
+    act,
+    act_terms,
+    as_paired,
+    free_tension,
+    has_capstan,
+    slider,
+    spring_terms,
+    springs,
+)
 from .solvers import CONSTRAINTS, HandProblem, check_solver, continuation, solve_equilibrium
 
 __all__ = [
@@ -98,10 +108,21 @@ def _path_coefficients(db: PairedBatch, theta_M: np.ndarray):
     Returns ``(a_M, a_I, S_M, S_I)``, each shaped like ``theta_M``: ``a`` in N m/N
     (free crawler, ``T_s = T_m``), ``S`` in N m.
     """
-    q = parallel_posture(db, theta_M)
-    a = act(db, q, 1.0, free_tension(db, q, 1.0))
-    s = springs(db, q)
-    return a[..., 0], a[..., 1], s[..., 0], s[..., 1]
+    if has_capstan(db):
+        q = parallel_posture(db, theta_M)
+        a = act(db, q, 1.0, free_tension(db, q, 1.0))
+        s = springs(db, q)
+        return a[..., 0], a[..., 1], s[..., 0], s[..., 1]
+    # Without capstan friction T_s = T_m = 1 N: evaluate the compiled terms on the
+    # components directly (the same numbers as above, without stacking states and outputs).
+    theta_M = np.asarray(theta_M, dtype=float)
+    nd = theta_M.ndim
+    theta_I = db.column("theta_ofs", nd) - theta_M
+    cols = (theta_M, theta_I, theta_M, theta_I, 0.0)
+    a = act_terms(db, cols, 1.0, 1.0, nd)
+    s = spring_terms(db, cols, nd)
+    shape = np.broadcast_shapes(theta_M.shape, theta_I.shape)
+    return tuple(np.broadcast_to(np.asarray(v, dtype=float), shape) for v in (a[0], a[1], s[0], s[1]))
 
 
 @dataclass
@@ -184,7 +205,11 @@ def theta_parallel_end(db: PairedBatch) -> np.ndarray:
 
 
 def _tension_of(db: PairedBatch, theta_M: np.ndarray):
-    a_M, a_I, S_M, S_I = _path_coefficients(db, theta_M)
+    return _tension_from(*_path_coefficients(db, theta_M))
+
+
+def _tension_from(a_M, a_I, S_M, S_I):
+    """``(T, lambda_s, a_I, S_I)`` on the parallel path from :func:`_path_coefficients`' output."""
     den = a_M - a_I
     with np.errstate(divide="ignore", invalid="ignore"):
         T = np.where(den > 0, -(S_M - S_I) / den, np.inf)
@@ -225,10 +250,14 @@ def parallel_path(design: GripperDesign | DesignBatch | PairedBatch, n: int = 25
     # Refine the release angle between grid k-1 and k (lambda_s crosses 0 along the path).
     lo = grid[np.arange(len(k)), np.maximum(k - 1, 0)]
     hi = grid[np.arange(len(k)), k]
-    th_rel, T_rel, res = _refine_release(db, lo, hi, has_rel & (k > 0))
-    T0, lam0, _, _ = _tension_of(db, np.zeros_like(tm))
+    rows = np.arange(len(k))
+    km = np.maximum(k - 1, 0)
+    th_rel, T_rel, res = _refine_release(
+        db, lo, hi, has_rel & (k > 0), T[rows, k], lam[rows, km], lam[rows, k]
+    )
     # Released already at theta_M = 0 (k == 0): onset at T where lambda_s(0, T) = 0.
-    a_M0, a_I0, S_M0, S_I0 = _path_coefficients(db, np.zeros_like(tm))
+    a_M0, a_I0, S_M0, S_I0 = coef0 = _path_coefficients(db, np.zeros_like(tm))
+    T0, lam0, _, _ = _tension_from(*coef0)
     with np.errstate(divide="ignore", invalid="ignore"):
         T_rel0 = np.where(a_I0 > 0, -S_I0 / a_I0, np.inf)
     at0 = has_rel & (k == 0)
@@ -246,19 +275,30 @@ def parallel_path(design: GripperDesign | DesignBatch | PairedBatch, n: int = 25
     return ParallelPath(grid, T, T_path, lam, tm, te, end_state, T0, ip_T, ip_th, end_T, res)
 
 
-def _refine_release(db: PairedBatch, lo: np.ndarray, hi: np.ndarray, mask: np.ndarray, iters: int = 30):
+def _refine_release(
+    db: PairedBatch,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    mask: np.ndarray,
+    T_hi: np.ndarray,
+    lam_lo: np.ndarray,
+    lam_hi: np.ndarray,
+    iters: int = 30,
+):
     """Angle in [lo, hi] where lambda_s(theta, T(theta)) = 0, its tension and torque residual.
 
     Illinois regula falsi on the designs in ``mask`` only (the others get ``hi``).
+    ``T_hi`` is the path tension at ``hi`` (N) and ``lam_lo``, ``lam_hi`` the stopper
+    multipliers at ``lo`` and ``hi`` (N m), as :func:`_tension_of` gives them.
     """
     th = hi.copy()
-    T_out, _, _, _ = _tension_of(db, hi)
+    T_out = np.array(T_hi, dtype=float)
     res = np.zeros(len(hi))
     idx = np.flatnonzero(mask)
     if idx.size:
         sub = db.take(idx)
         a, b = lo[idx].copy(), hi[idx].copy()
-        fa, fb = _tension_of(sub, a)[1], _tension_of(sub, b)[1]
+        fa, fb = lam_lo[idx], lam_hi[idx]
         side = np.zeros(idx.size)
         for _ in range(iters):
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -273,8 +313,8 @@ def _refine_release(db: PairedBatch, lo: np.ndarray, hi: np.ndarray, mask: np.nd
             b, fb = c, fc
             if np.all(np.abs(fc) < 1e-13):
                 break
-        T, lam, _, _ = _tension_of(sub, b)
-        a_M, a_I, S_M, S_I = _path_coefficients(sub, b)
+        a_M, a_I, S_M, S_I = coef = _path_coefficients(sub, b)
+        T, lam, _, _ = _tension_from(*coef)
         th[idx], T_out[idx] = b, T
         res[idx] = np.maximum(np.abs(T * (a_M - a_I) + S_M - S_I), np.abs(lam))
     return th, T_out, res

@@ -104,10 +104,15 @@ class ContactForces:
         return asdict(self)
 
 
-def _normal(db: PairedBatch, q: np.ndarray, finger: int, link: str) -> np.ndarray:
-    """Inward unit normal of a link's inner face, shape ``q.shape[:-1] + (2,)``."""
-    a = kinematics.link_point(db, q, finger, link, 0.0, "inner")
-    b = kinematics.link_point(db, q, finger, link, 0.0, "axis")
+def _normal(db: PairedBatch, q: np.ndarray, finger: int, link: str, frames=None) -> np.ndarray:
+    """Inward unit normal of a link's inner face, shape ``q.shape[:-1] + (2,)``.
+
+    ``frames``: the finger's ``kinematics._frames`` at ``q`` (palm at 0), if already computed.
+    """
+    fr = kinematics._frames(db, q, finger, 0.0) if frames is None else frames
+    nd = q.ndim - 1
+    a = kinematics._link_point_at(db, fr, nd, finger, link, 0.0, "inner")
+    b = kinematics._link_point_at(db, fr, nd, finger, link, 0.0, "axis")
     d = a - b
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
@@ -342,52 +347,15 @@ def grasp_state_map(
     for name, a in (("s_P", sP), ("s_D", sD)):
         if np.any(a <= 0) or np.any(a > 1):
             raise CrawlergripError(f"{name} fractions must lie in (0, 1]")
-    # The generalized force of a unit normal force, J(s)^T n, is affine in s (the
-    # point slides along a straight face with a fixed normal), so evaluate it at
-    # s = 0 and s = 1 m per posture and interpolate: exact, and cheap.
     TH, PH = np.meshgrid(tM, ph, indexing="ij")
     fP_all, fD_all, res_all, ok_all = [], [], [], []
-    j = 0 if finger == 1 else 2
     for start in range(0, len(db), chunk):
         sub = db.take(np.arange(start, min(start + chunk, len(db))))
-        n = len(sub)
-        col = lambda name, nd=3, sub=sub: sub.column(name, nd)  # noqa: E731
-        thI = col("theta_ofs") - TH + PH
-        z = np.zeros((n,) + TH.shape + (5,))
-        z[..., 0] = z[..., 2] = TH
-        z[..., 1] = z[..., 3] = thI
-        ok_all.append(kinematics.in_joint_range(sub, z)[..., None, None])
-        T = col("T_max") if T_m is None else np.asarray(T_m, dtype=float)
-        tau = _torques(sub, z, T, crawler)[..., j : j + 2]
-        cols = {}
-        for link in ("P", "D"):
-            nrm = _normal(sub, z, finger, link)
-            c0, c1 = (
-                -np.einsum("...ij,...i->...j", kinematics.contact_jacobian(sub, z, finger, link, sv), nrm)
-                for sv in (0.0, 1.0)
-            )
-            cols[link] = (c0, c1 - c0)
-        L_P = col("l_P")[..., None]
-        L_D = (col("l_D") - col("tip_radius"))[..., None]
-        sp_ = (sP[None, None, None, :] * L_P)[..., :, None]  # (n,1,1,nsP,1)
-        sd_ = (sD[None, None, None, :] * L_D)[..., None, :]  # (n,1,1,1,nsD)
-        e = lambda a: a[..., None, None]  # noqa: E731
-        aP0, aP1 = (
-            e(cols["P"][0][..., 0]) + sp_ * e(cols["P"][1][..., 0]),
-            e(cols["P"][0][..., 1]) + sp_ * e(cols["P"][1][..., 1]),
-        )
-        aD0, aD1 = (
-            e(cols["D"][0][..., 0]) + sd_ * e(cols["D"][1][..., 0]),
-            e(cols["D"][0][..., 1]) + sd_ * e(cols["D"][1][..., 1]),
-        )
-        bM, bI = -e(tau[..., 0]), -e(tau[..., 1])
-        det = aP0 * aD1 - aD0 * aP1
-        fP = (bM * aD1 - aD0 * bI) / det
-        fD = (aP0 * bI - aP1 * bM) / det
-        res = np.maximum(np.abs(aP0 * fP + aD0 * fD - bM), np.abs(aP1 * fP + aD1 * fD - bI))
+        fP, fD, res, ok = _map_block(sub, TH, PH, sP, sD, T_m, finger, crawler)
         fP_all.append(fP)
         fD_all.append(fD)
         res_all.append(res)
+        ok_all.append(ok)
     fP, fD, res = (np.concatenate(a, axis=0) for a in (fP_all, fD_all, res_all))
     in_range = np.broadcast_to(np.concatenate(ok_all, axis=0), fP.shape)
     state = np.where(fD < 0, np.where(fP < 0, 3, 1), np.where(fP < 0, 2, 0))
@@ -413,3 +381,82 @@ def grasp_state_map(
             res[0],
         )
     return out
+
+
+def _map_block(sub: PairedBatch, TH, PH, sP, sD, T_m, finger: int, crawler: str, residual: bool = True):
+    """Forces of :func:`grasp_state_map` for one block of designs.
+
+    Returns ``(fP, fD, res, ok)``: the PP and DP forces (N) and the residual (N m, None
+    unless ``residual``), shape ``(n,) + TH.shape + (n_sP, n_sD)``, and whether each
+    posture is in the joint ranges, shape ``(n,) + TH.shape + (1, 1)``.
+    """
+    # The generalized force of a unit normal force, J(s)^T n, is affine in s (the
+    # point slides along a straight face with a fixed normal), so evaluate it at
+    # s = 0 and s = 1 m per posture and interpolate: exact, and cheap.
+    n = len(sub)
+    j = 0 if finger == 1 else 2
+    col = lambda name, nd=3: sub.column(name, nd)  # noqa: E731
+    thI = col("theta_ofs") - TH + PH
+    z = np.zeros((n,) + TH.shape + (5,))
+    z[..., 0] = z[..., 2] = TH
+    z[..., 1] = z[..., 3] = thI
+    ok = kinematics.in_joint_range(sub, z)[..., None, None]
+    T = col("T_max") if T_m is None else np.asarray(T_m, dtype=float)
+    tau = _torques(sub, z, T, crawler)[..., j : j + 2]
+    frames = kinematics._frames(sub, z, finger, 0.0)
+    cols = {}
+    for link in ("P", "D"):
+        nrm = _normal(sub, z, finger, link, frames)
+        c0, c1 = (
+            -np.einsum(
+                "...ij,...i->...j",
+                kinematics._contact_jacobian_at(sub, frames, 3, finger, link, sv, "inner"),
+                nrm,
+            )
+            for sv in (0.0, 1.0)
+        )
+        cols[link] = (c0, c1 - c0)
+    L_P = col("l_P")[..., None]
+    L_D = (col("l_D") - col("tip_radius"))[..., None]
+    sp_ = (sP[None, None, None, :] * L_P)[..., :, None]  # (n,1,1,nsP,1)
+    sd_ = (sD[None, None, None, :] * L_D)[..., None, :]  # (n,1,1,1,nsD)
+    e = lambda a: a[..., None, None]  # noqa: E731
+    aP0, aP1 = (
+        e(cols["P"][0][..., 0]) + sp_ * e(cols["P"][1][..., 0]),
+        e(cols["P"][0][..., 1]) + sp_ * e(cols["P"][1][..., 1]),
+    )
+    aD0, aD1 = (
+        e(cols["D"][0][..., 0]) + sd_ * e(cols["D"][1][..., 0]),
+        e(cols["D"][0][..., 1]) + sd_ * e(cols["D"][1][..., 1]),
+    )
+    bM, bI = -e(tau[..., 0]), -e(tau[..., 1])
+    det = aP0 * aD1 - aD0 * aP1
+    fP = (bM * aD1 - aD0 * bI) / det
+    fD = (aP0 * bI - aP1 * bM) / det
+    res = None
+    if residual:
+        res = np.maximum(np.abs(aP0 * fP + aD0 * fD - bM), np.abs(aP1 * fP + aD1 * fD - bI))
+    return fP, fD, res, ok
+
+
+def ejection_free_fraction(db: PairedBatch, chunk: int = 4096) -> np.ndarray:
+    """``grasp_state_map(db).stable_fraction`` (default grid, ``T_max``, finger 1, free crawler), shape (N,).
+
+    The same numbers without assembling the map: per design, the fraction of the
+    in-range grid entries whose two contact forces are both non-negative (0 if none is
+    in range), dimensionless.
+    """
+    g = DEFAULT_MAP_GRID
+    TH, PH = np.meshgrid(np.asarray(g["theta_M"]), np.asarray(g["phi"]), indexing="ij")
+    sP, sD = np.asarray(g["s_P"]), np.asarray(g["s_D"])
+    n_in, n_stable = [], []
+    for start in range(0, len(db), chunk):
+        sub = db.take(np.arange(start, min(start + chunk, len(db))))
+        fP, fD, _, ok = _map_block(sub, TH, PH, sP, sD, None, 1, "free", residual=False)
+        # state 0 ("stable") of grasp_state_map: in range, neither force below zero.
+        stable = ok & ~(fD < 0) & ~(fP < 0)
+        m = len(sub)
+        n_in.append(np.broadcast_to(ok, fP.shape).reshape(m, -1).sum(axis=1))
+        n_stable.append(stable.reshape(m, -1).sum(axis=1))
+    ni, ns = np.concatenate(n_in), np.concatenate(n_stable)
+    return np.where(ni > 0, ns / np.maximum(ni, 1), 0.0)

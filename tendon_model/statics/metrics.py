@@ -181,7 +181,7 @@ def design_metrics(
     from .. import kinematics
     from ._model import as_paired
     from .closing import parallel_path
-    from .contacts import grasp_state_map
+    from .contacts import ejection_free_fraction
     from .crawler import crawler_band
     from .grasp import _parallel_grasp_paired
     from .modes import free_switch_tensions
@@ -205,13 +205,12 @@ def design_metrics(
         rest = kinematics.aperture_parallel(sub, np.zeros(n))
         path = parallel_path(sub, n=65)
         Tb, Tc = free_switch_tensions(sub)
-        gsm = grasp_state_map(sub)
+        ejection_free = ejection_free_fraction(sub)
         band = crawler_band(sub, tuple(w), mu_b=mu_b, mu_f=mu_f)
         conv = (
-            pg.converged.all(axis=1)
-            & band.converged
-            & (path.residual < 1e-9)
-            & np.all(np.isfinite(gsm.residual.reshape(n, -1)) | (gsm.state.reshape(n, -1) >= 0), axis=1)
+            pg.converged.all(axis=1) & band.converged & (path.residual < 1e-9)
+            # The grasp-state map adds nothing: every state code is >= 0, so its term
+            # all(isfinite(residual) | (state >= 0)) always held.
         )
         with np.errstate(invalid="ignore", divide="ignore"):
             flat = np.where(fmax > 0, fmin / fmax, 0.0)
@@ -229,7 +228,7 @@ def design_metrics(
                 "T_switch_b": Tb,
                 "T_switch_c": Tc,
                 "switch_margin": sub.T_max - Tc,
-                "ejection_free_fraction": gsm.stable_fraction,
+                "ejection_free_fraction": ejection_free,
                 "draw_in_band_low": band.band_low,
                 "draw_in_band_high": band.band_high,
                 "draw_in_band_width": band.band_width,
