@@ -43,7 +43,7 @@ from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
 from ._model import PairedBatch, as_paired, has_capstan  # noqa: F401 (type of balanced_force's design)
 from .closing import _tension_of, parallel_posture
-from .grasp import finger_parallel_force, theta_M_for_face
+from .grasp import _parallel_forces, finger_parallel_force, theta_M_for_face
 from .metrics import METRIC_WIDTHS
 
 __all__ = ["CrawlerBand", "crawler_band", "balanced_force"]
@@ -224,10 +224,14 @@ def crawler_band(
     T_pt, k_s, x_max, T_max = col("T_pt"), col("k_s"), col("x_max"), col("T_max")
     # Centred posture: both forces are affine in the tensions there,
     # f1 = a1*T_m + c1 and f2 = a2*T_m + b2*T_s + c2; read the coefficients off the model.
+    # (The numbers of _pair(db, W, T_m, T_s, 0.0, 0.0) for the three tension pairs, sharing
+    # the posture, springs and levers.)
     with np.errstate(invalid="ignore"):
-        f1_0, f2_0, ok = _pair(db, W, 0.0, 0.0, 0.0, 0.0)
-        f1_m, f2_m, _ = _pair(db, W, 1.0, 0.0, 0.0, 0.0)
-        _, f2_s, _ = _pair(db, W, 0.0, 1.0, 0.0, 0.0)
+        th_w, ok = theta_M_for_face(db, W / 2)
+        (r0, _r0), (rm, _rm), (_, _rs) = _parallel_forces(
+            db, parallel_posture(db, th_w, th_w), 0.0, [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)]
+        )
+        f1_0, f2_0, f1_m, f2_m, f2_s = r0["force"], _r0["force"], rm["force"], _rm["force"], _rs["force"]
         a1, c1 = f1_m - f1_0, f1_0
         a2, b2, c2 = f2_m - f2_0, f2_s - f2_0, f2_0
     # Widths the hand cannot grasp (wider than the rest aperture, or needing theta_M beyond
@@ -252,7 +256,6 @@ def crawler_band(
 
     T_lo, F_lo, F2_lo = edge(T_pt)
     T_hi, F_hi, _ = edge(T_pt + k_s * x_max)
-    th_w, _ = theta_M_for_face(db, W / 2)
     T_c, _, _, _ = _tension_of(db, th_w)
     T_c = np.where(ok, T_c, np.inf)
     T_lo = np.maximum(T_lo, T_c)

@@ -58,7 +58,17 @@ import numpy as np
 from .. import kinematics
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
-from ._model import PairedBatch, act, as_paired, free_tension, has_capstan, slider, springs
+from ._model import (
+    PairedBatch,
+    act,
+    act_terms,
+    as_paired,
+    free_tension,
+    has_capstan,
+    slider,
+    spring_terms,
+    springs,
+)
 from .closing import parallel_posture
 from .solvers import check_crawler, check_solver
 
@@ -133,11 +143,19 @@ def finger_parallel_force(db: PairedBatch, q: np.ndarray, finger: int, T_m, T_s,
     """
     tau = act(db, q, T_m, T_s)[..., :4] + springs(db, q)
     j = 0 if finger == 1 else 2
-    Q_M, Q_I = tau[..., j], tau[..., j + 1]
+    return _finger_force(tau[..., j], tau[..., j + 1], _lever(db, q, finger, s))
+
+
+def _lever(db: PairedBatch, q: np.ndarray, finger: int, s) -> np.ndarray:
+    """``b = J^T n`` of a contact at ``s`` (m from the IP) on a vertical DP face, m, shape (..., 2)."""
     J = kinematics.contact_jacobian(db, q, finger, "D", s)
     # Inward normal of a vertical DP face: towards the hand centre.
     n = np.array([-1.0, 0.0]) if finger == 1 else np.array([1.0, 0.0])
-    b = np.einsum("...ij,i->...j", J, n)
+    return np.einsum("...ij,i->...j", J, n)
+
+
+def _finger_force(Q_M: np.ndarray, Q_I: np.ndarray, b: np.ndarray) -> dict[str, np.ndarray]:
+    """:func:`finger_parallel_force` from the finger's MP and IP torques (N m) and its lever ``b``."""
     den = b[..., 0] - b[..., 1]
     with np.errstate(divide="ignore", invalid="ignore"):
         f = (Q_M - Q_I) / den
@@ -240,6 +258,25 @@ def _contact_theta_c(db: PairedBatch, theta_M: np.ndarray) -> np.ndarray:
     return x_t - x_t0
 
 
+def _parallel_forces(db: PairedBatch, q: np.ndarray, s, tensions) -> list[tuple[dict, dict]]:
+    """:func:`finger_parallel_force` of both fingers at ``q`` for each ``(T_m, T_s)`` of ``tensions``.
+
+    The springs and the levers do not depend on the tensions and are evaluated once;
+    the numbers are those of separate :func:`finger_parallel_force` calls.
+    """
+    nd = q.ndim - 1
+    shape = q.shape[:-1]
+    cols = [q[..., i] for i in range(5)]
+    sp = spring_terms(db, cols, nd)
+    levers = (_lever(db, q, 1, s), _lever(db, q, 2, s))
+    out = []
+    for T_m, T_s in tensions:
+        a = act_terms(db, cols, T_m, T_s, nd)
+        tau = [np.broadcast_to(np.asarray(a[k] + sp[k], dtype=float), shape) for k in range(4)]
+        out.append((_finger_force(tau[0], tau[1], levers[0]), _finger_force(tau[2], tau[3], levers[1])))
+    return out
+
+
 def _forces_at(db, width, T_m, d, s, crawler, theta_c):
     D1, D2 = width / 2 + d, width / 2 - d
     th1, ok1 = theta_M_for_face(db, D1)
@@ -247,8 +284,7 @@ def _forces_at(db, width, T_m, d, s, crawler, theta_c):
     q = parallel_posture(db, th1, th2, theta_c)
     T_s = free_tension(db, q, T_m) if crawler == "free" else slider(db, q).T_s
     T_s = np.broadcast_to(np.asarray(T_s, dtype=float), th1.shape)
-    r1 = finger_parallel_force(db, q, 1, T_m, T_s, s)
-    r2 = finger_parallel_force(db, q, 2, T_m, T_s, s)
+    ((r1, r2),) = _parallel_forces(db, q, s, [(T_m, T_s)])
     return r1, r2, th1, th2, T_s, ok1 & ok2
 
 
@@ -347,7 +383,8 @@ def _parallel_grasp_paired(
     rest = kinematics.aperture_parallel(db, np.zeros(shape))
     feasible = w < rest
     # Centred forces.
-    r1c, r2c, _, _, _, okc = _forces_at(db, w, T, 0.0, s_arr, crawler, tc)
+    centred = _forces_at(db, w, T, 0.0, s_arr, crawler, tc)
+    r1c, r2c, okc = centred[0], centred[1], centred[5]
     # Balanced pair: bisection on the offset inside the closing branch of both fingers.
     g = lambda n: db.column(n, nd)  # noqa: E731
     D_hi = g("l_M") / 2 + g("l_P") - g("link_thickness") / 2  # PP horizontal (toggle)
@@ -362,7 +399,9 @@ def _parallel_grasp_paired(
     # centred between the fingers reads on average (equal to both without friction).
     centred_mean = crawler == "free" and has_capstan(db)
     if crawler == "free":
+        # Identical fingers: the balanced pair is the centred one (d = 0 gives the same numbers).
         d = np.zeros(shape)
+        r1, r2, th1, th2, T_s, ok = centred
     else:
 
         def diff(dd):
@@ -383,7 +422,7 @@ def _parallel_grasp_paired(
             if np.all(hi - lo < 1e-13):
                 break
         d = 0.5 * (lo + hi)
-    r1, r2, th1, th2, T_s, ok = _forces_at(db, w, T, d, s_arr, crawler, tc)
+        r1, r2, th1, th2, T_s, ok = _forces_at(db, w, T, d, s_arr, crawler, tc)
     feasible = feasible & okc
     f1, f2 = r1["force"], r2["force"]
     force = 0.5 * (f1 + f2)
