@@ -51,6 +51,7 @@ __all__ = [
     "act",
     "act_terms",
     "spring_terms",
+    "finger1_separates",
     "springs",
     "slider",
     "joint_dim",
@@ -213,6 +214,23 @@ def act_terms(db: PairedBatch, cols, T_m: Any, T_s: Any, state_ndim: int) -> lis
         return f(*cols, T_m, T_s, np.asarray(db.sigma, dtype=float), *params)
     f = compiled._numpy_function(*compiled._key("actuation_from_tensions", variant))
     return f(*cols, T_m, T_s, *params)
+
+
+@lru_cache(maxsize=8)
+def finger1_separates(variant: tuple[bool, bool]) -> bool:
+    """Whether finger 1's torques of eq. 1 (no capstan friction) and of the springs ignore finger 2.
+
+    Checked on the symbolic source: True when outputs 0 and 1 of
+    :func:`act_terms` (``mu_t = 0``) and of :func:`spring_terms` contain none of
+    ``theta_M2``, ``theta_I2``, ``theta_c``. Callers that need only finger 1 may
+    then pass scalars for those components and skip their arrays.
+    """
+    other = set(symbolic.Q[2:])
+    exprs = [
+        *list(symbolic.actuation_from_tensions_exprs())[:2],
+        *list(symbolic.passive_torque_exprs(symbolic.Variant(*variant), stopper=False))[:2],
+    ]
+    return not any(sp.sympify(e).free_symbols & other for e in exprs)
 
 
 def spring_terms(db: PairedBatch, cols, state_ndim: int) -> list[Any]:

@@ -45,7 +45,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .. import kinematics
+from .. import compiled, kinematics
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
 from ._model import (
@@ -53,6 +53,7 @@ from ._model import (
     act,
     act_terms,
     as_paired,
+    finger1_separates,
     free_tension,
     has_capstan,
     slider,
@@ -118,7 +119,11 @@ def _path_coefficients(db: PairedBatch, theta_M: np.ndarray):
     theta_M = np.asarray(theta_M, dtype=float)
     nd = theta_M.ndim
     theta_I = db.column("theta_ofs", nd) - theta_M
-    cols = (theta_M, theta_I, theta_M, theta_I, 0.0)
+    # Finger 2 mirrors finger 1; only finger 1's outputs are used.
+    if finger1_separates(tuple(compiled.variant_of(db))):
+        cols = (theta_M, theta_I, 0.0, 0.0, 0.0)
+    else:
+        cols = (theta_M, theta_I, theta_M, theta_I, 0.0)
     a = act_terms(db, cols, 1.0, 1.0, nd)
     s = spring_terms(db, cols, nd)
     shape = np.broadcast_shapes(theta_M.shape, theta_I.shape)
@@ -211,10 +216,16 @@ def _tension_of(db: PairedBatch, theta_M: np.ndarray):
 def _tension_from(a_M, a_I, S_M, S_I):
     """``(T, lambda_s, a_I, S_I)`` on the parallel path from :func:`_path_coefficients`' output."""
     den = a_M - a_I
+    # T = max(where(den > 0, -(S_M - S_I)/den, inf), 0) and lam = -(T*a_I + S_I), in place.
+    num = np.subtract(S_M, S_I)
+    np.negative(num, out=num)
     with np.errstate(divide="ignore", invalid="ignore"):
-        T = np.where(den > 0, -(S_M - S_I) / den, np.inf)
-    T = np.maximum(T, 0.0)
-    lam = -(T * a_I + S_I)
+        np.divide(num, den, out=num)
+    T = np.where(den > 0, num, np.inf)
+    np.maximum(T, 0.0, out=T)
+    lam = np.multiply(T, a_I)
+    np.add(lam, S_I, out=lam)
+    np.negative(lam, out=lam)
     return T, lam, a_I, S_I
 
 

@@ -30,9 +30,21 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import kinematics
+from ..compiled import variant_of
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError, UnknownKeyError
-from ._model import PairedBatch, act, as_paired, free_tension, slider, springs
+from ._model import (
+    PairedBatch,
+    act,
+    act_terms,
+    as_paired,
+    finger1_separates,
+    free_tension,
+    has_capstan,
+    slider,
+    spring_terms,
+    springs,
+)
 from .solvers import check_crawler
 
 __all__ = ["Contact", "ContactForces", "contact_forces", "GraspStateMap", "grasp_state_map", "GRASP_STATES"]
@@ -402,7 +414,16 @@ def _map_block(sub: PairedBatch, TH, PH, sP, sD, T_m, finger: int, crawler: str,
     z[..., 1] = z[..., 3] = thI
     ok = kinematics.in_joint_range(sub, z)[..., None, None]
     T = col("T_max") if T_m is None else np.asarray(T_m, dtype=float)
-    tau = _torques(sub, z, T, crawler)[..., j : j + 2]
+    if finger == 1 and crawler == "free" and not has_capstan(sub):
+        # Finger 1 alone, T_s = T_m: the same numbers as _torques(...)[..., 0:2].
+        fcols = (
+            (TH, thI, 0.0, 0.0, 0.0) if finger1_separates(tuple(variant_of(sub))) else (TH, thI, TH, thI, 0.0)
+        )
+        a, sp_t = act_terms(sub, fcols, T, T, 3), spring_terms(sub, fcols, 3)
+        tau = [np.broadcast_to(np.asarray(a[k] + sp_t[k], dtype=float), z.shape[:-1]) for k in (0, 1)]
+    else:
+        tau = _torques(sub, z, T, crawler)[..., j : j + 2]
+        tau = [tau[..., 0], tau[..., 1]]
     frames = kinematics._frames(sub, z, finger, 0.0)
     cols = {}
     for link in ("P", "D"):
@@ -429,10 +450,14 @@ def _map_block(sub: PairedBatch, TH, PH, sP, sD, T_m, finger: int, crawler: str,
         e(cols["D"][0][..., 0]) + sd_ * e(cols["D"][1][..., 0]),
         e(cols["D"][0][..., 1]) + sd_ * e(cols["D"][1][..., 1]),
     )
-    bM, bI = -e(tau[..., 0]), -e(tau[..., 1])
-    det = aP0 * aD1 - aD0 * aP1
-    fP = (bM * aD1 - aD0 * bI) / det
-    fD = (aP0 * bI - aP1 * bM) / det
+    bM, bI = -e(tau[0]), -e(tau[1])
+    # det = aP0*aD1 - aD0*aP1, fP = (bM*aD1 - aD0*bI)/det, fD = (aP0*bI - aP1*bM)/det,
+    # with two full-size buffers (the numerators have one contact axis only).
+    det = np.multiply(aP0, aD1)
+    fP = np.multiply(aD0, aP1)
+    np.subtract(det, fP, out=det)
+    np.divide(bM * aD1 - aD0 * bI, det, out=fP)
+    fD = np.divide(aP0 * bI - aP1 * bM, det, out=det)
     res = None
     if residual:
         res = np.maximum(np.abs(aP0 * fP + aD0 * fD - bM), np.abs(aP1 * fP + aD1 * fD - bI))
