@@ -11,7 +11,10 @@ Run with ``python bench/bench_statics.py [--n 100000]``.
 ``--baseline PATH`` instead times ``design_metrics`` for ``--n`` designs in this
 checkout and in another one (e.g. ``git worktree add ../baseline <commit>``),
 in child processes alternating ABAB (``--rounds`` each, CPU time of the call
-after a warm-up), checks that both give the same metrics, and writes
+after a warm-up; each child runs in its checkout's root with ``PYTHONPATH`` set
+to it, and reports where it imported ``tendon_model`` from), checks that both
+give the same metrics (every column: bit-identical entries, largest relative
+difference, same NaN/inf pattern), and writes
 ``bench/results/statics_vs_baseline.md`` with the medians and their ratio.
 """
 
@@ -53,8 +56,9 @@ def _fmt(t: tuple[float, float], unit: str = "ms") -> str:
 
 
 _CHILD = """
-import hashlib, json, sys, time
+import json, sys, time
 import numpy as np
+import tendon_model
 from tendon_model.design import DESIGN_SPACE, DesignBatch, GripperDesign
 from tendon_model.statics import design_metrics
 design_metrics(GripperDesign.paper_optimum())
@@ -62,32 +66,62 @@ b = DesignBatch.from_vectors(DESIGN_SPACE.sample(int(sys.argv[1]), seed=0, metho
 c0 = time.process_time(); t0 = time.perf_counter()
 m = design_metrics(b)
 cpu, wall = time.process_time() - c0, time.perf_counter() - t0
-names = ("grasp_force_min", "T_switch_b", "T_switch_c", "aperture_rest", "ejection_free_fraction")
-digest = {k: float(np.nansum(np.asarray(m[k], float))) for k in names}
-print(json.dumps({"cpu": cpu, "wall": wall, "digest": digest}))
+if len(sys.argv) > 2:
+    np.savez(sys.argv[2], **m.columns)
+print(json.dumps({"cpu": cpu, "wall": wall, "module": tendon_model.__file__}))
 """
+
+
+def _same_metrics(path_a: str, path_b: str) -> tuple[bool, str]:
+    """Whether two saved metric sets agree (1e-9 relative, same NaN/inf pattern), and a summary."""
+    a, b = np.load(path_a), np.load(path_b)
+    if set(a.files) != set(b.files):
+        return False, f"different columns: {sorted(set(a.files) ^ set(b.files))}"
+    n_diff, worst, pattern = 0, 0.0, True
+    for k in a.files:
+        x, y = a[k].astype(float), b[k].astype(float)
+        for test in (np.isnan, np.isposinf, np.isneginf):
+            pattern &= bool(np.array_equal(test(x), test(y)))
+        fin = np.isfinite(x) & np.isfinite(y)
+        n_diff += int(np.sum(x[fin] != y[fin]))
+        rel = np.abs(x[fin] - y[fin]) / np.maximum(np.abs(y[fin]), 1e-300)
+        worst = max(worst, float(rel.max(initial=0.0)))
+    same = pattern and worst <= 1e-9
+    text = (
+        f"{len(a.files)} columns; entries not bit-identical: {n_diff}; largest relative "
+        f"difference {worst:.1e}; NaN/inf pattern {'identical' if pattern else 'DIFFERENT'}"
+    )
+    return same, text
 
 
 def compare(baseline: str, n: int, rounds: int, out: str) -> None:
     """``design_metrics`` of ``n`` designs in this checkout and in ``baseline``, same run."""
+    import shutil
+    import tempfile
+
     runs: dict[str, list[dict]] = {"this": [], "baseline": []}
+    roots = {"this": Path(__file__).resolve().parent.parent, "baseline": Path(baseline).resolve()}
+    tmp = tempfile.mkdtemp(prefix="bench_statics_")
+    saved = {k: str(Path(tmp) / f"{k}.npz") for k in roots}
     for r in range(rounds):
         for label in ("this", "baseline") if r % 2 == 0 else ("baseline", "this"):
             env = dict(os.environ)
-            env.pop("PYTHONPATH", None)
-            if label == "baseline":
-                env["PYTHONPATH"] = str(Path(baseline).resolve())
-            res = subprocess.run(
-                [sys.executable, "-c", _CHILD, str(n)], env=env, capture_output=True, text=True, check=True
-            )
-            runs[label].append(json.loads(res.stdout.strip().splitlines()[-1]))
+            env["PYTHONPATH"] = str(roots[label])
+            args = [sys.executable, "-c", _CHILD, str(n)] + ([saved[label]] if r == 0 else [])
+            res = subprocess.run(args, env=env, cwd=roots[label], capture_output=True, text=True, check=True)
+            child = json.loads(res.stdout.strip().splitlines()[-1])
+            if not Path(child["module"]).resolve().is_relative_to(roots[label]):
+                raise SystemExit(
+                    f"{label} child imported tendon_model from {child['module']}, not {roots[label]}"
+                )
+            runs[label].append(child)
         print(f"round {r + 1}/{rounds} done", file=sys.stderr, flush=True)
     med = {
         k: (statistics.median(x["cpu"] for x in v), statistics.median(x["wall"] for x in v))
         for k, v in runs.items()
     }
-    da, db = runs["this"][0]["digest"], runs["baseline"][0]["digest"]
-    same = all(abs(da[k] - db[k]) <= 1e-9 * max(1.0, abs(db[k])) for k in da)
+    same, summary = _same_metrics(saved["this"], saved["baseline"])
+    shutil.rmtree(tmp, ignore_errors=True)
     (ca, wa), (cb, wb) = med["this"], med["baseline"]
     lines = [
         "# design_metrics against a baseline checkout",
@@ -102,7 +136,8 @@ def compare(baseline: str, n: int, rounds: int, out: str) -> None:
         f"| CPU time (s) | {ca:.2f} | {cb:.2f} | {cb / ca:.2f}x |",
         f"| wall time (s) | {wa:.2f} | {wb:.2f} | {wb / wa:.2f}x |",
         "",
-        f"Same metrics (sums of five columns within 1e-9): {'yes' if same else 'NO'}.",
+        f"Same metrics (every column within 1e-9 relative, same NaN/inf pattern): "
+        f"{'yes' if same else 'NO'} ({summary}).",
         "",
     ]
     text = "\n".join(lines)
