@@ -239,11 +239,18 @@ def link_point(
 
 def _link_point_at(design: Design, frames, nd: int, finger: int, link: str, s, side: str) -> np.ndarray:
     """:func:`link_point` from the finger's :func:`_frames` (arguments already checked)."""
+    return _link_points_at(design, frames, nd, finger, link, (s,), side)[0]
+
+
+def _link_points_at(
+    design: Design, frames, nd: int, finger: int, link: str, ss, side: str
+) -> list[np.ndarray]:
+    """:func:`link_point` at each distance of ``ss`` on one face, the face offset computed once."""
     mp, ip, uP, uD = frames
     half_t = np.asarray(_field(design, "link_thickness", nd))[..., None] / 2
-    s = np.asarray(s, dtype=float)[..., None]
     base, u = (mp, uP) if link == "P" else (ip, uD)
-    return base + s * u + _SIDES[side] * half_t * _inward(u, finger)
+    off = _SIDES[side] * half_t * _inward(u, finger)
+    return [base + np.asarray(s, dtype=float)[..., None] * u + off for s in ss]
 
 
 def dp_inner_point(
@@ -454,7 +461,11 @@ def contact_jacobian(
 
 def _contact_jacobian_at(design: Design, frames, nd: int, f: int, link: str, s, side: str) -> np.ndarray:
     """:func:`contact_jacobian` from the finger's :func:`_frames` at ``y_palm = 0`` (arguments checked)."""
-    p = _link_point_at(design, frames, nd, f, link, s, side)
+    return _jacobian_of_point(_link_point_at(design, frames, nd, f, link, s, side), frames, f, link)
+
+
+def _jacobian_of_point(p: np.ndarray, frames, f: int, link: str) -> np.ndarray:
+    """:func:`contact_jacobian` of the link point ``p`` (m) from the finger's :func:`_frames` (palm at 0)."""
     mp, ip = frames[0], frames[1]
     # d(alpha)/d(theta) is -1 on finger 1 and +1 on finger 2 for every link
     # downstream of the joint; a point turning with alpha moves by perp(r).

@@ -95,20 +95,41 @@ class PairedBatch(DesignBatch):
         object.__setattr__(out, "_sigma", self.sigma)
         return out
 
+    def _cache(self) -> dict:
+        cache = getattr(self, "_param_cols", None)
+        if cache is None:
+            cache = {}
+            object.__setattr__(self, "_param_cols", cache)
+        return cache
+
     def param_columns(self, state_ndim: int) -> list[np.ndarray]:
         """:meth:`column` of every field of :data:`~tendon_model.symbolic.PARAM_NAMES`, in order (cached).
 
         The ``p`` arguments of the compiled functions for states of ``state_ndim``
         dimensions before the component axis.
         """
-        cache = getattr(self, "_param_cols", None)
-        if cache is None:
-            cache = {}
-            object.__setattr__(self, "_param_cols", cache)
+        cache = self._cache()
         cols = cache.get(state_ndim)
         if cols is None:
             cols = cache[state_ndim] = [self.column(n, state_ndim) for n in symbolic.PARAM_NAMES]
         return cols
+
+    def flag(self, name: str) -> bool:
+        """A cached property of the batch: ``"capstan"`` (any ``mu_t`` non-zero), ``"tau_f"``
+        (any ``tau_f`` non-zero) or ``"finger1"`` (:func:`finger1_separates` for its variant)."""
+        cache = self._cache()
+        v = cache.get(name)
+        if v is None:
+            if name == "capstan":
+                v = bool(np.any(self._data["mu_t"] != 0))
+            elif name == "tau_f":
+                v = bool(np.any(self._data["tau_f"] != 0))
+            elif name == "finger1":
+                v = finger1_separates(tuple(compiled.variant_of(self)))
+            else:
+                raise KeyError(name)
+            cache[name] = v
+        return v
 
 
 def as_paired(
@@ -173,6 +194,8 @@ def as_paired(
 
 def has_capstan(db: PairedBatch) -> bool:
     """True when any design of the batch has ``mu_t > 0``."""
+    if isinstance(db, PairedBatch):
+        return db.flag("capstan")
     return bool(np.any(db._data["mu_t"] != 0))
 
 
@@ -241,7 +264,7 @@ def spring_terms(db: PairedBatch, cols, state_ndim: int) -> list[Any]:
     """
     f = _spring_function(tuple(compiled.variant_of(db)))
     out = f(*cols, *db.param_columns(state_ndim))
-    if np.any(db._data["tau_f"] != 0):
+    if db.flag("tau_f"):
         tf = db.column("tau_f", state_ndim) * db.sigma
         out = [o + tf * sg for o, sg in zip(out, (-1.0, 1.0, -1.0, 1.0), strict=True)]
     return out

@@ -45,7 +45,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .. import compiled, kinematics
+from .. import kinematics
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
 from ._model import (
@@ -53,7 +53,6 @@ from ._model import (
     act,
     act_terms,
     as_paired,
-    finger1_separates,
     free_tension,
     has_capstan,
     slider,
@@ -120,14 +119,19 @@ def _path_coefficients(db: PairedBatch, theta_M: np.ndarray):
     nd = theta_M.ndim
     theta_I = db.column("theta_ofs", nd) - theta_M
     # Finger 2 mirrors finger 1; only finger 1's outputs are used.
-    if finger1_separates(tuple(compiled.variant_of(db))):
+    if db.flag("finger1"):
         cols = (theta_M, theta_I, 0.0, 0.0, 0.0)
     else:
         cols = (theta_M, theta_I, theta_M, theta_I, 0.0)
     a = act_terms(db, cols, 1.0, 1.0, nd)
     s = spring_terms(db, cols, nd)
-    shape = np.broadcast_shapes(theta_M.shape, theta_I.shape)
-    return tuple(np.broadcast_to(np.asarray(v, dtype=float), shape) for v in (a[0], a[1], s[0], s[1]))
+    shape = theta_I.shape  # theta_M broadcast against the design axis
+    return tuple(
+        v
+        if isinstance(v, np.ndarray) and v.shape == shape and v.dtype == float
+        else np.broadcast_to(np.asarray(v, dtype=float), shape)
+        for v in (a[0], a[1], s[0], s[1])
+    )
 
 
 @dataclass

@@ -30,7 +30,6 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import kinematics
-from ..compiled import variant_of
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError, UnknownKeyError
 from ._model import (
@@ -38,7 +37,6 @@ from ._model import (
     act,
     act_terms,
     as_paired,
-    finger1_separates,
     free_tension,
     has_capstan,
     slider,
@@ -124,8 +122,12 @@ def _normal(db: PairedBatch, q: np.ndarray, finger: int, link: str, frames=None)
     fr = kinematics._frames(db, q, finger, 0.0) if frames is None else frames
     nd = q.ndim - 1
     a = kinematics._link_point_at(db, fr, nd, finger, link, 0.0, "inner")
-    b = kinematics._link_point_at(db, fr, nd, finger, link, 0.0, "axis")
-    d = a - b
+    return _normal_of(a, kinematics._link_point_at(db, fr, nd, finger, link, 0.0, "axis"))
+
+
+def _normal_of(inner: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """Unit vector from a face's axis point to its inner point (:func:`_normal`)."""
+    d = inner - axis
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
@@ -416,9 +418,7 @@ def _map_block(sub: PairedBatch, TH, PH, sP, sD, T_m, finger: int, crawler: str,
     T = col("T_max") if T_m is None else np.asarray(T_m, dtype=float)
     if finger == 1 and crawler == "free" and not has_capstan(sub):
         # Finger 1 alone, T_s = T_m: the same numbers as _torques(...)[..., 0:2].
-        fcols = (
-            (TH, thI, 0.0, 0.0, 0.0) if finger1_separates(tuple(variant_of(sub))) else (TH, thI, TH, thI, 0.0)
-        )
+        fcols = (TH, thI, 0.0, 0.0, 0.0) if sub.flag("finger1") else (TH, thI, TH, thI, 0.0)
         a, sp_t = act_terms(sub, fcols, T, T, 3), spring_terms(sub, fcols, 3)
         tau = [np.broadcast_to(np.asarray(a[k] + sp_t[k], dtype=float), z.shape[:-1]) for k in (0, 1)]
     else:
@@ -427,14 +427,13 @@ def _map_block(sub: PairedBatch, TH, PH, sP, sD, T_m, finger: int, crawler: str,
     frames = kinematics._frames(sub, z, finger, 0.0)
     cols = {}
     for link in ("P", "D"):
-        nrm = _normal(sub, z, finger, link, frames)
+        # The inner-face points at s = 0 and 1 m; the first also gives the normal.
+        p0, p1 = kinematics._link_points_at(sub, frames, 3, finger, link, (0.0, 1.0), "inner")
+        (pa,) = kinematics._link_points_at(sub, frames, 3, finger, link, (0.0,), "axis")
+        nrm = _normal_of(p0, pa)
         c0, c1 = (
-            -np.einsum(
-                "...ij,...i->...j",
-                kinematics._contact_jacobian_at(sub, frames, 3, finger, link, sv, "inner"),
-                nrm,
-            )
-            for sv in (0.0, 1.0)
+            -np.einsum("...ij,...i->...j", kinematics._jacobian_of_point(p, frames, finger, link), nrm)
+            for p in (p0, p1)
         )
         cols[link] = (c0, c1 - c0)
     L_P = col("l_P")[..., None]
