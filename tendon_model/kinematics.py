@@ -157,8 +157,14 @@ def _mp(
 def _frames(design: Design, q: np.ndarray, finger: int, y_palm: np.ndarray | float):
     """(mp, ip, u_P, u_D) of one finger, broadcast to the result shape."""
     nd = q.ndim - 1
-    a = link_angles(design, q)
-    aP, aD = (a[..., 0], a[..., 1]) if finger == 1 else (a[..., 2], a[..., 3])
+    # This finger's two angles of link_angles (the same expressions, without the other finger's).
+    th = _field(design, "theta_ofs", nd)
+    if finger == 1:
+        aP = th - np.pi / 2 - q[..., 0]
+        aD = aP - q[..., 1]
+    else:
+        aP = 1.5 * np.pi - th + q[..., 2]
+        aD = aP + q[..., 3]
     uP, uD = _u(aP), _u(aD)
     l_P = np.asarray(_field(design, "l_P", nd))[..., None]
     mp = _mp(design, aP.shape, finger, np.asarray(y_palm, dtype=float), nd)
