@@ -105,8 +105,16 @@ class PairedBatch(DesignBatch):
     def param_columns(self, state_ndim: int) -> list[np.ndarray]:
         """:meth:`column` of every field of :data:`~tendon_model.symbolic.PARAM_NAMES`, in order (cached).
 
-        The ``p`` arguments of the compiled functions for states of ``state_ndim``
-        dimensions before the component axis.
+        Parameters
+        ----------
+        state_ndim : int
+            Dimensions of the paired states before their component axis.
+
+        Returns
+        -------
+        list of numpy.ndarray
+            The ``p`` arguments of the compiled functions, each shaped
+            ``(N,) + (1,) * (state_ndim - 1)``, SI units of each field.
         """
         cache = self._cache()
         cols = cache.get(state_ndim)
@@ -115,8 +123,19 @@ class PairedBatch(DesignBatch):
         return cols
 
     def flag(self, name: str) -> bool:
-        """A cached property of the batch: ``"capstan"`` (any ``mu_t`` non-zero), ``"tau_f"``
-        (any ``tau_f`` non-zero) or ``"finger1"`` (:func:`finger1_separates` for its variant)."""
+        """A property of the whole batch, computed once.
+
+        Parameters
+        ----------
+        name : {"capstan", "tau_f", "finger1"}
+            ``"capstan"``: some ``mu_t`` is non-zero; ``"tau_f"``: some joint friction
+            ``tau_f`` is non-zero; ``"finger1"``: :func:`finger1_separates` holds for the
+            batch's model variant.
+
+        Returns
+        -------
+        bool
+        """
         cache = self._cache()
         v = cache.get(name)
         if v is None:
@@ -223,11 +242,25 @@ def act(db: PairedBatch, q: np.ndarray, T_m: Any, T_s: Any) -> np.ndarray:
 def act_terms(db: PairedBatch, cols, T_m: Any, T_s: Any, state_ndim: int) -> list[Any]:
     """:func:`act` at paired states given as their five components, unstacked.
 
-    ``cols`` are ``(theta_M1, theta_I1, theta_M2, theta_I2, theta_c)`` (arrays of
-    shape ``(N,) + S'`` or scalars; rad, m) and ``state_ndim = 1 + len(S')``.
-    Returns the compiled function's five outputs (N m and N) as it computes them,
-    not broadcast to a common shape: the same numbers as ``act(...)[..., i]``
-    without building the state array or stacking the result.
+    Parameters
+    ----------
+    db : PairedBatch
+        The designs, paired with the leading axis of the components.
+    cols : sequence of 5 array_like
+        ``(theta_M1, theta_I1, theta_M2, theta_I2, theta_c)``, rad, rad, rad, rad, m;
+        arrays of shape ``(N,) + S'`` (or broadcasting to it) or scalars.
+    T_m, T_s : array_like or float
+        Tensions at the motor and at the slider, N.
+    state_ndim : int
+        ``1 + len(S')``.
+
+    Returns
+    -------
+    list
+        The compiled function's five outputs as it computes them (tau~_M1, tau~_I1,
+        tau~_M2, tau~_I2 in N m, tau_c in N), not broadcast to a common shape: the
+        same numbers as ``act(...)[..., i]`` without building the state array or
+        stacking the result.
     """
     params = db.param_columns(state_ndim)
     T_m, T_s = np.asarray(T_m, dtype=float), np.asarray(T_s, dtype=float)
@@ -243,10 +276,19 @@ def act_terms(db: PairedBatch, cols, T_m: Any, T_s: Any, state_ndim: int) -> lis
 def finger1_separates(variant: tuple[bool, bool]) -> bool:
     """Whether finger 1's torques of eq. 1 (no capstan friction) and of the springs ignore finger 2.
 
-    Checked on the symbolic source: True when outputs 0 and 1 of
-    :func:`act_terms` (``mu_t = 0``) and of :func:`spring_terms` contain none of
-    ``theta_M2``, ``theta_I2``, ``theta_c``. Callers that need only finger 1 may
-    then pass scalars for those components and skip their arrays.
+    Checked on the symbolic source, once per variant. Callers that need only
+    finger 1 may then pass scalars for the other components and skip their arrays.
+
+    Parameters
+    ----------
+    variant : (bool, bool)
+        ``(literal_mp_spring, literal_stopper)``.
+
+    Returns
+    -------
+    bool
+        True when outputs 0 and 1 of :func:`act_terms` (``mu_t = 0``) and of
+        :func:`spring_terms` contain none of ``theta_M2``, ``theta_I2``, ``theta_c``.
     """
     other = set(symbolic.Q[2:])
     exprs = [
@@ -257,10 +299,23 @@ def finger1_separates(variant: tuple[bool, bool]) -> bool:
 
 
 def spring_terms(db: PairedBatch, cols, state_ndim: int) -> list[Any]:
-    """:func:`springs` at paired states given as their five components, unstacked (N m).
+    """:func:`springs` at paired states given as their five components, unstacked.
 
-    Arguments as :func:`act_terms`; the four outputs (M1, I1, M2, I2) are the
-    same numbers as ``springs(...)[..., i]``, not broadcast to a common shape.
+    Parameters
+    ----------
+    db : PairedBatch
+        The designs.
+    cols : sequence of 5 array_like
+        The state components, as for :func:`act_terms` (rad, m).
+    state_ndim : int
+        ``1 + len(S')``.
+
+    Returns
+    -------
+    list
+        The four spring torques (M1, I1, M2, I2), N m, with the joints' Coulomb
+        friction when ``tau_f`` is set: the same numbers as ``springs(...)[..., i]``,
+        not broadcast to a common shape.
     """
     f = _spring_function(tuple(compiled.variant_of(db)))
     out = f(*cols, *db.param_columns(state_ndim))

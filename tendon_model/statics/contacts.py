@@ -464,11 +464,23 @@ def _map_block(sub: PairedBatch, TH, PH, sP, sD, T_m, finger: int, crawler: str,
 
 
 def ejection_free_fraction(db: PairedBatch, chunk: int = 4096) -> np.ndarray:
-    """``grasp_state_map(db).stable_fraction`` (default grid, ``T_max``, finger 1, free crawler), shape (N,).
+    """``grasp_state_map(db).stable_fraction`` without assembling the map.
 
-    The same numbers without assembling the map: per design, the fraction of the
-    in-range grid entries whose two contact forces are both non-negative (0 if none is
-    in range), dimensionless.
+    Default grid (:data:`DEFAULT_MAP_GRID`), each design's ``T_max``, finger 1, free crawler.
+
+    Parameters
+    ----------
+    db : PairedBatch
+        The designs.
+    chunk : int
+        Designs per evaluation block (bounds memory).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        Per design, the fraction of the in-range grid entries whose two contact
+        forces are both non-negative (0 if none is in range), dimensionless; the
+        same numbers as :func:`grasp_state_map`.
     """
     g = DEFAULT_MAP_GRID
     TH, PH = np.meshgrid(np.asarray(g["theta_M"]), np.asarray(g["phi"]), indexing="ij")
