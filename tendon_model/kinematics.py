@@ -157,8 +157,14 @@ def _mp(
 def _frames(design: Design, q: np.ndarray, finger: int, y_palm: np.ndarray | float):
     """(mp, ip, u_P, u_D) of one finger, broadcast to the result shape."""
     nd = q.ndim - 1
-    a = link_angles(design, q)
-    aP, aD = (a[..., 0], a[..., 1]) if finger == 1 else (a[..., 2], a[..., 3])
+    # This finger's two angles of link_angles (the same expressions, without the other finger's).
+    th = _field(design, "theta_ofs", nd)
+    if finger == 1:
+        aP = th - np.pi / 2 - q[..., 0]
+        aD = aP - q[..., 1]
+    else:
+        aP = 1.5 * np.pi - th + q[..., 2]
+        aD = aP + q[..., 3]
     uP, uD = _u(aP), _u(aD)
     l_P = np.asarray(_field(design, "l_P", nd))[..., None]
     mp = _mp(design, aP.shape, finger, np.asarray(y_palm, dtype=float), nd)
@@ -234,12 +240,23 @@ def link_point(
         raise UnknownKeyError("link side", side, list(_SIDES))
     if link not in ("P", "D"):
         raise UnknownKeyError("link", link, ["P", "D"])
-    nd = q.ndim - 1
-    mp, ip, uP, uD = _frames(design, q, f, y_palm)
+    return _link_point_at(design, _frames(design, q, f, y_palm), q.ndim - 1, f, link, s, side)
+
+
+def _link_point_at(design: Design, frames, nd: int, finger: int, link: str, s, side: str) -> np.ndarray:
+    """:func:`link_point` from the finger's :func:`_frames` (arguments already checked)."""
+    return _link_points_at(design, frames, nd, finger, link, (s,), side)[0]
+
+
+def _link_points_at(
+    design: Design, frames, nd: int, finger: int, link: str, ss, side: str
+) -> list[np.ndarray]:
+    """:func:`link_point` at each distance of ``ss`` on one face, the face offset computed once."""
+    mp, ip, uP, uD = frames
     half_t = np.asarray(_field(design, "link_thickness", nd))[..., None] / 2
-    s = np.asarray(s, dtype=float)[..., None]
     base, u = (mp, uP) if link == "P" else (ip, uD)
-    return base + s * u + _SIDES[side] * half_t * _inward(u, f)
+    off = _SIDES[side] * half_t * _inward(u, finger)
+    return [base + np.asarray(s, dtype=float)[..., None] * u + off for s in ss]
 
 
 def dp_inner_point(
@@ -441,8 +458,21 @@ def contact_jacobian(
     """
     q = _q(q)
     f = _finger(finger)
-    p = link_point(design, q, f, link, s, side)
-    mp, ip, _, _ = _frames(design, q, f, 0.0)
+    if side not in _SIDES:
+        raise UnknownKeyError("link side", side, list(_SIDES))
+    if link not in ("P", "D"):
+        raise UnknownKeyError("link", link, ["P", "D"])
+    return _contact_jacobian_at(design, _frames(design, q, f, 0.0), q.ndim - 1, f, link, s, side)
+
+
+def _contact_jacobian_at(design: Design, frames, nd: int, f: int, link: str, s, side: str) -> np.ndarray:
+    """:func:`contact_jacobian` from the finger's :func:`_frames` at ``y_palm = 0`` (arguments checked)."""
+    return _jacobian_of_point(_link_point_at(design, frames, nd, f, link, s, side), frames, f, link)
+
+
+def _jacobian_of_point(p: np.ndarray, frames, f: int, link: str) -> np.ndarray:
+    """:func:`contact_jacobian` of the link point ``p`` (m) from the finger's :func:`_frames` (palm at 0)."""
+    mp, ip = frames[0], frames[1]
     # d(alpha)/d(theta) is -1 on finger 1 and +1 on finger 2 for every link
     # downstream of the joint; a point turning with alpha moves by perp(r).
     sgn = -1.0 if f == 1 else 1.0

@@ -49,6 +49,9 @@ __all__ = [
     "PairedBatch",
     "as_paired",
     "act",
+    "act_terms",
+    "spring_terms",
+    "finger1_separates",
     "springs",
     "slider",
     "joint_dim",
@@ -61,7 +64,7 @@ __all__ = [
 class PairedBatch(DesignBatch):
     """A design batch paired element-wise with states whose first axis is the design axis."""
 
-    __slots__ = ("_sigma",)
+    __slots__ = ("_sigma", "_param_cols")
 
     @property
     def sigma(self) -> float:
@@ -91,6 +94,61 @@ class PairedBatch(DesignBatch):
         object.__setattr__(out, "_n", n)
         object.__setattr__(out, "_sigma", self.sigma)
         return out
+
+    def _cache(self) -> dict:
+        cache = getattr(self, "_param_cols", None)
+        if cache is None:
+            cache = {}
+            object.__setattr__(self, "_param_cols", cache)
+        return cache
+
+    def param_columns(self, state_ndim: int) -> list[np.ndarray]:
+        """:meth:`column` of every field of :data:`~tendon_model.symbolic.PARAM_NAMES`, in order (cached).
+
+        Parameters
+        ----------
+        state_ndim : int
+            Dimensions of the paired states before their component axis.
+
+        Returns
+        -------
+        list of numpy.ndarray
+            The ``p`` arguments of the compiled functions, each shaped
+            ``(N,) + (1,) * (state_ndim - 1)``, SI units of each field.
+        """
+        cache = self._cache()
+        cols = cache.get(state_ndim)
+        if cols is None:
+            cols = cache[state_ndim] = [self.column(n, state_ndim) for n in symbolic.PARAM_NAMES]
+        return cols
+
+    def flag(self, name: str) -> bool:
+        """A property of the whole batch, computed once.
+
+        Parameters
+        ----------
+        name : {"capstan", "tau_f", "finger1"}
+            ``"capstan"``: some ``mu_t`` is non-zero; ``"tau_f"``: some joint friction
+            ``tau_f`` is non-zero; ``"finger1"``: :func:`finger1_separates` holds for the
+            batch's model variant.
+
+        Returns
+        -------
+        bool
+        """
+        cache = self._cache()
+        v = cache.get(name)
+        if v is None:
+            if name == "capstan":
+                v = bool(np.any(self._data["mu_t"] != 0))
+            elif name == "tau_f":
+                v = bool(np.any(self._data["tau_f"] != 0))
+            elif name == "finger1":
+                v = finger1_separates(tuple(compiled.variant_of(self)))
+            else:
+                raise KeyError(name)
+            cache[name] = v
+        return v
 
 
 def as_paired(
@@ -155,6 +213,8 @@ def as_paired(
 
 def has_capstan(db: PairedBatch) -> bool:
     """True when any design of the batch has ``mu_t > 0``."""
+    if isinstance(db, PairedBatch):
+        return db.flag("capstan")
     return bool(np.any(db._data["mu_t"] != 0))
 
 
@@ -177,6 +237,92 @@ def act(db: PairedBatch, q: np.ndarray, T_m: Any, T_s: Any) -> np.ndarray:
     if has_capstan(db):
         return compiled.actuation_friction(db, q, T_m, T_s, db.sigma)
     return compiled.actuation_from_tensions(db, q, T_m, T_s)
+
+
+def act_terms(db: PairedBatch, cols, T_m: Any, T_s: Any, state_ndim: int) -> list[Any]:
+    """:func:`act` at paired states given as their five components, unstacked.
+
+    Parameters
+    ----------
+    db : PairedBatch
+        The designs, paired with the leading axis of the components.
+    cols : sequence of 5 array_like
+        ``(theta_M1, theta_I1, theta_M2, theta_I2, theta_c)``, rad, rad, rad, rad, m;
+        arrays of shape ``(N,) + S'`` (or broadcasting to it) or scalars.
+    T_m, T_s : array_like or float
+        Tensions at the motor and at the slider, N.
+    state_ndim : int
+        ``1 + len(S')``.
+
+    Returns
+    -------
+    list
+        The compiled function's five outputs as it computes them (tau~_M1, tau~_I1,
+        tau~_M2, tau~_I2 in N m, tau_c in N), not broadcast to a common shape: the
+        same numbers as ``act(...)[..., i]`` without building the state array or
+        stacking the result.
+    """
+    params = db.param_columns(state_ndim)
+    T_m, T_s = np.asarray(T_m, dtype=float), np.asarray(T_s, dtype=float)
+    variant = compiled.variant_of(db)
+    if has_capstan(db):
+        f = compiled._numpy_function(*compiled._key("actuation_friction", variant))
+        return f(*cols, T_m, T_s, np.asarray(db.sigma, dtype=float), *params)
+    f = compiled._numpy_function(*compiled._key("actuation_from_tensions", variant))
+    return f(*cols, T_m, T_s, *params)
+
+
+@lru_cache(maxsize=8)
+def finger1_separates(variant: tuple[bool, bool]) -> bool:
+    """Whether finger 1's torques of eq. 1 (no capstan friction) and of the springs ignore finger 2.
+
+    Checked on the symbolic source, once per variant. Callers that need only
+    finger 1 may then pass scalars for the other components and skip their arrays.
+
+    Parameters
+    ----------
+    variant : (bool, bool)
+        ``(literal_mp_spring, literal_stopper)``.
+
+    Returns
+    -------
+    bool
+        True when outputs 0 and 1 of :func:`act_terms` (``mu_t = 0``) and of
+        :func:`spring_terms` contain none of ``theta_M2``, ``theta_I2``, ``theta_c``.
+    """
+    other = set(symbolic.Q[2:])
+    exprs = [
+        *list(symbolic.actuation_from_tensions_exprs())[:2],
+        *list(symbolic.passive_torque_exprs(symbolic.Variant(*variant), stopper=False))[:2],
+    ]
+    return not any(sp.sympify(e).free_symbols & other for e in exprs)
+
+
+def spring_terms(db: PairedBatch, cols, state_ndim: int) -> list[Any]:
+    """:func:`springs` at paired states given as their five components, unstacked.
+
+    Parameters
+    ----------
+    db : PairedBatch
+        The designs.
+    cols : sequence of 5 array_like
+        The state components, as for :func:`act_terms` (rad, m).
+    state_ndim : int
+        ``1 + len(S')``.
+
+    Returns
+    -------
+    list
+        The four spring torques (M1, I1, M2, I2), N m, with the joints' Coulomb
+        friction when ``tau_f`` is set: the same numbers as ``springs(...)[..., i]``,
+        not broadcast to a common shape.
+    """
+    f = _spring_function(tuple(compiled.variant_of(db)))
+    out = f(*cols, *db.param_columns(state_ndim))
+    if db.flag("tau_f"):
+        tf = db.column("tau_f", state_ndim) * db.sigma
+        out = [o + tf * sg for o, sg in zip(out, (-1.0, 1.0, -1.0, 1.0), strict=True)]
+    return out
 
 
 def free_tension(db: PairedBatch, q: np.ndarray, T_m: Any) -> np.ndarray:
