@@ -221,16 +221,14 @@ def resolve_workers(workers: int | None, tasks: int | None = None) -> int:
 
     Raises
     ------
-    DesignError
-        ``workers`` < 1.
+    ArgumentError
+        ``workers`` is not an integer >= 1.
     """
+    from analysis._util import check_workers
     from analysis.batch import default_workers
-    from tendon_model.errors import DesignError
 
     if workers is not None:
-        if workers < 1:
-            raise DesignError("--workers", workers, "must be an integer >= 1")
-        return int(workers)
+        return check_workers(workers, "--workers")
     n = default_workers()
     return max(1, min(n, tasks) if tasks is not None else n)
 

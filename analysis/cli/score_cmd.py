@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     from analysis.cli._output import check_output_file
     from analysis.scoring import score_design
     from tendon_model.design import named_design
-    from tendon_model.errors import DesignError
+    from tendon_model.errors import ArgumentError
 
     t0 = time.perf_counter()
     if args.out:
@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     design = named_design(args.design)
     objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
     if objects is not None and not objects:
-        raise DesignError("--objects", args.objects, "must name at least one object")
+        raise ArgumentError("--objects", args.objects, "must name at least one object")
     from planar_sim.objects import PAPER_OBJECTS, check_fits
 
     for o in objects if objects is not None else PAPER_OBJECTS:
