@@ -121,6 +121,10 @@ def _kill_mid_trial(name: str, storage: str, extra: list[str]) -> tuple[list, in
     finally:
         if p.poll() is None:
             p.kill()
+            p.wait(timeout=10)
+        for pipe in (p.stdout, p.stderr):  # a killed child's pipes are ours to close
+            if pipe is not None:
+                pipe.close()
     assert p.returncode == -signal.SIGKILL
     trials = _trials(name, storage)
     running = [t for t in trials if t.state == S.RUNNING]

@@ -61,6 +61,16 @@ def _wait_for(cond, timeout=90.0):
     return False
 
 
+def _reap(p: subprocess.Popen) -> None:
+    """Kill ``p`` if it still runs, wait for it and close its pipes (no ResourceWarning)."""
+    if p.poll() is None:
+        p.kill()
+    p.wait(timeout=10)
+    for pipe in (p.stdout, p.stderr):
+        if pipe is not None:
+            pipe.close()
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the workers")
 def test_workers_die_with_their_parent(tmp_path):
@@ -77,8 +87,7 @@ def test_workers_die_with_their_parent(tmp_path):
     finally:
         for w in _children(p.pid) if p.poll() is None else []:
             os.kill(w, signal.SIGKILL)
-        if p.poll() is None:
-            p.kill()
+        _reap(p)
     still = [w for w in workers if pid_is_running(w)]
     for w in still:  # do not leave them running on a failed assertion
         os.kill(w, signal.SIGKILL)
@@ -108,8 +117,7 @@ def test_survivor_fails_the_trial_of_a_killed_neighbour(tmp_path):
         out, err = a.communicate(timeout=120)
     finally:
         for p in (a, b):
-            if p.poll() is None:
-                p.kill()
+            _reap(p)
     assert a.returncode == 0, err
     assert "Traceback" not in err
     trials = _trials("m", st)
