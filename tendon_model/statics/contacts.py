@@ -372,11 +372,8 @@ def grasp_state_map(
         ok_all.append(ok)
     fP, fD, res = (np.concatenate(a, axis=0) for a in (fP_all, fD_all, res_all))
     in_range = np.broadcast_to(np.concatenate(ok_all, axis=0), fP.shape)
-    state = np.where(fD < 0, np.where(fP < 0, 3, 1), np.where(fP < 0, 2, 0))
-    state = np.where(in_range, state, 4).astype(np.int8)
-    n_in = in_range.reshape(len(db), -1).sum(axis=1)
-    n_stable = (state == 0).reshape(len(db), -1).sum(axis=1)
-    frac = np.where(n_in > 0, n_stable / np.maximum(n_in, 1), 0.0)
+    state = _state_codes(fP, fD, in_range)
+    frac = _stable_fraction(*_counts(state, in_range, len(db)))
     Tval = float("nan") if T_m is None else float(T_m)
     out = GraspStateMap(tM, ph, sP, sD, fP, fD, state, in_range, frac, Tval, finger, res)
     if single:
@@ -489,10 +486,24 @@ def ejection_free_fraction(db: PairedBatch, chunk: int = 4096) -> np.ndarray:
     for start in range(0, len(db), chunk):
         sub = db.take(np.arange(start, min(start + chunk, len(db))))
         fP, fD, _, ok = _map_block(sub, TH, PH, sP, sD, None, 1, "free", residual=False)
-        # state 0 ("stable") of grasp_state_map: in range, neither force below zero.
-        stable = ok & ~(fD < 0) & ~(fP < 0)
-        m = len(sub)
-        n_in.append(np.broadcast_to(ok, fP.shape).reshape(m, -1).sum(axis=1))
-        n_stable.append(stable.reshape(m, -1).sum(axis=1))
-    ni, ns = np.concatenate(n_in), np.concatenate(n_stable)
-    return np.where(ni > 0, ns / np.maximum(ni, 1), 0.0)
+        in_range = np.broadcast_to(ok, fP.shape)
+        ni, ns = _counts(_state_codes(fP, fD, in_range), in_range, len(sub))
+        n_in.append(ni)
+        n_stable.append(ns)
+    return _stable_fraction(np.concatenate(n_in), np.concatenate(n_stable))
+
+
+def _state_codes(fP: np.ndarray, fD: np.ndarray, in_range: np.ndarray) -> np.ndarray:
+    """The :data:`GRASP_STATES` code of each map entry, from its two contact forces and its range flag."""
+    state = np.where(fD < 0, np.where(fP < 0, 3, 1), np.where(fP < 0, 2, 0))
+    return np.where(in_range, state, 4).astype(np.int8)
+
+
+def _counts(state: np.ndarray, in_range: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per design (first axis, ``n`` designs): in-range entries and stable (code 0) entries."""
+    return in_range.reshape(n, -1).sum(axis=1), (state == 0).reshape(n, -1).sum(axis=1)
+
+
+def _stable_fraction(n_in: np.ndarray, n_stable: np.ndarray) -> np.ndarray:
+    """Stable entries over in-range entries per design, 0 where none is in range."""
+    return np.where(n_in > 0, n_stable / np.maximum(n_in, 1), 0.0)

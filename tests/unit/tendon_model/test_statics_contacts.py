@@ -86,3 +86,16 @@ def test_state_map_matches_contact_forces_pointwise():
     assert m.force_D[i, j, k, m_] == pytest.approx(cf.forces[1], rel=1e-9)
     assert 0.0 <= m.stable_fraction <= 1.0
     assert m.residual.max() < 1e-9
+
+
+def test_ejection_free_fraction_is_the_maps_stable_fraction():
+    """The metric's shortcut (no map assembled) gives the map's own numbers, bit for bit."""
+    from tendon_model.design import DESIGN_SPACE, DesignBatch
+    from tendon_model.statics.contacts import ejection_free_fraction
+
+    X = DESIGN_SPACE.sample(64, seed=4)
+    db = DesignBatch.from_vectors(X)
+    expected = grasp_state_map(db).stable_fraction
+    got = ejection_free_fraction(as_paired(db)[0], chunk=16)  # several blocks
+    np.testing.assert_array_equal(got, expected)
+    assert 0 < np.count_nonzero(expected < 1)  # a sample where some postures eject
