@@ -41,10 +41,11 @@ against ``scalar_model(design).slider`` point by point.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from tendon_model.design import GripperDesign
 
-__all__ = ["SliderLaw", "belt_update", "BELT_PROUD"]
+__all__ = ["SliderLaw", "BeltStep", "belt_step", "belt_update", "BELT_PROUD"]
 
 #: How far the belt surface stands proud of the DP outline, m.
 BELT_PROUD: float = 0.3e-3
@@ -108,6 +109,50 @@ class SliderLaw:
         return (self.K * x_t - self.T_pt) / (self.K + self.k_s)
 
 
+class BeltStep(NamedTuple):
+    """The constants of :func:`belt_update` for one slider law, belt and time step.
+
+    Attributes
+    ----------
+    c : float
+        ``mass/dt + drag``, N s/m.
+    thresholds : (float, float, float)
+        The right-hand side (N) below which the step ends on piece 0, 1 or 2 of the law.
+    den : (float, float, float, float)
+        ``c/dt + slope`` of each piece, N/m.
+    slopes, offsets : tuple of float
+        The law's pieces (:attr:`SliderLaw.slopes`, N/m, and :attr:`SliderLaw.offsets`, N).
+    """
+
+    c: float
+    thresholds: tuple[float, float, float]
+    den: tuple[float, ...]
+    slopes: tuple[float, ...]
+    offsets: tuple[float, ...]
+
+
+def belt_step(law: SliderLaw, mass: float, drag: float, dt: float) -> BeltStep:
+    """The constants of :func:`belt_update` (computed once per trial by the trial loop).
+
+    Parameters
+    ----------
+    law : SliderLaw
+        The slider law.
+    mass : float
+        Belt mass, kg.
+    drag : float
+        Belt viscous drag, N s/m.
+    dt : float
+        Time step, s.
+    """
+    c = mass / dt + drag
+    A = c / dt
+    b0, b1, b2 = law.breaks
+    s, o = tuple(law.slopes), tuple(law.offsets)
+    thresholds = (A * b0, A * b1 + s[1] * b1, A * b2 + s[2] * b2 + o[2])
+    return BeltStep(c, thresholds, tuple(A + si for si in s), s, o)
+
+
 def belt_update(
     law: SliderLaw, x_t: float, v: float, w: float, T_m: float, mass: float, drag: float, dt: float
 ) -> tuple[float, float, int]:
@@ -143,23 +188,14 @@ def belt_update(
 
     Notes
     -----
-    The trial loop (:mod:`planar_sim.trial`) writes this function out, with the constants
-    computed once per trial by the same expressions; a change here must be made there too
-    (the golden fingerprints, ``tests/integration/test_golden_outputs.py``, would show it).
+    The trial loop (:mod:`planar_sim.trial`) takes the constants from :func:`belt_step` once
+    per trial and writes out the four lines above in its loop; a change to them must be made
+    there too (the golden fingerprints, ``tests/integration/test_golden_outputs.py``, would
+    show it).
     """
-    c = mass / dt + drag
-    A = c / dt
-    rhs = T_m + mass * v / dt + c * (x_t / dt + w)
-    b0, b1, b2 = law.breaks
-    s = law.slopes
-    o = law.offsets
-    if rhs <= A * b0:
-        i = 0
-    elif rhs <= A * b1 + s[1] * b1:
-        i = 1
-    elif rhs < A * b2 + s[2] * b2 + o[2]:
-        i = 2
-    else:
-        i = 3
-    x_new = (rhs - o[i]) / (A + s[i])
-    return (x_new - x_t) / dt - w, s[i] * x_new + o[i], i
+    k = belt_step(law, mass, drag, dt)
+    rhs = T_m + mass * v / dt + k.c * (x_t / dt + w)
+    r0, r1, r2 = k.thresholds
+    i = 0 if rhs <= r0 else 1 if rhs <= r1 else 2 if rhs < r2 else 3
+    x_new = (rhs - k.offsets[i]) / k.den[i]
+    return (x_new - x_t) / dt - w, k.slopes[i] * x_new + k.offsets[i], i

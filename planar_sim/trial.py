@@ -54,7 +54,7 @@ from tendon_model.design import GripperDesign, named_design
 from tendon_model.errors import ArgumentError, CrawlergripError
 from tendon_model.scalar import V_EPS, scalar_model
 
-from .crawler import SliderLaw
+from .crawler import SliderLaw, belt_step
 from .objects import ObjectSpec, check_fits
 from .protocol import TrialProtocol
 from .result import TRACE_FIELDS, TrialResult
@@ -425,14 +425,8 @@ def _simulate(
     m_b = P.belt_mass
     b_c = P.belt_drag
     mg_b = m_b * GRAVITY if P.gravity else 0.0
-    # belt_update's constants, computed once with its expressions (the same doubles).
-    bu_c = m_b / dt + b_c
-    bu_A = bu_c / dt
-    (bu_b0, bu_b1, bu_b2), bu_s, bu_o = law.breaks, law.slopes, law.offsets
-    bu_r0 = bu_A * bu_b0
-    bu_r1 = bu_A * bu_b1 + bu_s[1] * bu_b1
-    bu_r2 = bu_A * bu_b2 + bu_s[2] * bu_b2 + bu_o[2]
-    bu_den = tuple(bu_A + s_ for s_ in bu_s)
+    # belt_update's constants, once per trial (its step is written out in the loop below).
+    bu_c, (bu_r0, bu_r1, bu_r2), bu_den, bu_s, bu_o = belt_step(law, m_b, b_c, dt)
     feedback = P.palm_feedback
     movable = not P.static_object
     until_contact = P.palm_feedback_until_contact
