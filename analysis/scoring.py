@@ -295,14 +295,7 @@ def _protocol_dict(protocol: Any) -> dict[str, Any] | None:
 
 
 def _default_trial_fn() -> Callable[..., Any]:
-    try:
-        from planar_sim import run_trial
-    except ImportError:  # the package __init__ does not re-export it (yet)
-        from planar_sim.trial import run_trial
-    return run_trial
-
-
-def _planar_sim_trial() -> Callable[..., Any]:
+    """The trial function of a score without ``trial_fn`` (tests replace it here)."""
     from planar_sim.trial import run_trial
 
     return run_trial
@@ -440,11 +433,14 @@ def score_design(
     res: list[dict[str, Any] | None] = [None] * len(tasks)
     pool = workers if executor is None else None
     if executor is None and workers > 1 and trial_fn is None:
-        # Compile the scalar model here, before the pool forks: its workers inherit it.
-        from tendon_model.compiled import scalar_model
+        # Bind the scalar model here, before the pool forks: its workers inherit it. From
+        # tendon_model.scalar, not tendon_model.compiled, which would import sympy (0.7 s).
+        from tendon_model.scalar import scalar_model
 
         scalar_model(design)
-    plain = trial_fn is None and _default_trial_fn() is _planar_sim_trial()
+    from planar_sim.trial import run_trial
+
+    plain = trial_fn is None and _default_trial_fn() is run_trial
     if plain and (randomize is None or not randomize.active) and trials > 1:
         # The seeds draw only the lift: one task per object, its lifts branched from one closing.
         groups = [

@@ -32,7 +32,7 @@ exactly on the piecewise-linear slider law of eq. 2-6, so the stiff
 compliance ``K`` (modes a and c, the slider's two stops) needs no small time
 step. With the belt unloaded ``T_s -> T_m``: the belt is free.
 
-The slider law itself comes from :func:`tendon_model.compiled.scalar_model`;
+The slider law itself comes from :func:`tendon_model.scalar.scalar_model`;
 :class:`SliderLaw` only lists its linear pieces (break points and slopes) so
 that the implicit update can be solved in closed form, and a test checks it
 against ``scalar_model(design).slider`` point by point.

@@ -122,3 +122,21 @@ def test_a_simulating_process_imports_no_sympy(fresh_cache):
     assert sympy1 == "True"  # the first process generated the code
     assert (sympy2, scipy2) == ("False", "False")  # the second only read it
     assert steps1 == steps2
+
+
+@pytest.mark.slow  # three processes, one score on two workers
+def test_a_score_on_two_workers_imports_no_sympy(fresh_cache):
+    """score_design binds the model before its pool forks, through the sympy-free path."""
+    env = dict(os.environ, CRAWLERGRIP_CACHE_DIR=str(fresh_cache))
+    warm = "from planar_sim import run_trial\nrun_trial('paper', 'cyl:80', seed=0)\n"
+    subprocess.run([sys.executable, "-c", warm], env=env, capture_output=True, text=True, check=True)
+    code = (
+        "import sys\n"
+        "from analysis import score_design\n"
+        "from tendon_model import GripperDesign\n"
+        "if __name__ == '__main__':\n"
+        "    s = score_design(GripperDesign.paper_optimum(), ['cyl:80', 'box:50x10'], trials=2, workers=2)\n"
+        "    print(s.n_invalid, 'sympy' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["0", "False"]
