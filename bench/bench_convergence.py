@@ -43,9 +43,9 @@ def study_best(name: str, storage: str, n: int) -> list[GripperDesign]:
     """The ``n`` best complete trials of a study, as designs."""
     import optuna
 
-    from analysis.study import design_from_params
+    from analysis.study import design_from_params, resolve_storage
 
-    study = optuna.load_study(study_name=name, storage=storage)
+    study = optuna.load_study(study_name=name, storage=resolve_storage(storage, name))
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     done.sort(key=lambda t: t.value, reverse=True)
     return [design_from_params(t.params) for t in done[:n]]

@@ -187,7 +187,7 @@ class TrialProtocol:
 
     dt: float = 5e-4
     substeps: int = 2
-    iterations: int = 10
+    iterations: int = 20
     joint_correction: float = 0.1
     contact_correction: float = 0.00158
     tip_clearance: float = 1e-3
