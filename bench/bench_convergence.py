@@ -1,16 +1,16 @@
 """Benchmark: are scores converged in the solver settings? Default protocol against its reference.
 
-Run ``python bench/bench_convergence.py`` (options: ``--space N`` designs drawn
-from the design space, ``--best N`` designs from the best of a study,
-``--seeds S`` trials per object, ``--jobs J`` processes, ``--set field=value``
-to change the default protocol, ``--study NAME --storage URL`` to take the
-best designs from a study instead of the neighbourhood of the committed study's
-optimum). Scores every design on the paper's seven objects at the default
-protocol and at ``TrialProtocol.reference()`` (dt / 4, 5x the iterations) and
-writes ``bench/results/convergence.md``: the Spearman rank correlation of the
-design scores, the share of (design, object) mean lifts that agree within 15%
-or 20 mm, the share of trials with the same outcome (targets 0.9, 85%, 85%),
-per object and per design. Timings are never asserted in tests.
+Run ``python bench/bench_convergence.py`` (options: ``--space N`` designs drawn from the
+design space, ``--best N`` designs from the best of a study, ``--seeds S`` trials per
+object, ``--jobs J`` processes, ``--set field=value`` to change the default protocol,
+``--study NAME --storage URL`` to take the best designs from another study than the
+committed ``ranges2000``, ``--study ''`` for the neighbourhood of the old ``paper2000``
+optimum). Scores every design on the paper's seven objects at the default protocol and
+at ``TrialProtocol.reference()`` (dt / 4, 5x the iterations) and writes
+``bench/results/convergence.md``: the Spearman rank correlation of the design scores,
+the share of (design, object) mean lifts that agree within 15% or 20 mm, the share of
+trials with the same outcome (targets 0.9, 85%, 85%), per object and per design. Timings
+are never asserted in tests.
 """
 
 from __future__ import annotations
@@ -78,8 +78,13 @@ def main() -> None:
     ap.add_argument(
         "--set", action="append", default=[], metavar="FIELD=VALUE", help="change a protocol field"
     )
-    ap.add_argument("--study", default=None, help="take the best designs from this study")
-    ap.add_argument("--storage", default=None, help="storage URL of --study")
+    ap.add_argument(
+        "--study",
+        default="ranges2000",
+        help="take the best designs from this study (default the committed ranges2000, run at the "
+        "0.2.0 defaults of 10 iterations; '' for the neighbourhood of the old paper2000 optimum)",
+    )
+    ap.add_argument("--storage", default="journal:studies/ranges2000.journal", help="storage URL of --study")
     ap.add_argument(
         "--noise-floor",
         type=int,
@@ -195,6 +200,18 @@ def main() -> None:
         pb = sum(oc == "power" for o in res.reference[i].objects for oc in o.outcomes)
         ratio = a[i] / b[i] if math.isfinite(a[i]) and math.isfinite(b[i]) and b[i] > 0 else math.nan
         lines.append(f"| {lab} | {a[i]:.3f} | {b[i]:.3f} | {ratio:.2f} | {pa} | {pb} |")
+    ratios = {
+        group: [a[i] / b[i] for i, lab in enumerate(labels) if lab.startswith(group) and b[i] > 0]
+        for group in ("space", "best")
+    }
+    lines += ["", "Design-score ratio default / reference (a systematic bias shows here):", ""]
+    for group, r in ratios.items():
+        r = [x for x in r if math.isfinite(x)]
+        if r:
+            r.sort()
+            med = r[len(r) // 2] if len(r) % 2 else 0.5 * (r[len(r) // 2 - 1] + r[len(r) // 2])
+            span = f"{r[0]:.2f}-{r[-1]:.2f}"
+            lines.append(f"- {group} designs: median {med:.2f}, range {span} ({len(r)} designs)")
     text = "\n".join(lines) + "\n"
     Path(args.out).write_text(text)
     Path(args.out).with_suffix(".json").write_text(json.dumps(s, indent=2) + "\n")

@@ -8,8 +8,19 @@ confidence intervals of ``sensitivity --method sobol`` at seed 0, which were ran
 before (SALib seeds its bootstrap only for a truthy seed; ``sobol_indices`` now
 passes a seeded generator), and three ``NaN`` tokens of ``sensitivity --method
 friction --json``, which is not JSON, now ``null``. Wall times, versions and machine paths are removed on
-both sides. Floats are compared exactly: the simulation is deterministic, and a
-refactoring that moves code does not change floating-point operations.
+both sides. Re-recorded a second time for version 0.3, whose default protocol has 20
+solver iterations instead of 10: every trial fingerprint and simulated score changed, and
+nothing computed without the simulator.
+
+Simulated values (trial fingerprints, scores, ``simulate``, ``score``, the simulation
+study) are compared exactly: the simulation is scalar Python and Chipmunk, deterministic,
+and the same on an Intel Xeon and an AMD EPYC (checked: the 0.2 record matched on both).
+Values computed by vectorized NumPy, SciPy or CasADi (sensitivity, calibration,
+screening, statics, the analytic optimizer) are compared to a relative 1e-8: their
+kernels are chosen by the CPU's instruction set, and the two machines differed in the
+last bits (up to 2e-10 relative in the finite-difference gradients of ``sensitivity
+--method local``, 1e-15 elsewhere); a refactoring that changes a formula moves them by
+far more.
 """
 
 from __future__ import annotations
@@ -32,6 +43,24 @@ def _load_outputs_module():
     return mod
 
 
+#: Outputs computed by vectorized NumPy/SciPy/CasADi kernels, compared to a relative ``RTOL``.
+TOLERANT = (
+    "/cli/sensitivity",
+    "/cli/calibrate",
+    "/cli/screen",
+    "/cli/statics",
+    "/cli/design",
+    "/cli/optimize analytic",
+)
+RTOL = 1e-8
+
+
+def _close(a: float, b: float, path: str) -> bool:
+    if not path.startswith(TOLERANT):
+        return a == b
+    return abs(a - b) <= RTOL * max(abs(a), abs(b))
+
+
 def _differences(a: Any, b: Any, path: str = "") -> list[str]:
     """Every place where ``a`` (recorded) and ``b`` (today) differ, as readable lines."""
     if isinstance(a, dict) and isinstance(b, dict):
@@ -51,6 +80,8 @@ def _differences(a: Any, b: Any, path: str = "") -> list[str]:
         return [d for i, (x, y) in pairs for d in _differences(x, y, f"{path}[{i}]")]
     if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
         return []
+    if isinstance(a, float) and isinstance(b, float) and _close(a, b, path):
+        return []
     if a != b or type(a) is not type(b):
         return [f"{path}: recorded {json.dumps(a)[:80]}, today {json.dumps(b)[:80]}"]
     return []
@@ -63,6 +94,10 @@ def test_differences_finds_a_changed_number():
     ]
     assert _differences({"a": 1}, {"a": 1.0}) != []
     assert _differences({"a": 1}, {}) == ["/a: missing today"]
+    # the tolerance holds only for the vectorized outputs, and only to 1e-8
+    assert _differences({"cli": {"statics": 1.0}}, {"cli": {"statics": 1.0 + 1e-12}}) == []
+    assert _differences({"cli": {"statics": 1.0}}, {"cli": {"statics": 1.0 + 1e-6}}) != []
+    assert _differences({"cli": {"score": 1.0}}, {"cli": {"score": 1.0 + 1e-12}}) != []
 
 
 @pytest.mark.slow
