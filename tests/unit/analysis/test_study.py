@@ -299,7 +299,8 @@ def test_join_with_another_protocol_is_refused_naming_the_fields(tmp_path):
 
     st = f"sqlite:///{tmp_path}/pj.db"
     optimize("pj", st, n_trials=1, objective=_cheap, prune_infeasible=False)
-    want = r"another simulation protocol: dt 0\.0005 -> 0\.001, iterations 10 -> 30"
+    d = TrialProtocol()
+    want = rf"another simulation protocol: dt {d.dt:g} -> 0\.001, iterations {d.iterations} -> 30"
     with pytest.raises(StudyError, match=want) as e:
         optimize(
             "pj",

@@ -55,13 +55,14 @@ def test_options_on_are_deterministic():
 
 
 def test_tangential_belt_changes_a_trial_where_the_tip_arc_holds_the_object():
-    a = run_trial("paper", "cyl:20", seed=0, trace=True)
-    b = run_trial("paper", "cyl:20", TrialProtocol(belt_tip_tangential=True), seed=0, trace=True)
+    a = run_trial("paper", "box:50x10", seed=0, trace=True)
+    b = run_trial("paper", "box:50x10", TrialProtocol(belt_tip_tangential=True), seed=0, trace=True)
     assert a.fingerprint() != b.fingerprint()
     n = min(a.traces["t"].size, b.traces["t"].size)
-    # The 20 mm cylinder sits against the belt's tip arc: the belt coordinate's history differs (by
-    # 0.17 mm in the measured trace; 0.05 mm is far above round-off and far below that). The 50x10
-    # box of earlier versions no longer reaches the arc since the hand got its joint ranges.
+    # At the 0.3 defaults (20 iterations) the 50x10 box touches the belt's tip arc: the belt
+    # coordinate's history differs by 0.53 mm in the measured trace (0.05 mm is far above round-off
+    # and far below that). At 10 iterations the box did not reach the arc and the 20 mm cylinder
+    # (0.17 mm) was the example; at 20 the cylinder's difference is 0.0006 mm.
     assert np.max(np.abs(a.traces["theta_c"][:n] - b.traces["theta_c"][:n])) > 5e-5
 
 

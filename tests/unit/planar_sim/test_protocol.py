@@ -20,7 +20,7 @@ def test_defaults_are_the_spec_values():
 def test_solver_defaults_are_the_converged_ones():
     """The defaults chosen on bench/results/convergence.md (docs/simulation.md, "Solver settings")."""
     p = TrialProtocol()
-    assert (p.dt, p.substeps, p.iterations, p.contact_correction) == (5e-4, 2, 10, 0.00158)
+    assert (p.dt, p.substeps, p.iterations, p.contact_correction) == (5e-4, 2, 20, 0.00158)
     assert p.physics_dt == 2.5e-4
     # checks and trace samples every 10 ms, as with the old 1 ms step
     assert p.check_every * p.dt == pytest.approx(0.01) and p.trace_every * p.dt == pytest.approx(0.01)

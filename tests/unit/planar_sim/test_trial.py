@@ -98,13 +98,14 @@ def test_no_object_grasp_is_not_scored():
 def test_power_grasp_is_classified_by_proximal_contact():
     """Both branches of the outcome rule, on trials known to end in each (found by a Sobol search).
 
-    Design 5 of ``DESIGN_SPACE.sample(64, seed=3)`` wraps cyl:20 onto a proximal
-    phalanx; the paper design pinches it between the distal phalanges. A rule that
+    Design 46 of ``DESIGN_SPACE.sample(64, seed=3)`` wraps cyl:20 onto a proximal
+    phalanx at the 0.3 defaults (design 5 did at 10 iterations; 17, 26, 46 and 53 do
+    now); the paper design pinches it between the distal phalanges. A rule that
     always answered one outcome, or ignored the proximal contact, fails one of the two.
     """
     from tendon_model import DESIGN_SPACE
 
-    wrapping = GripperDesign.from_vector(DESIGN_SPACE.sample(64, seed=3)[5])
+    wrapping = GripperDesign.from_vector(DESIGN_SPACE.sample(64, seed=3)[46])
     power = run_trial(wrapping, "cyl:20", seed=0)
     pinch = run_trial(PAPER, "cyl:20", seed=0)
     assert power.valid and pinch.valid
