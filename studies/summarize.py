@@ -75,14 +75,22 @@ def _rescore_lines(d: dict) -> list[str]:
         + ". Scores are eq. 11 (dimensionless); the worst object is the smallest per-object mean "
         "lift height at reference settings.",
         "",
-        "| rank | trial | score (study settings) | score (reference) | ratio | worst object (mm) | invalid |",
-        "|---|---|---|---|---|---|---|",
+        "The study's own score of a design is the best of many noisy 4-trial means and so biased "
+        "upwards by the selection; the column 'study settings, re-scoring seeds' scores the design "
+        f"again at the study's settings with the re-scoring's {st['trials_per_object']} trials per "
+        f"object and seed {st['seed']}, so that its ratio to the reference is the solver's part alone.",
+        "",
+        "| rank | trial | score (study) | score (study settings, re-scoring seeds) | score (reference) "
+        "| reference / study | reference / study settings | worst object (mm) | invalid |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for row in r["table"]:
         m = row["reference_minimum_m"]
         lines.append(
             f"| {row['rank']} | {row['trial']} | {_f(row['default_score'], '.4g')} | "
+            f"{_f(row.get('study_settings_score'), '.4g')} | "
             f"{_f(row['reference_score'], '.4g')} | {_f(row['ratio'], '.3f')} | "
+            f"{_f(row.get('reference_over_study_settings'), '.3f')} | "
             f"{_f(None if m is None else 1e3 * m, '.0f')} | {row['n_invalid']} |"
         )
     best, rb = r["best"], r["robust_best"]
@@ -111,6 +119,47 @@ def _rescore_lines(d: dict) -> list[str]:
             f"{_outcome_text(ro.get(o, {}))} |"
         )
     return [*lines, ""]
+
+
+def same_seed_scores(d: dict, workers: int | None = None) -> None:
+    """Score each re-scored design again at the *study's* settings with the re-scoring's trials and seed.
+
+    The study's own value of a design is a mean over 4 trials per object at the study's
+    seed, and the best of 2000 such noisy values is biased upwards by the selection. Scored
+    with the re-scoring's 16 trials and seed, the study-settings score and the reference score
+    differ only by the solver settings. Adds ``study_settings_score`` and
+    ``reference_over_study_settings`` to every row of ``d["rescore"]["table"]`` (in place).
+    """
+    r = d.get("rescore") or {}
+    if r.get("status") != "done" or r["settings"].get("randomization"):
+        return
+    from concurrent.futures import ProcessPoolExecutor
+
+    from analysis import score_design
+    from planar_sim.protocol import TrialProtocol
+
+    cfg = d["config"]
+    protocol = TrialProtocol.from_dict(dict(cfg["protocol"]))
+    constants = cfg.get("constants_mm") or {}
+    st = r["settings"]
+    with ProcessPoolExecutor(workers or 2) as pool:
+        for row in r["table"]:
+            s = score_design(
+                _design(row["design_mm"], constants),
+                st["objects"],
+                trials=st["trials_per_object"],
+                seed=st["seed"],
+                protocol=protocol,
+                executor=pool,
+            )
+            row["study_settings_score"] = s.score if s.valid else None
+            ref = row["reference_score"]
+            ok = s.valid and ref is not None and s.score > 0
+            row["reference_over_study_settings"] = ref / s.score if ok else None
+    r["units"] = {
+        **(r.get("units") or {}),
+        "study_settings_score": "1 (eq. 11 at the study's settings, with the re-scoring's trials and seed)",
+    }
 
 
 def summarize(
@@ -142,6 +191,8 @@ def summarize(
     res = rescore_study(st, workers=workers) if rescore_designs else None
     rec = StudyRecord.from_study(st, storage=storage)
     d = merge_rescore(rec.to_dict(), res, None if rescore_designs else "skipped (--no-rescore)")
+    if rescore_designs:
+        same_seed_scores(d, workers)
     d["storage"] = relative_storage(storage)
     constants = d["config"].get("constants_mm") or {}
     best = _design(d["best_params"], constants)
