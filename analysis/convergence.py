@@ -34,7 +34,15 @@ from tendon_model.design import GripperDesign
 
 from .scoring import DesignScore, score_design
 
-__all__ = ["ConvergenceResult", "solver_convergence", "lift_agrees", "RANK_MIN", "LIFT_MIN", "OUTCOME_MIN"]
+__all__ = [
+    "ConvergenceResult",
+    "solver_convergence",
+    "lift_agrees",
+    "meets",
+    "RANK_MIN",
+    "LIFT_MIN",
+    "OUTCOME_MIN",
+]
 
 #: Targets: rank correlation of the design scores, share of agreeing (design, object) mean lifts,
 #: share of trials with the same outcome.
@@ -43,6 +51,15 @@ RANK_MIN, LIFT_MIN, OUTCOME_MIN = 0.9, 0.85, 0.85
 LIFT_REL = 0.15
 #: ... or within this many metres of it.
 LIFT_ABS = 0.020
+
+
+def meets(value: float, target: float) -> bool:
+    """True when ``value`` reaches ``target``, allowing for floating-point round-off (1e-12).
+
+    Spearman's rho over n designs is a multiple of 6 / (n (n^2 - 1)): over 5 designs one
+    swap of two neighbours gives exactly 0.9, which SciPy returns as 0.8999999999999998.
+    """
+    return math.isfinite(value) and value >= target - 1e-12
 
 
 def lift_agrees(a: float, ref: float) -> bool:
@@ -130,9 +147,9 @@ class ConvergenceResult:
     def passed(self) -> bool:
         """True when all three agreements reach their targets."""
         return (
-            self.rank_correlation >= RANK_MIN
-            and self.lift_agreement >= LIFT_MIN
-            and self.outcome_agreement >= OUTCOME_MIN
+            meets(self.rank_correlation, RANK_MIN)
+            and meets(self.lift_agreement, LIFT_MIN)
+            and meets(self.outcome_agreement, OUTCOME_MIN)
         )
 
     def per_object_agreement(self) -> dict[str, tuple[float, float]]:

@@ -22,7 +22,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from analysis.convergence import LIFT_MIN, OUTCOME_MIN, RANK_MIN, solver_convergence
+from analysis.convergence import LIFT_MIN, OUTCOME_MIN, RANK_MIN, meets, solver_convergence
 from planar_sim.objects import PAPER_OBJECTS, check_fits
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import package_versions
@@ -136,7 +136,7 @@ def main() -> None:
     s = res.summary()
 
     def ok(v: float, target: float) -> str:
-        return "meets" if v >= target else "**misses**"
+        return "meets" if meets(v, target) else "**misses**"
 
     changed = ", ".join(args.set) or "none"
     title = (

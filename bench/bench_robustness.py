@@ -5,7 +5,7 @@ Run ``python bench/bench_robustness.py`` (options: ``--suite near|space|both``,
 FILE`` for the optimum to look around). Two suites, each with its target:
 
 - ``near``: 100 designs around a study's optimum (``DESIGN_SPACE.around``, steps
-  of 0.05 of each range; default the committed study's best) on the two 10 mm
+  of 0.05 of each range; default the best of the committed ``ranges2000`` study) on the two 10 mm
   boxes, seeds 0-3: 800 trials, target below 0.5% invalid. The thin boxes
   between the fingertips are where invalid trials were found.
 - ``space``: 150 designs of ``DESIGN_SPACE.sample(150, seed=1)`` on the paper's
@@ -90,9 +90,9 @@ def _suite_designs(suite: str, near_design: str | None) -> tuple[np.ndarray, str
     else:
         import json
 
-        summary = _ROOT / "studies" / "paper2000_summary.json"
+        summary = _ROOT / "studies" / "ranges2000_summary.json"
         best = GripperDesign.from_mm(**json.loads(summary.read_text())["best_params"])
-        where = "the best of studies/paper2000_summary.json"
+        where = "the best of studies/ranges2000_summary.json (trial 1590, which pinches the thin boxes)"
     return DESIGN_SPACE.around(best, 100, 0.05, seed=0), f"`DESIGN_SPACE.around(...)` of {where}"
 
 
