@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from planar_sim.protocol import TrialProtocol
 from tendon_model.design import GripperDesign
 
 from ... import plotting as F
@@ -59,14 +60,17 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
         "eq. 11, prod_i (1 + mean_j h_ij)."
     )
     sec.paragraphs.append(
-        f"Simulator of crawlergrip 0.2: the fingers have the mechanism's joint ranges (MP flexion "
+        f"Simulator of crawlergrip 0.3: the fingers have the mechanism's joint ranges (MP flexion "
         f"0-{np.degrees(d.theta_M_max):.0f} deg, IP up to {np.degrees(d.theta_I_max):.0f} deg), the "
         "proximal phalanges collide with the palm, and the solver runs a 0.5 ms loop with 0.25 ms "
-        "Pymunk steps; at these settings the ranking of designs (rank correlation 0.97) and how trials "
-        "end (93%) agree with a four times finer reference, the per-object mean lifts for 72% of the "
-        "pairs, the default scoring good designs about 15% lower (bench/results/convergence.md). "
-        "Scores and lift heights of earlier versions, whose fingers "
-        "could fold through the palm, are not comparable with these (docs/simulation.md)."
+        f"Pymunk steps and {TrialProtocol().iterations} iterations; at these settings the ranking of "
+        "designs (rank correlation 0.92) and how trials end (96%) agree with a four times finer "
+        "reference, the per-object mean lifts for 79% of the pairs (the same settings agree with "
+        "themselves over other seeds for 74%), and the scores of a study's best designs are unbiased "
+        "(median ratio 0.99; bench/results/convergence.md). Scores and lift heights of earlier "
+        "versions are not comparable with these: in 0.1 the fingers could fold through the palm, and "
+        "0.2's 10 solver iterations scored a study's best designs 1.5-1.9 times their reference "
+        "(docs/simulation.md)."
     )
     with sec.attempt("the score (analysis.scoring.score_design)"):
         from analysis.scoring import score_design
