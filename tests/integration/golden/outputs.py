@@ -106,6 +106,7 @@ def _trials() -> dict[str, Any]:
                     out[f"{name}/{obj}/{seed}"] = {"error": type(exc).__name__}
                     continue
                 fp = r.fingerprint()
+                fp.pop("versions")  # the package versions are not behaviour (see VOLATILE_KEYS)
                 out[f"{name}/{obj}/{seed}"] = {
                     "sha256": _digest(fp),
                     "outcome": r.outcome,

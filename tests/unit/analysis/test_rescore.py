@@ -216,7 +216,10 @@ def test_summary_has_the_table_both_designs_and_no_machine_path(tmp_path, monkey
     assert str(tmp_path) not in jp.read_text() and str(tmp_path) not in md
     assert d["best_params_source"] == "reference" and d["rescore"]["best_outcomes"]
     assert "## Re-scoring at reference settings" in md
-    assert "| rank | trial | score (study settings) | score (reference) |" in md
+    head = "| rank | trial | score (study) | score (study settings, re-scoring seeds) | score (reference) "
+    assert head in md
+    # the same-seed column is filled: the study-settings score of every re-scored design
+    assert all(row["study_settings_score"] is not None for row in d["rescore"]["table"])
     assert "robust best (reference)" in md and "best (study settings)" in md
     assert "Per-object outcomes at reference settings" in md and "pinch 2" in md
 
