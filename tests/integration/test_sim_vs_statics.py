@@ -200,7 +200,8 @@ def test_power_grasp_of_the_wide_box_needs_the_statics_reach(name):
                 strict=True,
                 reason="knife-edge at the 0.2 defaults: the box ends against PP2 (power) with contact "
                 "correction 0.0015787 per step and against DP2 (pinch, lift 0.26-0.37 m) with 0.00158, "
-                "in all of seeds 0-3; the outcome class, not the physics, flips (docs/simulation.md)",
+                "in all of seeds 0-3; the outcome class, not the physics, flips (docs/simulation.md); "
+                "still no power grasp at 0.3's 20 iterations",
             ),
         ),
         "k_s1_x75",
