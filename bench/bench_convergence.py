@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import statistics
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -206,11 +207,9 @@ def main() -> None:
     }
     lines += ["", "Design-score ratio default / reference (a systematic bias shows here):", ""]
     for group, r in ratios.items():
-        r = [x for x in r if math.isfinite(x)]
+        r = sorted(x for x in r if math.isfinite(x))
         if r:
-            r.sort()
-            med = r[len(r) // 2] if len(r) % 2 else 0.5 * (r[len(r) // 2 - 1] + r[len(r) // 2])
-            span = f"{r[0]:.2f}-{r[-1]:.2f}"
+            span, med = f"{r[0]:.2f}-{r[-1]:.2f}", statistics.median(r)
             lines.append(f"- {group} designs: median {med:.2f}, range {span} ({len(r)} designs)")
     text = "\n".join(lines) + "\n"
     Path(args.out).write_text(text)
