@@ -41,7 +41,9 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 BENCH = Path(__file__).resolve().parent
 OBJECTS = ("box:50x10", "box:150x30")
@@ -122,9 +124,103 @@ def _child(job: str, trials: int, calm: bool = False) -> None:
     first = time.perf_counter() - w0
     runs = [one() for _ in range(trials)]
     out = {"job": job, "import": t_import, "build": build, "first": first, "runs": runs}
+    if build is None:
+        out["engine"] = _engine_time(lambda: run_trial(design, obj, seed=0))
+        out["calls"] = _call_costs(design, obj)
     if calm and build is not None:
         out["calm"] = sc.run(0, f_per_m=0.0)
     print(json.dumps(out))
+
+
+def _engine_time(trial: Callable[[], Any]) -> dict:
+    """Run one more crawlergrip trial with every Chipmunk step timed: how much of it is the engine.
+
+    The trial loop calls ``cpSpaceStep`` through ``planar_sim.trial``'s handle on Chipmunk's
+    library; for this one trial that handle is swapped for one that times each call with
+    ``perf_counter`` (every other name passes through). The time of an empty interval (two
+    clock reads) is measured here and taken off per step. Returns the engine's seconds, the
+    number of Pymunk steps and the trial's loop steps (checked to agree with the substeps).
+    """
+    import planar_sim.trial as trial_mod
+    from planar_sim.protocol import TrialProtocol
+
+    real = trial_mod._cp
+    clock = time.perf_counter
+    step = real.cpSpaceStep
+    acc = [0.0, 0]
+
+    def timed_step(space: Any, h: float) -> None:
+        t = clock()
+        step(space, h)
+        acc[0] += clock() - t
+        acc[1] += 1
+
+    class _Timed:  # Chipmunk's library with its step timed; every other name passes through
+        cpSpaceStep = staticmethod(timed_step)
+
+        def __getattr__(self, name: str) -> Any:
+            return getattr(real, name)
+
+    trial_mod._cp = _Timed()
+    try:
+        r = trial()
+    finally:
+        trial_mod._cp = real
+    n_empty, total = 20000, 0.0
+    for _ in range(n_empty):
+        t = clock()
+        total += clock() - t
+    empty = total / n_empty
+    if acc[1] != r.steps * TrialProtocol().substeps:
+        raise RuntimeError(f"timed {acc[1]} Chipmunk steps for {r.steps} loop steps: the trial loop changed")
+    return {"step_s": acc[0] - acc[1] * empty, "pymunk_steps": acc[1], "steps": r.steps, "empty_s": empty}
+
+
+def _call_costs(design: Any, obj: str, n: int = 20000) -> dict[str, float]:
+    """Seconds per call of what the trial loop calls every loop step, each timed alone in a loop.
+
+    The batch read of every body's state, the batch write of the forces and torques (once
+    per Pymunk step), the tendon model's ``actuation``, ``passive`` and ``x_t`` (twice), and the
+    belt's position set: the calls a Python loop over Pymunk cannot skip, whatever its
+    arithmetic. ``per_loop_step`` adds them up as the loop makes them.
+    """
+    import timeit
+
+    from pymunk._chipmunk_cffi import lib as cp
+
+    from planar_sim.objects import parse_object
+    from planar_sim.protocol import TrialProtocol
+    from planar_sim.world import BodyBatch, build_world
+    from tendon_model.scalar import scalar_model
+
+    P = TrialProtocol()
+    w = build_world(design, parse_object(obj), P)
+    h = w.hand
+    b = BodyBatch(w.space, (h.pp1, h.dp1, h.pp2, h.dp2, h.belt, h.palm, w.body))
+    c, each, c_belt = w.space._space, b.each, h.belt._body
+    m = scalar_model(design)
+
+    def read() -> None:
+        b.get_arr.num = 0
+        each(c, b.get_fn, b.get_data)
+
+    def write() -> None:
+        b.set_arr.num = 0
+        each(c, b.set_fn, b.set_data)
+
+    calls = {
+        "read": read,
+        "write": write,
+        "actuation": lambda: m.actuation(0.3, 0.5, 0.3, 0.5, 10.0, 5.0),
+        "passive": lambda: m.passive(0.3, 0.5, 0.3, 0.5, 0.1, 0.1, 0.1, 0.1),
+        "x_t": lambda: m.x_t(0.3, 0.5, 0.01),
+        "belt position": lambda: cp.cpBodySetPosition(c_belt, (1.0, 2.0)),
+    }
+    empty = min(timeit.repeat(lambda: None, number=n, repeat=3)) / n
+    out = {k: min(timeit.repeat(f, number=n, repeat=3)) / n - empty for k, f in calls.items()}
+    per_step = {"read": 1, "write": P.substeps, "actuation": 1, "passive": 1, "x_t": 2, "belt position": 1}
+    out["per_loop_step"] = sum(out[k] * per_step[k] for k in per_step)
+    return out
 
 
 def _child_env() -> dict[str, str]:
@@ -292,6 +388,8 @@ def report(
                 f"| {p['cpu'] / c['cpu']:.2f}x | {c['step'] / p['step']:.2f} "
                 f"| {c['pymunk_step'] / p['step']:.2f} | {c['sim_s'] / p['sim_s']:.2f} |"
             )
+    floors = _engine_floor(per, child_info, peer_keys)
+    lines += floors
     lines += [
         "",
         "Whole processes (wall clock from start to exit: interpreter, imports, build, one trial), "
@@ -346,8 +444,11 @@ def report(
             "",
         ]
     # the issue's goals
-    goals = []  # (goal, wall ratio, CPU ratio, bound, True when the ratio must reach the bound)
+    # (goal, wall ratio, CPU ratio, bound, True when the ratio must reach the bound, ratio of
+    # Chipmunk's steps alone or None)
+    goals = []
     cg = per.get("crawlergrip:box:50x10")
+    eng = cg.get("engine") if cg else None
     if cg and "pybullet" in per:
         p = per["pybullet"]
         goals.append(
@@ -357,6 +458,7 @@ def report(
                 p["cpu"] / cg["cpu"],
                 10.0,
                 True,
+                p["trial"] / eng if eng else None,
             )
         )
     if cg and "mujoco" in per:
@@ -368,8 +470,10 @@ def report(
                 p["cpu"] / cg["cpu"],
                 2.5,
                 True,
+                p["trial"] / eng if eng else None,
             )
         )
+        steps = cg["trial"] / cg["step"]
         goals.append(
             (
                 "per loop step within 1.5x of the MuJoCo scene",
@@ -377,6 +481,7 @@ def report(
                 cg["cpu_step"] / p["cpu_step"],
                 1.5,
                 False,
+                eng / steps / p["step"] if eng else None,
             )
         )
     if "simulate" in proc and mj_proc:
@@ -388,24 +493,102 @@ def report(
                 _med(s["cpu"]) / mj_proc["cpu"],
                 1.5,
                 False,
+                None,
             )
         )
     if goals:
         lines += [
             "Against the goals of issue 16 (paper design, box:50x10; the goals are stated for wall "
             "time, the CPU-time ratios are given beside them because they suffer less from a shared, "
-            "loaded machine):",
+            "loaded machine; the last two columns are the ratio with the Python loop at no cost, "
+            "Chipmunk's steps alone, from the table of the engine's share above, and whether even "
+            "that would meet the goal):",
             "",
-            "| goal | wall-time ratio | met | CPU-time ratio | met |",
-            "|---|---|---|---|---|",
+            "| goal | wall-time ratio | met | CPU-time ratio | met | Chipmunk alone | reachable |",
+            "|---|---|---|---|---|---|---|",
         ]
-        for g, rw, rc, bound, at_least in goals:
+        for g, rw, rc, bound, at_least, re in goals:
             ok = [(r >= bound) if at_least else (r <= bound) for r in (rw, rc)]
+            if re is None:
+                alone = "- | -"
+            else:
+                reach = (re >= bound) if at_least else (re <= bound)
+                alone = f"{re:.2f} | {'yes' if reach else 'no'}"
             lines.append(
-                f"| {g} | {rw:.2f} | {'yes' if ok[0] else 'no'} | {rc:.2f} | {'yes' if ok[1] else 'no'} |"
+                f"| {g} | {rw:.2f} | {'yes' if ok[0] else 'no'} | {rc:.2f} | {'yes' if ok[1] else 'no'} "
+                f"| {alone} |"
             )
         lines.append("")
     return "\n".join(lines)
+
+
+def _engine_floor(per: dict[str, dict], child_info: dict[str, list[dict]], peer_keys: list[str]) -> list[str]:
+    """The table of how much of a crawlergrip trial is Chipmunk's own step, and what that bounds.
+
+    Fills ``per[key]["engine"]`` (s per trial) for the goals table. The bound is the trial
+    with its Python loop free of cost: the engine's time alone, against the peers' trials.
+    """
+    rows = []
+    for key in [k for k in per if k.startswith("crawlergrip")]:
+        eng = [c["engine"] for c in child_info.get(key, []) if "engine" in c]
+        if not eng:
+            continue
+        e = _med([x["step_s"] for x in eng])
+        steps = _med([x["steps"] for x in eng])
+        per[key]["engine"] = e
+        c = per[key]
+        cells = [
+            f"{e * 1e3:.1f}",
+            f"{e / c['trial'] * 100:.0f}%",
+            f"{e / _med([x['pymunk_steps'] for x in eng]) * 1e6:.1f}",
+            f"{(c['trial'] - e) / steps * 1e6:.1f}",
+        ]
+        for pk in peer_keys:
+            cells.append(f"{per[pk]['trial'] / e:.2f}x")
+        if "mujoco" in per:
+            cells.append(f"{e / steps / per['mujoco']['step']:.2f}")
+        rows.append(f"| {key.split(':', 1)[1]} | " + " | ".join(cells) + " |")
+    if not rows:
+        return []
+    head = [
+        "object",
+        "Chipmunk's steps per trial (ms)",
+        "share of the trial",
+        "per Pymunk step (us)",
+        "the rest per loop step (us)",
+    ]
+    head += [f"bound: {PEERS[pk]} trial / Chipmunk alone" for pk in peer_keys]
+    if "mujoco" in per:
+        head.append("bound: per loop step / MuJoCo step")
+    calls = [
+        c["calls"] for k in per if k.startswith("crawlergrip") for c in child_info.get(k, []) if "calls" in c
+    ]
+    tail = []
+    if calls:
+        names = [k for k in calls[0] if k != "per_loop_step"]
+        tail = [
+            "",
+            "Of that Python, the calls the loop makes every loop step and cannot skip, each timed "
+            "alone in a loop in the same children (us per call, medians; a write per Pymunk step, "
+            "`x_t` twice): "
+            + ", ".join(f"{k} {_med([c[k] for c in calls]) * 1e6:.2f}" for k in names)
+            + f"; together **{_med([c['per_loop_step'] for c in calls]) * 1e6:.1f} us per loop step**, "
+            "before any of the loop's own arithmetic.",
+        ]
+    return [
+        "",
+        "How much of a crawlergrip trial is the engine: each crawlergrip child ran one more trial "
+        "with every `cpSpaceStep` call timed (perf_counter around the call, less the time of two "
+        "clock reads measured in the same child; medians over the children). The rest is Python: "
+        "the controller, the tendon model, the batch reads and writes and the checks. The bound "
+        "columns are the ratios a trial would reach if all of that Python cost nothing, at the "
+        "same protocol (same steps, same solver iterations):",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+        *rows,
+        *tail,
+    ]
 
 
 def main() -> None:

@@ -21,6 +21,7 @@ code are the same text, so results are identical bit for bit.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import importlib.metadata
 import json
@@ -140,6 +141,116 @@ def _compile(name: str, source: str) -> types.FunctionType:
     return fn
 
 
+#: Calls that may be evaluated once per design: the ``math`` functions and ``abs``.
+_PURE_CALLS = frozenset(k for k in dir(math) if callable(getattr(math, k)) and not k.startswith("_")) | {
+    "abs"
+}
+#: Names of the ``math`` constants (``pi``, ``e``, ...), known before any call.
+_MATH_CONSTANTS = frozenset(k for k in dir(math) if isinstance(getattr(math, k), float))
+
+
+@dataclass(frozen=True)
+class _Template:
+    """A compiled template split into its design-only part and the rest (see :func:`_hoist`).
+
+    ``plain`` is the generated function as written; ``body`` the same function with every
+    subexpression that depends only on design parameters and constants replaced by a name
+    bound at :func:`_bind` time, where ``prelude`` computes those names (in ``names``' order).
+    """
+
+    plain: types.FunctionType
+    body: types.FunctionType
+    prelude: types.FunctionType | None
+    names: tuple[str, ...]
+
+
+class _Hoister(ast.NodeTransformer):
+    """Replace design-only subexpressions of one function by names computed once per design."""
+
+    def __init__(self, fixed: frozenset[str]) -> None:
+        self.fixed = set(fixed)  # names whose values are known at bind time
+        self.defs: list[tuple[str, ast.expr]] = []
+
+    def is_fixed(self, node: ast.AST) -> bool:
+        if isinstance(node, ast.Constant):
+            return isinstance(node.value, (int, float))
+        if isinstance(node, ast.Name):
+            return node.id in self.fixed
+        if isinstance(node, ast.BinOp):
+            return self.is_fixed(node.left) and self.is_fixed(node.right)
+        if isinstance(node, ast.UnaryOp):
+            return self.is_fixed(node.operand)
+        if isinstance(node, ast.Call):
+            return (
+                isinstance(node.func, ast.Name)
+                and node.func.id in _PURE_CALLS
+                and node.func.id not in self.fixed
+                and not node.keywords
+                and all(self.is_fixed(a) for a in node.args)
+            )
+        return False
+
+    def _name_for(self, node: ast.expr) -> ast.Name:
+        name = f"_k{len(self.defs)}"
+        self.defs.append((name, node))
+        self.fixed.add(name)
+        return ast.Name(id=name, ctx=ast.Load())
+
+    def visit(self, node: ast.AST) -> ast.AST:
+        if isinstance(node, (ast.BinOp, ast.UnaryOp, ast.Call)) and self.is_fixed(node):
+            if any(isinstance(n, ast.Name) for n in ast.walk(node)):  # not a constant Python folds
+                return self._name_for(node)
+            return node
+        return super().visit(node)
+
+    def visit_FunctionDef(self, node: ast.FunctionDef) -> ast.FunctionDef:
+        args = {a.arg for a in node.args.args}
+        self.fixed -= args
+        body: list[ast.stmt] = []
+        for stmt in node.body:
+            if (
+                isinstance(stmt, ast.Assign)
+                and len(stmt.targets) == 1
+                and isinstance(stmt.targets[0], ast.Name)
+                and self.is_fixed(stmt.value)
+            ):
+                self.defs.append((stmt.targets[0].id, stmt.value))  # the whole line, once per design
+                self.fixed.add(stmt.targets[0].id)
+            else:
+                body.append(self.visit(stmt))
+        node.body = body or [ast.Pass()]
+        return node
+
+
+def _hoist(name: str, source: str) -> _Template:
+    """Compile one template twice: as written, and with its design-only arithmetic moved out.
+
+    The moved subexpressions are the same Python operations on the same values,
+    evaluated once per design instead of once per call, so the body returns the
+    same doubles bit for bit (CPython folds constants and evaluates floats the
+    same way in either place); a test checks it over sampled designs and states.
+    """
+    plain = _compile(name, source)
+    hoister = _Hoister(frozenset(_PARAM_NAMES) | _MATH_CONSTANTS)
+    tree = hoister.visit(ast.parse(source))
+    if not hoister.defs:
+        return _Template(plain, plain, None, ())
+    names = tuple(n for n, _ in hoister.defs)
+    prelude = ast.FunctionDef(
+        name="_prelude",
+        args=ast.arguments(posonlyargs=[], args=[], kwonlyargs=[], kw_defaults=[], defaults=[]),
+        body=[ast.Assign(targets=[ast.Name(id=n, ctx=ast.Store())], value=v) for n, v in hoister.defs]
+        + [ast.Return(value=ast.Tuple(elts=[ast.Name(id=n, ctx=ast.Load()) for n in names], ctx=ast.Load()))],
+        decorator_list=[],
+        returns=None,
+        type_params=[],
+    )
+    tree.body.append(prelude)
+    ns = _namespace()
+    exec(compile(ast.fix_missing_locations(tree), f"<crawlergrip scalar {name}>", "exec"), ns)
+    return _Template(plain, ns["_lambdifygenerated"], ns["_prelude"], names)
+
+
 def _generate(variant: tuple[bool, bool]) -> dict[str, str]:
     from .compiled import math_template_source  # sympy: only here
 
@@ -147,7 +258,7 @@ def _generate(variant: tuple[bool, bool]) -> dict[str, str]:
 
 
 @lru_cache(maxsize=4)
-def _templates(variant: tuple[bool, bool]) -> dict[str, types.FunctionType]:
+def _templates(variant: tuple[bool, bool]) -> dict[str, _Template]:
     """The compiled templates of one variant, from the disk cache or generated (and cached)."""
     key = _source_key()
     path = cache_dir() / f"scalar-{int(variant[0])}{int(variant[1])}-{key}.json"
@@ -168,13 +279,24 @@ def _templates(variant: tuple[bool, bool]) -> dict[str, types.FunctionType]:
         except OSError:
             pass  # a read-only home: generate per process, as before
     try:
-        return {name: _compile(name, src) for name, src in sources.items()}
+        return {name: _hoist(name, src) for name, src in sources.items()}
     except (SyntaxError, NameError, CrawlergripError):  # a damaged entry: generate afresh, in memory
-        return {name: _compile(name, src) for name, src in _generate(variant).items()}
+        return {name: _hoist(name, src) for name, src in _generate(variant).items()}
 
 
-def _bind(template: types.FunctionType, values: Mapping[str, float]) -> types.FunctionType:
-    return types.FunctionType(template.__code__, {**template.__globals__, **values}, template.__name__)
+def _bind(template: types.FunctionType | _Template, values: Mapping[str, float]) -> types.FunctionType:
+    """The template with one design's parameter values (and its design-only terms) bound."""
+    if isinstance(template, types.FunctionType):
+        return types.FunctionType(template.__code__, {**template.__globals__, **values}, template.__name__)
+    body = template.body
+    scope = {**body.__globals__, **values}
+    if template.prelude is not None:
+        try:
+            fixed = types.FunctionType(template.prelude.__code__, scope)()
+        except (ArithmeticError, ValueError):  # e.g. a zero divisor: keep the error where it was
+            return _bind(template.plain, values)
+        scope.update(zip(template.names, fixed, strict=True))
+    return types.FunctionType(body.__code__, scope, body.__name__)
 
 
 @lru_cache(maxsize=256)

@@ -140,3 +140,39 @@ def test_a_score_on_two_workers_imports_no_sympy(fresh_cache):
     )
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["0", "False"]
+
+
+@pytest.mark.parametrize("variant", [(False, False), (True, False)])
+def test_design_only_terms_bound_once_give_the_generated_numbers_bit_for_bit(variant):
+    """Hoisting the design-only arithmetic out of the step functions changes no double.
+
+    Every template is compared with the code as sympy generated it (``_Template.plain``),
+    over sampled designs with and without friction and random states, including angles
+    and speeds of both signs, zero tensions and the slider's pieces.
+    """
+    templates = scalar._templates(variant)
+    assert any(t.names for t in templates.values())  # something was moved out, or the test proves nothing
+    rng = np.random.default_rng(11)
+    args = {
+        "actuation": lambda: [*rng.uniform(-0.5, 2.5, 4), *rng.uniform(0, 100, 2)],
+        "passive": lambda: [*rng.uniform(-0.5, 2.5, 4), *rng.normal(size=4)],
+        "x_t": lambda: [*rng.uniform(-0.5, 2.5, 2), rng.normal() * 0.05],
+        "slider": lambda: [rng.uniform(-0.01, 0.06)],
+        "actuation_friction": lambda: [
+            *rng.uniform(-0.5, 2.5, 4),
+            *rng.normal(size=5) * 0.1,
+            *rng.uniform(0, 100, 2),
+        ],
+        "x_offset": lambda: [],
+    }
+    assert set(args) == set(scalar.TEMPLATES)
+    designs = [GripperDesign.from_vector(x) for x in DESIGN_SPACE.sample(6, seed=2, method="lhs")]
+    designs += [d.replace(mu_t=0.2, F_sl=1.5, tau_f=0.01) for d in designs[:3]]
+    for d in designs:
+        values = {n: float(getattr(d, n)) for n in scalar._PARAM_NAMES}
+        for name, t in templates.items():
+            fast = scalar._bind(t, values)
+            plain = scalar._bind(t.plain, values)
+            for _ in range(25):
+                a = [float(v) for v in args[name]()]
+                assert fast(*a) == plain(*a), (name, d, a)
