@@ -343,6 +343,8 @@ def report(
             "cpu": _med(cpu),
             "step": w / steps,
             "cpu_step": _med(cpu) / steps,
+            "best": min(wall),
+            "best_step": min(wall) / steps,
             "sim_s": w / (steps * dt),
         }
         if key.startswith("crawlergrip"):
@@ -444,8 +446,8 @@ def report(
             "",
         ]
     # the goals
-    # (goal, wall ratio, CPU ratio, bound, True when the ratio must reach the bound, ratio of
-    # Chipmunk's steps alone or None)
+    # (goal, wall ratio, CPU ratio, ratio of the fastest runs, bound, True when the ratio must
+    # reach the bound, ratio of Chipmunk's steps alone or None)
     goals = []
     cg = per.get("crawlergrip:box:50x10")
     eng = cg.get("engine") if cg else None
@@ -456,6 +458,7 @@ def report(
                 "one trial >= 10x faster than the PyBullet scene",
                 p["trial"] / cg["trial"],
                 p["cpu"] / cg["cpu"],
+                p["best"] / cg["best"],
                 10.0,
                 True,
                 p["trial"] / eng if eng else None,
@@ -468,6 +471,7 @@ def report(
                 "one trial >= 2.5x faster than the MuJoCo scene",
                 p["trial"] / cg["trial"],
                 p["cpu"] / cg["cpu"],
+                p["best"] / cg["best"],
                 2.5,
                 True,
                 p["trial"] / eng if eng else None,
@@ -479,6 +483,7 @@ def report(
                 "per loop step within 1.5x of the MuJoCo scene",
                 cg["step"] / p["step"],
                 cg["cpu_step"] / p["cpu_step"],
+                cg["best_step"] / p["best_step"],
                 1.5,
                 False,
                 eng / steps / p["step"] if eng else None,
@@ -491,6 +496,7 @@ def report(
                 "`crawlergrip simulate` process within 1.5x of the MuJoCo process",
                 _med(s["wall"]) / mj_proc["wall"],
                 _med(s["cpu"]) / mj_proc["cpu"],
+                min(s["wall"]) / min(proc["mujoco"]["wall"]),
                 1.5,
                 False,
                 None,
@@ -502,13 +508,17 @@ def report(
             "time, the CPU-time ratios are given beside them because they suffer less from a shared, "
             "loaded machine; the last two columns are the ratio with the Python loop at no cost, "
             "Chipmunk's steps alone, from the table of the engine's share above, and whether even "
-            "that would meet the goal):",
+            "that would meet the goal). The fastest-run column is the ratio of the fastest timed "
+            "trial (or process) of each side: on a shared machine a slow-down only adds time, so "
+            "the minima are the least disturbed estimate, and they move least between runs of "
+            "this bench:",
             "",
-            "| goal | wall-time ratio | met | CPU-time ratio | met | Chipmunk alone | reachable |",
-            "|---|---|---|---|---|---|---|",
+            "| goal | wall-time ratio | met | CPU-time ratio | met | fastest runs | met "
+            "| Chipmunk alone | reachable |",
+            "|---|---|---|---|---|---|---|---|---|",
         ]
-        for g, rw, rc, bound, at_least, re in goals:
-            ok = [(r >= bound) if at_least else (r <= bound) for r in (rw, rc)]
+        for g, rw, rc, rb, bound, at_least, re in goals:
+            ok = [(r >= bound) if at_least else (r <= bound) for r in (rw, rc, rb)]
             if re is None:
                 alone = "- | -"
             else:
@@ -516,7 +526,7 @@ def report(
                 alone = f"{re:.2f} | {'yes' if reach else 'no'}"
             lines.append(
                 f"| {g} | {rw:.2f} | {'yes' if ok[0] else 'no'} | {rc:.2f} | {'yes' if ok[1] else 'no'} "
-                f"| {alone} |"
+                f"| {rb:.2f} | {'yes' if ok[2] else 'no'} | {alone} |"
             )
         lines.append("")
     return "\n".join(lines)

@@ -137,3 +137,61 @@ def test_pybullet_scene_builds():
         assert names == ["lift", "mp1", "ip1", "mp2", "ip2"]
     finally:
         pb.disconnect(sc.cid)
+
+
+def test_report_engine_share_and_bounds():
+    """The engine's share and the no-Python bounds are the ratios of the timed Chipmunk steps."""
+    bp = _bench_peers()
+    cg = {
+        "wall": 0.1,
+        "cpu": 0.1,
+        "steps": 1000,
+        "dt": 5e-4,
+        "substeps": 2,
+        "outcome": "pinch",
+        "lift_height": 0.3,
+    }
+    peer = {"steps": 6700, "dt": 1e-3, "held": True, "drop_lift": None, "build": 0.01}
+    runs = {
+        "crawlergrip:box:50x10": [cg],
+        "pybullet": [dict(peer, wall=1.0, cpu=1.0)],
+        "mujoco": [dict(peer, wall=0.2, cpu=0.2)],
+    }
+    info = {k: [{"import": 0.5, "first": 0.3, "runs": v}] for k, v in runs.items()}
+    calls = {"read": 1e-6, "write": 1e-6, "per_loop_step": 3e-6}
+    info["crawlergrip:box:50x10"][0].update(
+        engine={"step_s": 0.04, "pymunk_steps": 2000, "steps": 1000, "empty_s": 5e-8}, calls=calls
+    )
+    meta = dict(date="d", cpu="c", cores="2", load_start="0", load_end="0", versions="v", note="")
+    text = bp.report(runs, info, {}, [], meta, rounds=1, trials=1)
+    # 40 ms of 100 ms; 20 us per Pymunk step; 60 us of the rest per loop step; 1.0/0.04 and 0.2/0.04;
+    # per loop step 40 us against MuJoCo's 0.2 s / 6700.
+    assert "| box:50x10 | 40.0 | 40% | 20.0 | 60.0 | 25.00x | 5.00x | 1.34 |" in text
+    assert "together **3.0 us per loop step**" in text
+    assert (
+        "| one trial >= 2.5x faster than the MuJoCo scene | 2.00 | no | 2.00 | no | 2.00 | no | 5.00 | yes |"
+        in text
+    )
+
+
+def test_engine_time_counts_every_chipmunk_step_of_a_real_trial():
+    import planar_sim.trial as trial_mod
+    from planar_sim.trial import run_trial
+
+    bp = _bench_peers()
+    real = trial_mod._cp
+    results = []
+
+    def trial():
+        r = run_trial("paper", "cyl:80", seed=0)
+        results.append(r)
+        return r
+
+    e = bp._engine_time(trial)
+    assert trial_mod._cp is real  # the handle is put back
+    (r,) = results
+    assert e["pymunk_steps"] == 2 * r.steps and e["steps"] == r.steps
+    assert 0.0 < e["step_s"] < r.wall_time  # part of the trial, not all of it
+    costs = bp._call_costs(GripperDesign.paper_optimum(), "cyl:80", n=200)
+    assert set(costs) == {"read", "write", "actuation", "passive", "x_t", "belt position", "per_loop_step"}
+    assert costs["per_loop_step"] > costs["write"] * 2 > 0.0
