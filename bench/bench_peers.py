@@ -49,6 +49,7 @@ BENCH = Path(__file__).resolve().parent
 OBJECTS = ("box:50x10", "box:150x30")
 PEERS = {"pybullet": "PyBullet, 50 iterations (default)", "mujoco": "MuJoCo, solref 0.004 s"}
 ENGINE_MODULE = {"pybullet": "pybullet", "mujoco": "mujoco"}
+JIT_PREFIX = "crawlergrip+jit:"  # a crawlergrip run with the opt-in compiled ramp (planar_sim.jit)
 
 # One trial as a whole process: imports, build, one trial, exit (wall clock measured by the parent).
 _PROC_CODE = {
@@ -79,11 +80,14 @@ def _child(job: str, trials: int, calm: bool = False) -> None:
     to show that its grasp holds the box through the whole lift.
     """
     t0 = time.perf_counter()
-    if job.startswith("crawlergrip:"):
+    if job.startswith("crawlergrip"):
+        from planar_sim import jit
         from planar_sim.protocol import TrialProtocol
         from planar_sim.trial import run_trial
         from tendon_model.design import GripperDesign
 
+        compiled = job.startswith(JIT_PREFIX)
+        jit.enable(compiled)  # imports numba and compiles the ramp when on (counted as import)
         t_import = time.perf_counter() - t0
         obj = job.split(":", 1)[1]
         design = GripperDesign.paper_optimum()
@@ -124,7 +128,7 @@ def _child(job: str, trials: int, calm: bool = False) -> None:
     first = time.perf_counter() - w0
     runs = [one() for _ in range(trials)]
     out = {"job": job, "import": t_import, "build": build, "first": first, "runs": runs}
-    if build is None:
+    if build is None and not compiled:
         out["engine"] = _engine_time(lambda: run_trial(design, obj, seed=0))
         out["calls"] = _call_costs(design, obj)
     if calm and build is not None:
@@ -142,8 +146,11 @@ def _engine_time(trial: Callable[[], Any]) -> dict:
     number of Pymunk steps and the trial's loop steps (checked to agree with the substeps).
     """
     import planar_sim.trial as trial_mod
+    from planar_sim import jit
     from planar_sim.protocol import TrialProtocol
 
+    was_compiled = jit.enabled()
+    jit.enable(False)  # the Python loop's steps, each through the handle timed here
     real = trial_mod._cp
     clock = time.perf_counter
     step = real.cpSpaceStep
@@ -166,6 +173,7 @@ def _engine_time(trial: Callable[[], Any]) -> dict:
         r = trial()
     finally:
         trial_mod._cp = real
+        jit.enable(was_compiled)
     n_empty, total = 20000, 0.0
     for _ in range(n_empty):
         t = clock()
@@ -353,6 +361,8 @@ def report(
             pym, per_pym = f"{steps * sub:.0f}", f"{w / (steps * sub) * 1e6:.1f}"
             per[key]["pymunk_step"] = w / (steps * sub)
             label = f"crawlergrip `run_trial`, paper design, {key.split(':', 1)[1]}"
+            if key.startswith(JIT_PREFIX):
+                label += ", compiled ramp (`CRAWLERGRIP_JIT=1`)"
         else:
             held = {r["held"] for r in runs}
             drops = sorted({r["drop_lift"] for r in runs if r["drop_lift"] is not None})
@@ -386,7 +396,7 @@ def report(
         for pk in peer_keys:
             p = per[pk]
             lines.append(
-                f"| {ck.split(':', 1)[1]} | {PEERS[pk]} | {p['trial'] / c['trial']:.2f}x "
+                f"| {_run_name(ck)} | {PEERS[pk]} | {p['trial'] / c['trial']:.2f}x "
                 f"| {p['cpu'] / c['cpu']:.2f}x | {c['step'] / p['step']:.2f} "
                 f"| {c['pymunk_step'] / p['step']:.2f} | {c['sim_s'] / p['sim_s']:.2f} |"
             )
@@ -449,46 +459,8 @@ def report(
     # (goal, wall ratio, CPU ratio, ratio of the fastest runs, bound, True when the ratio must
     # reach the bound, ratio of Chipmunk's steps alone or None)
     goals = []
-    cg = per.get("crawlergrip:box:50x10")
-    eng = cg.get("engine") if cg else None
-    if cg and "pybullet" in per:
-        p = per["pybullet"]
-        goals.append(
-            (
-                "one trial >= 10x faster than the PyBullet scene",
-                p["trial"] / cg["trial"],
-                p["cpu"] / cg["cpu"],
-                p["best"] / cg["best"],
-                10.0,
-                True,
-                p["trial"] / eng if eng else None,
-            )
-        )
-    if cg and "mujoco" in per:
-        p = per["mujoco"]
-        goals.append(
-            (
-                "one trial >= 2.5x faster than the MuJoCo scene",
-                p["trial"] / cg["trial"],
-                p["cpu"] / cg["cpu"],
-                p["best"] / cg["best"],
-                2.5,
-                True,
-                p["trial"] / eng if eng else None,
-            )
-        )
-        steps = cg["trial"] / cg["step"]
-        goals.append(
-            (
-                "per loop step within 1.5x of the MuJoCo scene",
-                cg["step"] / p["step"],
-                cg["cpu_step"] / p["cpu_step"],
-                cg["best_step"] / p["best_step"],
-                1.5,
-                False,
-                eng / steps / p["step"] if eng else None,
-            )
-        )
+    for key, tag in (("crawlergrip:box:50x10", ""), (JIT_PREFIX + "box:50x10", ", compiled ramp")):
+        goals += _goals(per, per.get(key), tag)
     if "simulate" in proc and mj_proc:
         s = proc["simulate"]
         goals.append(
@@ -530,6 +502,62 @@ def report(
             )
         lines.append("")
     return "\n".join(lines)
+
+
+def _run_name(key: str) -> str:
+    """The object of a crawlergrip run, and whether its ramp was compiled."""
+    return key.split(":", 1)[1] + (", compiled ramp" if key.startswith(JIT_PREFIX) else "")
+
+
+def _goals(per: dict[str, dict], cg: dict | None, tag: str) -> list[tuple]:
+    """The per-trial and per-step goals of issue 16 for one crawlergrip run (box:50x10), if measured.
+
+    Each is (goal, wall ratio, CPU ratio, ratio of the fastest runs, bound, True when the
+    ratio must reach the bound, ratio of Chipmunk's steps alone or None).
+    """
+    if not cg:
+        return []
+    out = []
+    eng = cg.get("engine")
+    if "pybullet" in per:
+        p = per["pybullet"]
+        out.append(
+            (
+                f"one trial >= 10x faster than the PyBullet scene{tag}",
+                p["trial"] / cg["trial"],
+                p["cpu"] / cg["cpu"],
+                p["best"] / cg["best"],
+                10.0,
+                True,
+                p["trial"] / eng if eng else None,
+            )
+        )
+    if "mujoco" in per:
+        p = per["mujoco"]
+        out.append(
+            (
+                f"one trial >= 2.5x faster than the MuJoCo scene{tag}",
+                p["trial"] / cg["trial"],
+                p["cpu"] / cg["cpu"],
+                p["best"] / cg["best"],
+                2.5,
+                True,
+                p["trial"] / eng if eng else None,
+            )
+        )
+        steps = cg["trial"] / cg["step"]
+        out.append(
+            (
+                f"per loop step within 1.5x of the MuJoCo scene{tag}",
+                cg["step"] / p["step"],
+                cg["cpu_step"] / p["cpu_step"],
+                cg["best_step"] / p["best_step"],
+                1.5,
+                False,
+                eng / steps / p["step"] if eng else None,
+            )
+        )
+    return out
 
 
 def _engine_floor(per: dict[str, dict], child_info: dict[str, list[dict]], peer_keys: list[str]) -> list[str]:
@@ -629,7 +657,14 @@ def main() -> None:
             peers.append(name)
     for line in skipped:
         print("skipped:", line, file=sys.stderr)
-    jobs = [f"crawlergrip:{o}" for o in OBJECTS] + peers
+    jobs = [f"crawlergrip:{o}" for o in OBJECTS]
+    from planar_sim import jit
+
+    if jit.available():
+        skipped.append(f"crawlergrip with the compiled ramp: {jit.available()}")
+    else:
+        jobs += [f"{JIT_PREFIX}{o}" for o in OBJECTS]
+    jobs += peers
     script = Path(sys.executable).parent / "crawlergrip"
     procs: dict[str, list[str]] = {
         "crawlergrip": [sys.executable, "-c", _PROC_CODE["crawlergrip"]],

@@ -54,6 +54,7 @@ from tendon_model.design import GripperDesign, named_design
 from tendon_model.errors import ArgumentError, CrawlergripError
 from tendon_model.scalar import V_EPS, scalar_model
 
+from . import jit as _jit
 from .crawler import SliderLaw, belt_step
 from .objects import ObjectSpec, check_fits
 from .protocol import TrialProtocol
@@ -63,6 +64,8 @@ from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, BodyBatch, World, buil
 __all__ = ["run_trial", "run_trials", "package_versions", "check_seed", "can_branch", "SimulationError"]
 
 _MODE_OF_PIECE = ("a", "a", "b", "c")
+_MODE_OF_CODE = ("a", "b", "c")  # the compiled ramp's codes of the modes (planar_sim.jit)
+_MODE_CODE = {m: i for i, m in enumerate(_MODE_OF_CODE)}
 _isfinite = math.isfinite
 
 
@@ -506,9 +509,34 @@ def _simulate(
     # Bounding radius of the object about its centre, mm: its lowest point is above oy - r_obj.
     r_obj = max(math.hypot(x, y) for x, y in obj.outline()) * MM
 
+    # The compiled ramp (planar_sim.jit, opt-in): the ramp's steps between checks in one numba loop.
+    ramp = None
+    if _jit.enabled():
+        loop_constants = (dt, h_sub, T_max, c1, c2, s0, m_b, bu_c, mg_b, ctip, rho, tip_target, k_fb, ff)
+        loop_constants += (v_fb_max, newton, newton_metre, n_ramp)
+        ramp, _ = _jit.ramp_kernel(
+            design, P, model, batch, world, loop_constants, ((bu_r0, bu_r1, bu_r2), bu_den, bu_s, bu_o)
+        )
+
     g_arr.num = 0
     each(c_space, g_fn, g_data)  # the state at the start
     while phase < 3:
+        if ramp is not None and phase == 0 and ramp.stop(k) > k:
+            # Steps k .. stop-1 compiled (bit for bit these lines below); the loop makes step `stop`.
+            k_py = ramp.stop(k)
+            ramp.fv[:] = (theta_c, v_belt, T_s, v_palm, y_palm)
+            ramp.iv[0], ramp.iv[1] = piece, _MODE_CODE[mode]
+            ramp.ext[:] = (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2)
+            ramp.run(k, k_py)
+            theta_c, v_belt, T_s, v_palm, y_palm = (float(v) for v in ramp.fv)
+            piece = int(ramp.iv[0])
+            loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = (float(v) for v in ramp.ext)
+            for j in range(int(ramp.iv[2])):
+                new = _MODE_OF_CODE[int(ramp.ev_m[j])]
+                mode, x_s_max = _switch_mode(
+                    mode_times, switches, int(ramp.ev_k[j]) * dt, mode, new, x_s_max, law
+                )
+            k = k_py
         aP1, aD1, aP2, aD2, wP1, wD1, wP2, wD2, p2x, p2y = read_joints(st)
         qM1 = c1 - aP1
         qI1 = aP1 - aD1
@@ -602,14 +630,9 @@ def _simulate(
         ld[j_dp2] = QI2 * newton_metre
 
         if piece != 1 and mode_of_piece[piece] != mode:
-            new = mode_of_piece[piece]
-            if new not in mode_times:
-                mode_times[new] = k * dt
-            if new == "c":
-                x_s_max = law.x_max
-            if len(switches) < 64:
-                switches.append((k * dt, mode, new))
-            mode = new
+            mode, x_s_max = _switch_mode(
+                mode_times, switches, k * dt, mode, mode_of_piece[piece], x_s_max, law
+            )
 
         if phase < 2:
             if feedback and until_contact and _touches_hand(ob, links):
@@ -837,6 +860,25 @@ def _simulate(
         # Ended before the lift: the seed never drew, every trial is this one.
         return [dataclasses.replace(out, seed=s) for s in seeds]
     return [*branched, out]
+
+
+def _switch_mode(
+    mode_times: dict[str, float],
+    switches: list[tuple[float, str, str]],
+    t: float,
+    mode: str,
+    new: str,
+    x_s_max: float,
+    law: SliderLaw,
+) -> tuple[str, float]:
+    """Record a switch of the slider mode at ``t`` (s); returns the new mode and the slider's peak travel."""
+    if new not in mode_times:
+        mode_times[new] = t
+    if new == "c":
+        x_s_max = law.x_max
+    if len(switches) < 64:
+        switches.append((t, mode, new))
+    return new, x_s_max
 
 
 def _disturbance_draws(seed: int, n: int) -> tuple[list[float], list[float]]:

@@ -1,0 +1,204 @@
+"""The closing ramp of the trial loop, compiled with numba (imported only by :mod:`planar_sim.jit`).
+
+:func:`ramp_steps` is the phase-0 step of ``planar_sim.trial._simulate`` for its default
+configuration, written again line for line so that numba can compile it: the same doubles in
+the same order (numba compiles without fast-math, so nothing is reassociated or fused), the
+same Chipmunk calls. Chipmunk is called through ctypes prototypes on the addresses of its
+functions in Pymunk's cffi library: pointers are passed as 64-bit integers and a ``cpVect``
+argument as two doubles, which is the same register use on x86-64 System V and on AArch64
+(:func:`planar_sim.jit.available` refuses other platforms). The tendon model's three step
+functions are written again too, with their design-only terms passed in;
+:func:`planar_sim.jit.model_matches` compares them with the generated ones before a design
+uses them.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+
+import numba
+from pymunk._chipmunk_cffi import ffi, lib
+
+_U64, _D = ctypes.c_uint64, ctypes.c_double
+
+
+def _c_function(name: str, *args: type) -> ctypes._CFuncPtr:
+    address = int(ffi.cast("uintptr_t", ffi.addressof(lib, name)))
+    return ctypes.CFUNCTYPE(None, *args)(address)
+
+
+_space_step = _c_function("cpSpaceStep", _U64, _D)
+_each_body = _c_function("cpSpaceEachBody", _U64, _U64, _U64)
+_set_position = _c_function("cpBodySetPosition", _U64, _D, _D)
+_set_velocity = _c_function("cpBodySetVelocity", _U64, _D, _D)
+
+
+@numba.njit(cache=True)
+def actuation(qM1, qI1, qM2, qI2, T_m, T_s, c):
+    """Eq. 1 as the generated ``actuation`` template computes it (``c``: see jit.model_constants)."""
+    x0, x2, x3, x4, k5, r_I = c[0], c[1], c[2], c[3], c[4], c[5]
+    return (
+        T_m * (x2 * math.sin(0.5 * qM1 + x0) + x3),
+        T_m * (k5 + x4 * math.sin(0.5 * qI1 + x0)),
+        T_m * x2 * math.sin(0.5 * qM2 + x0) + T_s * x3,
+        T_m * x4 * math.sin(0.5 * qI2 + x0) - T_s * r_I,
+    )
+
+
+@numba.njit(cache=True)
+def passive(qM1, qI1, qM2, qI2, dM1, dI1, dM2, dI2, c):
+    """The passive joint torques as the generated ``passive`` template computes them."""
+    theta_e_ofs, x1, k_e, kd = c[0], c[1], c[2], c[3]
+    x0 = qM1 + theta_e_ofs
+    x2 = k_e * (qI1 + x0 + x1)
+    x3 = qM2 + theta_e_ofs
+    x4 = k_e * (qI2 + x1 + x3)
+    return (kd * dM1 - k_e * x0 - x2, kd * dI1 - x2, kd * dM2 - k_e * x3 - x4, kd * dI2 - x4)
+
+
+@numba.njit(cache=True)
+def x_t(qM2, qI2, theta_c, c):
+    """The tendon-end displacement (eq. 2) as the generated ``x_t`` template computes it."""
+    return c[0] * qI2 - c[1] + qM2 * c[2] + theta_c
+
+
+@numba.njit  # not cached: numba does not cache a function that holds ctypes function pointers
+def ramp_steps(st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, k0, k1, fv, iv, ext, ev_k, ev_m):
+    """Loop steps ``k0 .. k1-1`` of the closing ramp; the loop's state in and out of ``fv``/``iv``/``ext``.
+
+    ``st``/``ld`` are the trial's BodyBatch state and load buffers, ``g_num``/``s_num`` the
+    counts of its read and write arrays, ``ptr`` Chipmunk pointers (space, read function and
+    data, write function and data, belt body, palm body), ``idx`` buffer indices, ``c`` the
+    loop's constants and ``bu`` the belt update's (see :func:`planar_sim.jit.RampKernel`).
+    ``fv`` = (theta_c, v_belt, T_s, v_palm, y_palm), ``iv`` = (piece, mode, n_events), ``ext``
+    = the joint extremes (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2). A mode switch at
+    step k to mode m (0 a, 1 b, 2 c) is appended to ``ev_k``/``ev_m`` for the caller's records.
+    """
+    c_space, g_fn, g_data, s_fn, s_data, c_belt, c_palm = (
+        ptr[0],
+        ptr[1],
+        ptr[2],
+        ptr[3],
+        ptr[4],
+        ptr[5],
+        ptr[6],
+    )
+    dt, h_sub, T_max, c1, c2, s0, m_b, bu_c = c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]
+    mg_b, ctip, rho, tip_target, k_fb, ff, v_fb_max = c[8], c[9], c[10], c[11], c[12], c[13], c[14]
+    newton, newton_metre, n_ramp = c[15], c[16], c[17]
+    theta_c, v_belt, T_s, v_palm, y_palm = fv[0], fv[1], fv[2], fv[3], fv[4]
+    piece, mode, n_ev = iv[0], iv[1], iv[2]
+    loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = (
+        ext[0],
+        ext[1],
+        ext[2],
+        ext[3],
+        ext[4],
+        ext[5],
+        ext[6],
+        ext[7],
+    )
+    for k in range(k0, k1):
+        aP1, aD1, aP2, aD2 = st[idx[0]], st[idx[1]], st[idx[2]], st[idx[3]]
+        wP1, wD1, wP2, wD2 = st[idx[4]], st[idx[5]], st[idx[6]], st[idx[7]]
+        p2x, p2y = st[idx[8]], st[idx[9]]
+        qM1 = c1 - aP1
+        qI1 = aP1 - aD1
+        qM2 = aP2 - c2
+        qI2 = aD2 - aP2
+        dqM1 = -wP1
+        dqI1 = wP1 - wD1
+        dqM2 = wP2
+        dqI2 = wD2 - wP2
+        if qM1 > hiM1:
+            hiM1 = qM1
+        elif qM1 < loM1:
+            loM1 = qM1
+        if qM2 > hiM2:
+            hiM2 = qM2
+        elif qM2 < loM2:
+            loM2 = qM2
+        if qI1 > hiI1:
+            hiI1 = qI1
+        elif qI1 < loI1:
+            loI1 = qI1
+        if qI2 > hiI2:
+            hiI2 = qI2
+        elif qI2 < loI2:
+            loI2 = qI2
+        T_m = T_max * (k / n_ramp if k < n_ramp else 1.0)
+        cd = math.cos(aD2)
+        sd = math.sin(aD2)
+        pbx, pby, vbx, vby = st[idx[10]], st[idx[11]], st[idx[12]], st[idx[13]]
+        vdx, vdy = st[idx[14]], st[idx[15]]
+        nx = p2x + s0 * cd
+        ny = p2y + s0 * sd
+        theta_c -= ((pbx - nx) * cd + (pby - ny) * sd) * 1e-3
+        _set_position(c_belt, nx, ny)
+        v_belt = -((vbx - vdx) * cd + (vby - vdy) * sd) * 1e-3
+        x0 = x_t(qM2, qI2, theta_c, xt_c)
+        x1 = x_t(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c, xt_c)
+        w = (x1 - x0) / dt
+        xt = x1 + dt * v_belt
+        rhs = T_m + m_b * v_belt / dt + bu_c * (xt / dt + w)
+        piece = 0 if rhs <= bu[0] else 1 if rhs <= bu[1] else 2 if rhs < bu[2] else 3
+        x_new = (rhs - bu[7 + piece]) / bu[3 + piece]
+        v_new = (x_new - xt) / dt - w
+        T_s = bu[11 + piece] * x_new + bu[7 + piece]
+        F = (m_b * (v_new - v_belt) / dt - mg_b * sd) * newton
+        fx = -F * cd
+        fy = -F * sd
+        ld[idx[16]] = fx
+        ld[idx[17]] = fy
+        ld[idx[18]] = -fx
+        ld[idx[19]] = -fy
+        tM1, tI1, tM2, tI2 = actuation(qM1, qI1, qM2, qI2, T_m, T_s, act_c)
+        pM1, pI1, pM2, pI2 = passive(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, pas_c)
+        QM1 = tM1 + pM1
+        QI1 = tI1 + pI1
+        QM2 = tM2 + pM2
+        QI2 = tI2 + pI2
+        ld[idx[20]] = (QI1 - QM1) * newton_metre
+        ld[idx[21]] = -QI1 * newton_metre
+        ld[idx[22]] = (QM2 - QI2) * newton_metre
+        ld[idx[23]] = QI2 * newton_metre
+        new = 0 if piece < 2 else piece - 1  # the mode of each piece: a, a, b, c
+        if piece != 1 and new != mode:
+            ev_k[n_ev] = k
+            ev_m[n_ev] = new
+            n_ev += 1
+            mode = new
+        y1 = st[idx[24]] + ctip * math.sin(aD1)
+        y2 = p2y + ctip * sd
+        if y1 <= y2:
+            low = y1 - rho
+            v_rel = st[idx[25]] + wD1 * ctip * math.cos(aD1) - v_palm
+        else:
+            low = y2 - rho
+            v_rel = st[idx[26]] + wD2 * ctip * cd - v_palm
+        v = (tip_target - low) * k_fb - v_rel * ff
+        v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
+        _set_velocity(c_palm, 0.0, v)
+        v_palm = v
+        y_palm += v * dt
+        s_num[0] = 0
+        _each_body(c_space, s_fn, s_data)
+        _space_step(c_space, h_sub)
+        s_num[0] = 0
+        _each_body(c_space, s_fn, s_data)
+        _space_step(c_space, h_sub)
+        g_num[0] = 0
+        _each_body(c_space, g_fn, g_data)
+    fv[0], fv[1], fv[2], fv[3], fv[4] = theta_c, v_belt, T_s, v_palm, y_palm
+    iv[0], iv[1], iv[2] = piece, mode, n_ev
+    ext[0], ext[1], ext[2], ext[3], ext[4], ext[5], ext[6], ext[7] = (
+        loM1,
+        hiM1,
+        loM2,
+        hiM2,
+        loI1,
+        hiI1,
+        loI2,
+        hiI2,
+    )

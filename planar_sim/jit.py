@@ -1,0 +1,285 @@
+"""Optional: the closing ramp of a trial compiled with numba, with the same results bit for bit.
+
+About half of a trial's time is the Python loop around Chipmunk's steps
+(``bench/results/peers.md``), and the closing ramp is most of a trial's loop
+steps (2,000 of the paper design's 2,745 on box:50x10). With numba installed
+(``pip install numba``) and the compiled ramp enabled, ``run_trial`` makes the
+ramp's steps in one compiled loop (:mod:`planar_sim._ramp_kernel`) and every
+other step as before: the hold, the lift, and every ``check_every``-th step of
+the ramp, where the checks, the traces and the end of the ramp are; so every
+check still sees every state it saw. The compiled steps compute the same
+doubles in the same order and call the same Chipmunk functions, so a trial's
+result is the same bit for bit (tested over designs and objects); only its
+``wall_time`` differs.
+
+Enable it with ``CRAWLERGRIP_JIT=1`` in the environment (read when this module
+is first imported) or :func:`enable`. It is off by default: numba adds about
+0.4 s of import and a second or two of compilation to each process that uses
+it, so it pays off for scores, screens of simulated designs and studies, not
+for one ``crawlergrip simulate``. A trial uses the compiled ramp only where it
+applies (:func:`ramp_kernel` says why not otherwise); then the Python loop
+runs as before:
+
+- numba importable; a 64-bit x86 or ARM machine that is not Windows (the
+  compiled loop passes Chipmunk's vectors the way those calling conventions do);
+- Pymunk's batch functions in the layout :class:`planar_sim.world.BodyBatch` expects;
+- the default loop configuration: two Pymunk steps per loop step, the palm
+  feedback on (not only until contact), a free crawler without the tangential
+  tip, no fixed tension;
+- a design without transmission friction, with the default MP spring, whose
+  tendon model the compiled functions reproduce bit for bit
+  (:func:`model_matches`, checked once per design).
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import math
+import os
+import platform
+import sys
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from tendon_model.design import GripperDesign
+
+__all__ = ["available", "enable", "enabled", "model_matches", "ramp_kernel", "RampKernel", "stats"]
+
+_state = {"on": os.environ.get("CRAWLERGRIP_JIT", "") not in ("", "0")}
+#: Counters for tests and benchmarks: compiled ramp steps and trials that used the kernel.
+stats = {"steps": 0, "trials": 0}
+
+_MACHINES = frozenset({"x86_64", "amd64", "aarch64", "arm64"})
+
+
+def available() -> str:
+    """Why the compiled ramp cannot run on this machine ("" if it can)."""
+    if importlib.util.find_spec("numba") is None:
+        return "numba is not installed"
+    if sys.platform == "win32" or platform.machine().lower() not in _MACHINES:
+        return f"not supported on {sys.platform}/{platform.machine()} (x86-64 or ARM64, not Windows)"
+    return ""
+
+
+def enable(on: bool = True) -> None:
+    """Use the compiled ramp in later trials of this process and of the worker processes it starts.
+
+    Sets ``CRAWLERGRIP_JIT`` in this process's environment accordingly, so that workers
+    started later (the pools of :mod:`analysis` spawn them) turn it on too; each compiles the
+    kernel once when it first imports this module's kernel.
+
+    Raises
+    ------
+    RuntimeError
+        ``on`` and :func:`available` says why it cannot run here.
+    """
+    if on:
+        why = available()
+        if why:
+            raise RuntimeError(f"the compiled ramp cannot run here: {why}")
+        _kernel()  # import and compile now, not inside the first trial
+    _state["on"] = bool(on)
+    os.environ["CRAWLERGRIP_JIT"] = "1" if on else "0"
+
+
+def enabled() -> bool:
+    """Whether trials use the compiled ramp where it applies."""
+    return _state["on"]
+
+
+#: The kernel's argument types, so that :func:`enable` compiles it before any trial (and
+#: before a worker pool forks): the trial's buffers, pointers, indices and constants, the
+#: steps, and the state carried in and out (see planar_sim._ramp_kernel.ramp_steps).
+_SIGNATURE = (
+    "void(f8[::1], f8[::1], i4[::1], i4[::1], u8[::1], i8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
+    "f8[::1], i8, i8, f8[::1], i8[::1], f8[::1], i8[::1], i8[::1])"
+)
+
+
+@functools.cache
+def _kernel() -> Any:
+    """The compiled module, with its kernel compiled (once per process)."""
+    from . import _ramp_kernel as rk
+
+    rk.ramp_steps.compile(_SIGNATURE)
+    return rk
+
+
+def model_constants(d: GripperDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The design-only terms of the compiled model functions, by the generated templates' expressions."""
+    act = np.array(
+        [1 / 4 * math.pi, d.R_M * math.sqrt(2), d.R_M - d.delta, d.R_I * math.sqrt(2), -d.r_I, d.r_I]
+    )
+    pas = np.array([d.theta_e_ofs, -d.theta_ofs, d.k_e, -d.K_damp])
+    xt = np.array([d.r_I, d.r_I * d.theta_ofs, -d.R_M + d.delta])
+    return act, pas, xt
+
+
+@functools.lru_cache(maxsize=256)
+def model_matches(design: GripperDesign, n: int = 8) -> bool:
+    """The compiled model functions give the generated ones' doubles for ``design`` (random states).
+
+    The compiled loop carries its own copy of eq. 1, the passive torques and eq. 2; this
+    compares them with :func:`tendon_model.scalar.scalar_model`'s on ``n`` random states,
+    bit for bit, so that a change of the derivation turns the compiled ramp off instead of
+    changing results.
+    """
+    from tendon_model.scalar import scalar_model
+
+    rk = _kernel()
+    m = scalar_model(design)
+    act_c, pas_c, xt_c = model_constants(design)
+    rng = np.random.default_rng(0)
+    for _ in range(n):
+        q = [float(v) for v in rng.uniform(-0.5, 2.5, 4)]
+        dq = [float(v) for v in rng.normal(size=4)]
+        T = [float(v) for v in rng.uniform(0, 100, 2)]
+        if tuple(rk.actuation(*q, *T, act_c)) != m.actuation(*q, *T)[:4]:
+            return False
+        if tuple(rk.passive(*q, *dq, pas_c)) != m.passive(*q, *dq):
+            return False
+        if rk.x_t(q[2], q[3], dq[0] * 0.01, xt_c) != m.x_t(q[2], q[3], dq[0] * 0.01):
+            return False
+    return True
+
+
+def _address(pointer: Any) -> int:
+    from pymunk._chipmunk_cffi import ffi
+
+    return int(ffi.cast("uintptr_t", pointer))
+
+
+@dataclass
+class RampKernel:
+    """One trial's arguments of the compiled ramp (see :func:`planar_sim._ramp_kernel.ramp_steps`).
+
+    ``fv``, ``iv`` and ``ext`` carry the loop's state in and out; ``ev_k``/``ev_m`` the mode
+    switches of the last call. ``check_every`` and ``n_ramp`` say which steps the Python loop
+    keeps (:meth:`stop`).
+    """
+
+    args: tuple
+    fv: np.ndarray
+    iv: np.ndarray
+    ext: np.ndarray
+    ev_k: np.ndarray
+    ev_m: np.ndarray
+    check_every: int
+    n_ramp: int
+    keep: Any = None  # what the raw pointers point into, kept alive with the kernel
+
+    def stop(self, k: int) -> int:
+        """The first step from ``k`` on that the Python loop makes itself.
+
+        That is the step after which the loop checks the state (``k + 1`` a multiple of
+        ``check_every``) or the ramp ends (``k + 1 >= n_ramp``).
+        """
+        ce = self.check_every
+        return min(k + (ce - 1 - k % ce), self.n_ramp - 1)
+
+    def run(self, k0: int, k1: int) -> None:
+        """Make loop steps ``k0 .. k1-1`` compiled; the state is in ``fv``/``iv``/``ext`` before and after."""
+        self.iv[2] = 0
+        _kernel().ramp_steps(*self.args, k0, k1, self.fv, self.iv, self.ext, self.ev_k, self.ev_m)
+        stats["steps"] += k1 - k0
+
+
+def ramp_kernel(
+    design: GripperDesign,
+    protocol: Any,
+    model: Any,
+    batch: Any,
+    world: Any,
+    constants: tuple[float, ...],
+    belt: tuple,
+) -> tuple[RampKernel | None, str]:
+    """The compiled ramp for one trial, or None and why it does not apply.
+
+    Parameters
+    ----------
+    design, protocol, model, batch, world
+        The trial's design, TrialProtocol, ScalarModel, BodyBatch and World.
+    constants : tuple of float
+        The loop's constants in the order of ``c`` in
+        :func:`planar_sim._ramp_kernel.ramp_steps` (``dt``, ``h_sub``, ``T_max``, ...,
+        ``n_ramp``), as the Python loop computed them.
+    belt : tuple
+        ``belt_step``'s (thresholds, denominators, slopes, offsets).
+    """
+    if not _state["on"]:
+        return None, "off"
+    why = available()
+    P = protocol
+    if not why:
+        why = (
+            "substeps != 2"
+            if P.substeps != 2
+            else "a fixed tension"
+            if P.fixed_tension is not None
+            else "the palm feedback is off or ends at contact"
+            if not P.palm_feedback or P.palm_feedback_until_contact
+            else "a blocked crawler or a tangential tip"
+            if P.crawler_blocked or P.belt_tip_tangential
+            else "transmission friction"
+            if model.has_friction
+            else "the literal MP spring"
+            if design.literal_mp_spring
+            else "Pymunk's batch layout"
+            if not batch.native
+            else "the compiled model differs from the generated one"
+            if not model_matches(design)
+            else ""
+        )
+    if why:
+        return None, why
+    h = world.hand
+    pp1, dp1, pp2, dp2, belt_body, palm, ob = h.pp1, h.dp1, h.pp2, h.dp2, h.belt, h.palm, world.body
+    si, li = batch.state_index, batch.load_index
+    idx = [si(x, "angle") for x in (pp1, dp1, pp2, dp2)] + [si(x, "w") for x in (pp1, dp1, pp2, dp2)]
+    idx += [si(dp2, "x"), si(dp2, "y")]
+    idx += [si(belt_body, f) for f in ("x", "y", "vx", "vy")] + [si(dp2, "vx"), si(dp2, "vy")]
+    idx += [li(belt_body, "fx"), li(belt_body, "fy"), li(dp2, "fx"), li(dp2, "fy")]
+    idx += [li(x, "torque") for x in (pp1, dp1, pp2, dp2)]
+    idx += [si(dp1, "y"), si(dp1, "vy"), si(dp2, "vy")]
+    del ob
+    from pymunk._chipmunk_cffi import ffi
+
+    pointers = [
+        world.space._space,
+        batch.get_fn,
+        batch.get_data,
+        batch.set_fn,
+        batch.set_data,
+        belt_body._body,
+        palm._body,
+    ]
+    bu_r, bu_den, bu_s, bu_o = belt
+    args = (
+        np.frombuffer(batch.state, dtype=np.float64),
+        np.frombuffer(batch.load, dtype=np.float64),
+        np.frombuffer(ffi.buffer(batch.get_arr, 4), dtype=np.int32),
+        np.frombuffer(ffi.buffer(batch.set_arr, 4), dtype=np.int32),
+        np.array([_address(p) for p in pointers], dtype=np.uint64),
+        np.array(idx, dtype=np.int64),
+        np.array(constants, dtype=np.float64),
+        *model_constants(design),
+        np.array([*bu_r, *bu_den, *bu_o, *bu_s], dtype=np.float64),
+    )
+    n_ramp = int(constants[17])
+    ce = int(P.check_every)
+    stats["trials"] += 1
+    kernel = RampKernel(
+        args,
+        np.zeros(5),
+        np.zeros(3, dtype=np.int64),
+        np.zeros(8),
+        np.zeros(ce, dtype=np.int64),
+        np.zeros(ce, dtype=np.int64),
+        ce,
+        n_ramp,
+        keep=(world, batch),
+    )
+    return kernel, ""
