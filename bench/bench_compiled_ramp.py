@@ -1,4 +1,4 @@
-"""Benchmark: whole trials with the compiled closing ramp (planar_sim.jit) against the Python loop, same run.
+"""Benchmark: whole trials with the compiled closing (planar_sim.jit) against the Python loop, same run.
 
 Run ``python bench/bench_compiled_ramp.py`` (``--rounds N``, default 5) in an environment with
 numba (the ``jit``, ``dev`` or ``bench`` extra). Writes ``bench/results/compiled_ramp.md``.
@@ -7,7 +7,8 @@ For the paper design on the seven paper objects (seed 0) it runs every trial wit
 compiled ramp off and on, in alternating rounds in one process (after a warm-up that
 compiles the kernel), and reports per object: whether the two results are the same bit for
 bit (every field but ``wall_time``, traces included), how many loop steps ran compiled, the
-fastest and median trial times and their ratio. It also reports what the first compiled
+fastest and median trial times and their ratio; then one design score (7 objects x 4
+trials, one worker, branched lifts) off and on, alternating; and what the first compiled
 trial of a fresh process costs (numba's import and compilation), measured in a child
 process. Timings are never asserted in tests.
 """
@@ -27,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.scoring import score_design
 from planar_sim import jit, run_trial
 from planar_sim.objects import PAPER_OBJECTS
 from planar_sim.trial import package_versions
@@ -86,12 +88,22 @@ def main() -> None:
                 times[on].append(time.perf_counter() - t)
         rows.append((obj, _same(plain, fast), plain.steps, compiled_steps, times))
         print(obj, "same" if rows[-1][1] else "DIFFERENT", file=sys.stderr)
+    scores: dict[bool, list[float]] = {False: [], True: []}
+    values = set()
+    for r in range(3):
+        for on in (False, True) if r % 2 == 0 else (True, False):
+            jit.enable(on)
+            t = time.perf_counter()
+            sc = score_design(design, trials=4, seed=0, workers=1)
+            scores[on].append(time.perf_counter() - t)
+            values.add(sc.score)
     jit.enable(False)
+    shown = ", ".join(f"{v:.6f}" for v in sorted(values))
     import numba
 
     versions = dict(package_versions(), numba=numba.__version__)
     lines = [
-        "# Whole trials with the compiled closing ramp against the Python loop (same run)",
+        "# Whole trials with the compiled closing (ramp and hold) against the Python loop (same run)",
         "",
         f"Measured {datetime.date.today().isoformat()} on {platform.machine()}, {os.cpu_count()} cores; "
         f"load average {load0} at the start. Versions: {versions}. "
@@ -118,8 +130,14 @@ def main() -> None:
         f"| all seven (sums of the fastest) | | | | {tot[False] * 1e3:.1f} | {tot[True] * 1e3:.1f} "
         f"| {tot[False] / tot[True]:.2f}x | |",
         "",
-        "The ramp's steps between two checks run compiled; every `check_every`-th ramp step, the "
-        "hold and the lift run in the Python loop as before.",
+        "The closing's steps (the ramp and the hold) between two checks run compiled; every "
+        "`check_every`-th step, the hold's last step and the lift run in the Python loop as before.",
+        "",
+        f"One design score (`score_design`, 7 objects x 4 trials, one worker; its lifts branch from "
+        f"one shared closing per object), 3 alternating rounds: {min(scores[False]):.2f} s with the "
+        f"Python loop, {min(scores[True]):.2f} s compiled (fastest), "
+        f"**{min(scores[False]) / min(scores[True]):.2f}x**; the score "
+        f"{'is the same' if len(values) == 1 else '**differs**'} ({shown}).",
         "",
         f"A fresh process (`python -c`, box:50x10): importing planar_sim {t_import:.2f} s; "
         f"`jit.enable(True)` (numba's import and the kernel's compilation) {t_enable:.2f} s; the "

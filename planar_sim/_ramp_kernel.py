@@ -1,6 +1,6 @@
-"""The closing ramp of the trial loop, compiled with numba (imported only by :mod:`planar_sim.jit`).
+"""The closing of the trial loop (ramp and hold), compiled with numba (imported by planar_sim.jit only).
 
-:func:`ramp_steps` is the phase-0 step of ``planar_sim.trial._simulate`` for its default
+:func:`ramp_steps` is the closing step (phases 0 and 1) of ``planar_sim.trial._simulate`` for its default
 configuration, written again line for line so that numba can compile it: the same doubles in
 the same order (numba compiles without fast-math, so nothing is reassociated or fused), the
 same Chipmunk calls. Chipmunk is called through ctypes prototypes on the addresses of its
@@ -64,14 +64,21 @@ def x_t(qM2, qI2, theta_c, c):
 
 
 @numba.njit  # not cached: numba does not cache a function that holds ctypes function pointers
-def ramp_steps(st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, k0, k1, fv, iv, ext, ev_k, ev_m):
-    """Loop steps ``k0 .. k1-1`` of the closing ramp; the loop's state in and out of ``fv``/``iv``/``ext``.
+def ramp_steps(
+    st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, phase, k_phase, k0, k1, fv, iv, ext, ev_k, ev_m
+):
+    """Loop steps ``k0 .. k1-1`` of the closing: ``phase`` 0 the ramp, 1 the hold (from step ``k_phase``).
+
+    In the hold the kernel stops before the step that ends it (the settle count or
+    ``hold_max`` reached, which the Python loop decides from the joint rates at the start of
+    that step); ``iv[4]`` is the first step not made.
 
     ``st``/``ld`` are the trial's BodyBatch state and load buffers, ``g_num``/``s_num`` the
     counts of its read and write arrays, ``ptr`` Chipmunk pointers (space, read function and
     data, write function and data, belt body, palm body), ``idx`` buffer indices, ``c`` the
     loop's constants and ``bu`` the belt update's (see :func:`planar_sim.jit.RampKernel`).
-    ``fv`` = (theta_c, v_belt, T_s, v_palm, y_palm), ``iv`` = (piece, mode, n_events), ``ext``
+    ``fv`` = (theta_c, v_belt, T_s, v_palm, y_palm, T_m), ``iv`` = (piece, mode, n_events,
+    n_quiet, first step not made), ``ext``
     = the joint extremes (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2). A mode switch at
     step k to mode m (0 a, 1 b, 2 c) is appended to ``ev_k``/``ev_m`` for the caller's records.
     """
@@ -86,9 +93,9 @@ def ramp_steps(st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, k0, k1
     )
     dt, h_sub, T_max, c1, c2, s0, m_b, bu_c = c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]
     mg_b, ctip, rho, tip_target, k_fb, ff, v_fb_max = c[8], c[9], c[10], c[11], c[12], c[13], c[14]
-    newton, newton_metre, n_ramp = c[15], c[16], c[17]
-    theta_c, v_belt, T_s, v_palm, y_palm = fv[0], fv[1], fv[2], fv[3], fv[4]
-    piece, mode, n_ev = iv[0], iv[1], iv[2]
+    newton, newton_metre, n_ramp, settle, n_settle, n_hold_max = c[15], c[16], c[17], c[18], c[19], c[20]
+    theta_c, v_belt, T_s, v_palm, y_palm, T_m = fv[0], fv[1], fv[2], fv[3], fv[4], fv[5]
+    piece, mode, n_ev, n_quiet = iv[0], iv[1], iv[2], iv[3]
     loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = (
         ext[0],
         ext[1],
@@ -99,7 +106,8 @@ def ramp_steps(st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, k0, k1
         ext[6],
         ext[7],
     )
-    for k in range(k0, k1):
+    k = k0
+    while k < k1:
         aP1, aD1, aP2, aD2 = st[idx[0]], st[idx[1]], st[idx[2]], st[idx[3]]
         wP1, wD1, wP2, wD2 = st[idx[4]], st[idx[5]], st[idx[6]], st[idx[7]]
         p2x, p2y = st[idx[8]], st[idx[9]]
@@ -111,6 +119,12 @@ def ramp_steps(st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, k0, k1
         dqI1 = wP1 - wD1
         dqM2 = wP2
         dqI2 = wD2 - wP2
+        if phase == 1:
+            quiet = abs(dqM1) < settle and abs(dqI1) < settle and abs(dqM2) < settle and abs(dqI2) < settle
+            nq = n_quiet + 1 if quiet else 0
+            if nq >= n_settle or k + 1 - k_phase >= n_hold_max:
+                break  # this step ends the hold: the Python loop makes it
+            n_quiet = nq
         if qM1 > hiM1:
             hiM1 = qM1
         elif qM1 < loM1:
@@ -127,7 +141,8 @@ def ramp_steps(st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, k0, k1
             hiI2 = qI2
         elif qI2 < loI2:
             loI2 = qI2
-        T_m = T_max * (k / n_ramp if k < n_ramp else 1.0)
+        if phase == 0:
+            T_m = T_max * (k / n_ramp if k < n_ramp else 1.0)
         cd = math.cos(aD2)
         sd = math.sin(aD2)
         pbx, pby, vbx, vby = st[idx[10]], st[idx[11]], st[idx[12]], st[idx[13]]
@@ -190,8 +205,9 @@ def ramp_steps(st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, k0, k1
         _space_step(c_space, h_sub)
         g_num[0] = 0
         _each_body(c_space, g_fn, g_data)
-    fv[0], fv[1], fv[2], fv[3], fv[4] = theta_c, v_belt, T_s, v_palm, y_palm
-    iv[0], iv[1], iv[2] = piece, mode, n_ev
+        k += 1
+    fv[0], fv[1], fv[2], fv[3], fv[4], fv[5] = theta_c, v_belt, T_s, v_palm, y_palm, T_m
+    iv[0], iv[1], iv[2], iv[3], iv[4] = piece, mode, n_ev, n_quiet, k
     ext[0], ext[1], ext[2], ext[3], ext[4], ext[5], ext[6], ext[7] = (
         loM1,
         hiM1,

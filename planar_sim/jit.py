@@ -1,24 +1,26 @@
-"""Optional: the closing ramp of a trial compiled with numba, with the same results bit for bit.
+"""Optional: the closing of a trial (ramp and hold) compiled with numba, with the same results bit for bit.
 
 About half of a trial's time is the Python loop around Chipmunk's steps
-(``bench/results/peers.md``), and the closing ramp is most of a trial's loop
-steps (2,000 of the paper design's 2,745 on box:50x10). With numba installed
-(``pip install numba``) and the compiled ramp enabled, ``run_trial`` makes the
-ramp's steps in one compiled loop (:mod:`planar_sim._ramp_kernel`) and every
-other step as before: the hold, the lift, and every ``check_every``-th step of
-the ramp, where the checks, the traces and the end of the ramp are; so every
-check still sees every state it saw. The compiled steps compute the same
-doubles in the same order and call the same Chipmunk functions, so a trial's
-result is the same bit for bit (tested over designs and objects); only its
-``wall_time`` differs.
+(``bench/results/peers.md``), and the closing (the tension ramp, then the hold
+until the fingers settle) is most of a trial's loop steps (2,100 of the paper
+design's 2,745 on box:50x10). With numba installed (``pip install numba``, or
+the ``jit`` extra) and the compiled closing enabled, ``run_trial`` makes the
+closing's steps in one compiled loop (:mod:`planar_sim._ramp_kernel`) and every
+other step as before: the lift, and every ``check_every``-th step and the last
+step of the closing, where the checks, the traces and the phase changes are;
+so every check still sees every state it saw. The compiled steps compute the
+same doubles in the same order and call the same Chipmunk functions, so a
+trial's result is the same bit for bit (tested over designs and objects); only
+its ``wall_time`` differs. Measured (``bench/results/compiled_ramp.md``): a
+trial 1.2-1.6x faster; a design score with branched lifts, whose time is mostly
+the lifts, only about 1.04x.
 
 Enable it with ``CRAWLERGRIP_JIT=1`` in the environment (read when this module
-is first imported) or :func:`enable`. It is off by default: numba adds about
-0.4 s of import and a second or two of compilation to each process that uses
-it, so it pays off for scores, screens of simulated designs and studies, not
-for one ``crawlergrip simulate``. A trial uses the compiled ramp only where it
-applies (:func:`ramp_kernel` says why not otherwise); then the Python loop
-runs as before:
+is first imported) or :func:`enable`. It is off by default: numba's import and
+the kernel's compilation take 3-5 s in each process that uses it, which one
+``crawlergrip simulate`` never wins back. A trial uses the compiled closing
+only where it applies (:func:`ramp_kernel` says why not otherwise); then the
+Python loop runs as before:
 
 - numba importable; a 64-bit x86 or ARM machine that is not Windows (the
   compiled loop passes Chipmunk's vectors the way those calling conventions do);
@@ -49,14 +51,14 @@ from tendon_model.design import GripperDesign
 __all__ = ["available", "enable", "enabled", "model_matches", "ramp_kernel", "RampKernel", "stats"]
 
 _state = {"on": os.environ.get("CRAWLERGRIP_JIT", "") not in ("", "0")}
-#: Counters for tests and benchmarks: compiled ramp steps and trials that used the kernel.
+#: Counters for tests and benchmarks: compiled loop steps and trials that used the kernel.
 stats = {"steps": 0, "trials": 0}
 
 _MACHINES = frozenset({"x86_64", "amd64", "aarch64", "arm64"})
 
 
 def available() -> str:
-    """Why the compiled ramp cannot run on this machine ("" if it can)."""
+    """Why the compiled closing cannot run on this machine ("" if it can)."""
     if importlib.util.find_spec("numba") is None:
         return "numba is not installed"
     if sys.platform == "win32" or platform.machine().lower() not in _MACHINES:
@@ -65,7 +67,7 @@ def available() -> str:
 
 
 def enable(on: bool = True) -> None:
-    """Use the compiled ramp in later trials of this process and of the worker processes it starts.
+    """Use the compiled closing in later trials of this process and of the worker processes it starts.
 
     Sets ``CRAWLERGRIP_JIT`` in this process's environment accordingly, so that workers
     started later (the pools of :mod:`analysis` spawn them) turn it on too; each compiles the
@@ -79,14 +81,14 @@ def enable(on: bool = True) -> None:
     if on:
         why = available()
         if why:
-            raise RuntimeError(f"the compiled ramp cannot run here: {why}")
+            raise RuntimeError(f"the compiled closing cannot run here: {why}")
         _kernel()  # import and compile now, not inside the first trial
     _state["on"] = bool(on)
     os.environ["CRAWLERGRIP_JIT"] = "1" if on else "0"
 
 
 def enabled() -> bool:
-    """Whether trials use the compiled ramp where it applies."""
+    """Whether trials use the compiled closing where it applies."""
     return _state["on"]
 
 
@@ -95,7 +97,7 @@ def enabled() -> bool:
 #: steps, and the state carried in and out (see planar_sim._ramp_kernel.ramp_steps).
 _SIGNATURE = (
     "void(f8[::1], f8[::1], i4[::1], i4[::1], u8[::1], i8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
-    "f8[::1], i8, i8, f8[::1], i8[::1], f8[::1], i8[::1], i8[::1])"
+    "f8[::1], i8, i8, i8, i8, f8[::1], i8[::1], f8[::1], i8[::1], i8[::1])"
 )
 
 
@@ -124,7 +126,7 @@ def model_matches(design: GripperDesign, n: int = 8) -> bool:
 
     The compiled loop carries its own copy of eq. 1, the passive torques and eq. 2; this
     compares them with :func:`tendon_model.scalar.scalar_model`'s on ``n`` random states,
-    bit for bit, so that a change of the derivation turns the compiled ramp off instead of
+    bit for bit, so that a change of the derivation turns the compiled closing off instead of
     changing results.
     """
     from tendon_model.scalar import scalar_model
@@ -154,7 +156,7 @@ def _address(pointer: Any) -> int:
 
 @dataclass
 class RampKernel:
-    """One trial's arguments of the compiled ramp (see :func:`planar_sim._ramp_kernel.ramp_steps`).
+    """One trial's arguments of the compiled closing (see :func:`planar_sim._ramp_kernel.ramp_steps`).
 
     ``fv``, ``iv`` and ``ext`` carry the loop's state in and out; ``ev_k``/``ev_m`` the mode
     switches of the last call. ``check_every`` and ``n_ramp`` say which steps the Python loop
@@ -171,20 +173,30 @@ class RampKernel:
     n_ramp: int
     keep: Any = None  # what the raw pointers point into, kept alive with the kernel
 
-    def stop(self, k: int) -> int:
-        """The first step from ``k`` on that the Python loop makes itself.
+    def stop(self, k: int, phase: int) -> int:
+        """The first step from ``k`` on that the Python loop makes itself, in the ramp or the hold.
 
         That is the step after which the loop checks the state (``k + 1`` a multiple of
-        ``check_every``) or the ramp ends (``k + 1 >= n_ramp``).
+        ``check_every``) or, in the ramp, the ramp ends (``k + 1 >= n_ramp``); the hold's end
+        the kernel finds itself.
         """
         ce = self.check_every
-        return min(k + (ce - 1 - k % ce), self.n_ramp - 1)
+        nxt = k + (ce - 1 - k % ce)
+        return min(nxt, self.n_ramp - 1) if phase == 0 else nxt
 
-    def run(self, k0: int, k1: int) -> None:
-        """Make loop steps ``k0 .. k1-1`` compiled; the state is in ``fv``/``iv``/``ext`` before and after."""
+    def run(self, phase: int, k_phase: int, k0: int, k1: int) -> int:
+        """Make loop steps from ``k0`` on, before ``k1``, compiled; returns the first step not made.
+
+        The state is in ``fv``/``iv``/``ext`` before and after; the mode switches of these steps
+        in ``ev_k``/``ev_m`` (``iv[2]`` of them).
+        """
         self.iv[2] = 0
-        _kernel().ramp_steps(*self.args, k0, k1, self.fv, self.iv, self.ext, self.ev_k, self.ev_m)
-        stats["steps"] += k1 - k0
+        _kernel().ramp_steps(
+            *self.args, phase, k_phase, k0, k1, self.fv, self.iv, self.ext, self.ev_k, self.ev_m
+        )
+        k = int(self.iv[4])
+        stats["steps"] += k - k0
+        return k
 
 
 def ramp_kernel(
@@ -196,7 +208,7 @@ def ramp_kernel(
     constants: tuple[float, ...],
     belt: tuple,
 ) -> tuple[RampKernel | None, str]:
-    """The compiled ramp for one trial, or None and why it does not apply.
+    """The compiled closing for one trial, or None and why it does not apply.
 
     Parameters
     ----------
@@ -205,7 +217,7 @@ def ramp_kernel(
     constants : tuple of float
         The loop's constants in the order of ``c`` in
         :func:`planar_sim._ramp_kernel.ramp_steps` (``dt``, ``h_sub``, ``T_max``, ...,
-        ``n_ramp``), as the Python loop computed them.
+        ``n_ramp``, ``settle``, ``n_settle``, ``n_hold_max``), as the Python loop computed them.
     belt : tuple
         ``belt_step``'s (thresholds, denominators, slopes, offsets).
     """
@@ -273,8 +285,8 @@ def ramp_kernel(
     stats["trials"] += 1
     kernel = RampKernel(
         args,
-        np.zeros(5),
-        np.zeros(3, dtype=np.int64),
+        np.zeros(6),
+        np.zeros(5, dtype=np.int64),
         np.zeros(8),
         np.zeros(ce, dtype=np.int64),
         np.zeros(ce, dtype=np.int64),

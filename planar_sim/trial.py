@@ -64,7 +64,7 @@ from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, BodyBatch, World, buil
 __all__ = ["run_trial", "run_trials", "package_versions", "check_seed", "can_branch", "SimulationError"]
 
 _MODE_OF_PIECE = ("a", "a", "b", "c")
-_MODE_OF_CODE = ("a", "b", "c")  # the compiled ramp's codes of the modes (planar_sim.jit)
+_MODE_OF_CODE = ("a", "b", "c")  # the compiled closing's codes of the modes (planar_sim.jit)
 _MODE_CODE = {m: i for i, m in enumerate(_MODE_OF_CODE)}
 _isfinite = math.isfinite
 
@@ -509,11 +509,11 @@ def _simulate(
     # Bounding radius of the object about its centre, mm: its lowest point is above oy - r_obj.
     r_obj = max(math.hypot(x, y) for x, y in obj.outline()) * MM
 
-    # The compiled ramp (planar_sim.jit, opt-in): the ramp's steps between checks in one numba loop.
+    # The compiled closing (planar_sim.jit, opt-in): its steps between checks in one numba loop.
     ramp = None
     if _jit.enabled():
         loop_constants = (dt, h_sub, T_max, c1, c2, s0, m_b, bu_c, mg_b, ctip, rho, tip_target, k_fb, ff)
-        loop_constants += (v_fb_max, newton, newton_metre, n_ramp)
+        loop_constants += (v_fb_max, newton, newton_metre, n_ramp, settle, n_settle, n_hold_max)
         ramp, _ = _jit.ramp_kernel(
             design, P, model, batch, world, loop_constants, ((bu_r0, bu_r1, bu_r2), bu_den, bu_s, bu_o)
         )
@@ -521,15 +521,15 @@ def _simulate(
     g_arr.num = 0
     each(c_space, g_fn, g_data)  # the state at the start
     while phase < 3:
-        if ramp is not None and phase == 0 and ramp.stop(k) > k:
-            # Steps k .. stop-1 compiled (bit for bit these lines below); the loop makes step `stop`.
-            k_py = ramp.stop(k)
-            ramp.fv[:] = (theta_c, v_belt, T_s, v_palm, y_palm)
-            ramp.iv[0], ramp.iv[1] = piece, _MODE_CODE[mode]
+        if ramp is not None and phase < 2 and ramp.stop(k, phase) > k:
+            # The closing's steps between checks compiled (bit for bit these lines below); the loop
+            # makes the step the kernel stops before (a check, the ramp's end, the hold's end).
+            ramp.fv[:] = (theta_c, v_belt, T_s, v_palm, y_palm, T_m)
+            ramp.iv[0], ramp.iv[1], ramp.iv[3] = piece, _MODE_CODE[mode], n_quiet
             ramp.ext[:] = (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2)
-            ramp.run(k, k_py)
-            theta_c, v_belt, T_s, v_palm, y_palm = (float(v) for v in ramp.fv)
-            piece = int(ramp.iv[0])
+            k_py = ramp.run(phase, k_phase, k, ramp.stop(k, phase))
+            theta_c, v_belt, T_s, v_palm, y_palm, T_m = (float(v) for v in ramp.fv)
+            piece, n_quiet = int(ramp.iv[0]), int(ramp.iv[3])
             loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = (float(v) for v in ramp.ext)
             for j in range(int(ramp.iv[2])):
                 new = _MODE_OF_CODE[int(ramp.ev_m[j])]

@@ -1,4 +1,4 @@
-"""The compiled closing ramp (planar_sim.jit): the same trials bit for bit, and only where it applies."""
+"""The compiled closing (planar_sim.jit): the same trials bit for bit, and only where it applies."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ PAPER = GripperDesign.paper_optimum()
 
 @pytest.fixture
 def compiled(monkeypatch):
-    """Trials in the test body use the compiled ramp; afterwards it and the environment are as before."""
+    """Trials in the test body use the compiled closing; afterwards it and the environment are as before."""
     before = jit.enabled()
     monkeypatch.delenv("CRAWLERGRIP_JIT", raising=False)  # enable() sets it; restored after the test
     jit.enable(True)
@@ -66,10 +66,16 @@ def _python_then_compiled(design, obj, **kw):
 )
 def test_compiled_ramp_gives_the_python_loops_trial_bit_for_bit(compiled, design, obj):
     a, b, steps = _python_then_compiled(design, obj, seed=3, trace=True)
-    n_ramp = round(TrialProtocol().ramp_time / TrialProtocol().dt)
-    # every ramp step but the checked ones (each check_every-th) ran compiled, or the test proves nothing
-    assert steps == n_ramp - n_ramp // TrialProtocol().check_every
+    assert steps == _closing_steps_compiled(a)  # or the test would prove nothing
     _assert_same(a, b)
+
+
+def _closing_steps_compiled(r) -> int:
+    """The closing steps the kernel makes: all but each check_every-th and the hold's last."""
+    P = TrialProtocol()
+    n_closing = round(r.closing_time / P.dt)  # ramp and hold
+    python_steps = {k for k in range(n_closing) if (k + 1) % P.check_every == 0} | {n_closing - 1}
+    return n_closing - len(python_steps)
 
 
 def test_branched_lifts_after_a_compiled_ramp_are_the_same(compiled):
@@ -123,7 +129,9 @@ def test_enable_says_why_it_cannot(monkeypatch):
     jit.enable(False)
     monkeypatch.setattr(jit, "available", lambda: "numba is not installed")
     try:
-        with pytest.raises(RuntimeError, match="the compiled ramp cannot run here: numba is not installed"):
+        with pytest.raises(
+            RuntimeError, match="the compiled closing cannot run here: numba is not installed"
+        ):
             jit.enable(True)
         assert not jit.enabled()
     finally:
