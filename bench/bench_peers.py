@@ -49,7 +49,7 @@ BENCH = Path(__file__).resolve().parent
 OBJECTS = ("box:50x10", "box:150x30")
 PEERS = {"pybullet": "PyBullet, 50 iterations (default)", "mujoco": "MuJoCo, solref 0.004 s"}
 ENGINE_MODULE = {"pybullet": "pybullet", "mujoco": "mujoco"}
-JIT_PREFIX = "crawlergrip+jit:"  # a crawlergrip run with the opt-in compiled closing (planar_sim.jit)
+JIT_PREFIX = "crawlergrip+jit:"  # a crawlergrip run with the opt-in compiled loop (planar_sim.jit)
 
 # One trial as a whole process: imports, build, one trial, exit (wall clock measured by the parent).
 _PROC_CODE = {
@@ -362,7 +362,7 @@ def report(
             per[key]["pymunk_step"] = w / (steps * sub)
             label = f"crawlergrip `run_trial`, paper design, {key.split(':', 1)[1]}"
             if key.startswith(JIT_PREFIX):
-                label += ", compiled closing (`CRAWLERGRIP_JIT=1`)"
+                label += ", compiled loop (`CRAWLERGRIP_JIT=1`)"
         else:
             held = {r["held"] for r in runs}
             drops = sorted({r["drop_lift"] for r in runs if r["drop_lift"] is not None})
@@ -459,7 +459,7 @@ def report(
     # (goal, wall ratio, CPU ratio, ratio of the fastest runs, bound, True when the ratio must
     # reach the bound, ratio of Chipmunk's steps alone or None)
     goals = []
-    for key, tag in (("crawlergrip:box:50x10", ""), (JIT_PREFIX + "box:50x10", ", compiled closing")):
+    for key, tag in (("crawlergrip:box:50x10", ""), (JIT_PREFIX + "box:50x10", ", compiled loop")):
         goals += _goals(per, per.get(key), tag)
     if "simulate" in proc and mj_proc:
         s = proc["simulate"]
@@ -506,7 +506,7 @@ def report(
 
 def _run_name(key: str) -> str:
     """The object of a crawlergrip run, and whether its ramp was compiled."""
-    return key.split(":", 1)[1] + (", compiled closing" if key.startswith(JIT_PREFIX) else "")
+    return key.split(":", 1)[1] + (", compiled loop" if key.startswith(JIT_PREFIX) else "")
 
 
 def _goals(per: dict[str, dict], cg: dict | None, tag: str) -> list[tuple]:
@@ -661,7 +661,7 @@ def main() -> None:
     from planar_sim import jit
 
     if jit.available():
-        skipped.append(f"crawlergrip with the compiled closing: {jit.available()}")
+        skipped.append(f"crawlergrip with the compiled loop: {jit.available()}")
     else:
         jobs += [f"{JIT_PREFIX}{o}" for o in OBJECTS]
     jobs += peers

@@ -1,26 +1,26 @@
-"""Optional: the closing of a trial (ramp and hold) compiled with numba, with the same results bit for bit.
+"""Optional: the trial loop compiled with numba, with the same results bit for bit.
 
 About half of a trial's time is the Python loop around Chipmunk's steps
-(``bench/results/peers.md``), and the closing (the tension ramp, then the hold
-until the fingers settle) is most of a trial's loop steps (2,100 of the paper
-design's 2,745 on box:50x10). With numba installed (``pip install numba``, or
-the ``jit`` extra) and the compiled closing enabled, ``run_trial`` makes the
-closing's steps in one compiled loop (:mod:`planar_sim._ramp_kernel`) and every
-other step as before: the lift, and every ``check_every``-th step and the last
-step of the closing, where the checks, the traces and the phase changes are;
-so every check still sees every state it saw. The compiled steps compute the
-same doubles in the same order and call the same Chipmunk functions, so a
-trial's result is the same bit for bit (tested over designs and objects); only
-its ``wall_time`` differs. Measured (``bench/results/compiled_ramp.md``): a
-trial 1.2-1.6x faster; a design score with branched lifts, whose time is mostly
-the lifts, only about 1.04x.
+(``bench/results/peers.md``). With numba installed (``pip install numba``, or
+the ``jit`` extra) and the compiled loop enabled, ``run_trial`` makes most of
+its loop steps in one compiled kernel (:mod:`planar_sim._loop_kernel`): the
+ramp, the hold and the lift, between two checks. The Python loop still makes
+every ``check_every``-th step and the steps that end a phase (the ramp's and
+the hold's last, a lift that reaches its cap), and it runs the object tests of
+a lift step whose object is falling or near the ground (the kernel hands that
+step back, made); so every check, trace row, phase change and end of a trial
+happens where it did. The compiled steps compute the same doubles in the same
+order and call the same Chipmunk functions, so a trial's result is the same
+bit for bit (tested over designs, objects and protocol variants, traces
+included); only its ``wall_time`` differs. Measured in
+``bench/results/compiled_loop.md``.
 
 Enable it with ``CRAWLERGRIP_JIT=1`` in the environment (read when this module
 is first imported) or :func:`enable`. It is off by default: numba's import and
 the kernel's compilation take 3-5 s in each process that uses it, which one
-``crawlergrip simulate`` never wins back. A trial uses the compiled closing
-only where it applies (:func:`ramp_kernel` says why not otherwise); then the
-Python loop runs as before:
+``crawlergrip simulate`` never wins back. A trial uses the compiled loop only
+where it applies (:func:`loop_kernel` says why not otherwise); then the Python
+loop runs as before:
 
 - numba importable; a 64-bit x86 or ARM machine that is not Windows (the
   compiled loop passes Chipmunk's vectors the way those calling conventions do);
@@ -35,6 +35,7 @@ Python loop runs as before:
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import importlib.util
 import math
@@ -48,7 +49,7 @@ import numpy as np
 
 from tendon_model.design import GripperDesign
 
-__all__ = ["available", "enable", "enabled", "model_matches", "ramp_kernel", "RampKernel", "stats"]
+__all__ = ["available", "enable", "enabled", "model_matches", "loop_kernel", "LoopKernel", "stats"]
 
 _state = {"on": os.environ.get("CRAWLERGRIP_JIT", "") not in ("", "0")}
 #: Counters for tests and benchmarks: compiled loop steps and trials that used the kernel.
@@ -58,7 +59,7 @@ _MACHINES = frozenset({"x86_64", "amd64", "aarch64", "arm64"})
 
 
 def available() -> str:
-    """Why the compiled closing cannot run on this machine ("" if it can)."""
+    """Why the compiled loop cannot run on this machine ("" if it can)."""
     if importlib.util.find_spec("numba") is None:
         return "numba is not installed"
     if sys.platform == "win32" or platform.machine().lower() not in _MACHINES:
@@ -67,7 +68,7 @@ def available() -> str:
 
 
 def enable(on: bool = True) -> None:
-    """Use the compiled closing in later trials of this process and of the worker processes it starts.
+    """Use the compiled loop in later trials of this process and of the worker processes it starts.
 
     Sets ``CRAWLERGRIP_JIT`` in this process's environment accordingly, so that workers
     started later (the pools of :mod:`analysis` spawn them) turn it on too; each compiles the
@@ -81,32 +82,33 @@ def enable(on: bool = True) -> None:
     if on:
         why = available()
         if why:
-            raise RuntimeError(f"the compiled closing cannot run here: {why}")
+            raise RuntimeError(f"the compiled loop cannot run here: {why}")
         _kernel()  # import and compile now, not inside the first trial
     _state["on"] = bool(on)
     os.environ["CRAWLERGRIP_JIT"] = "1" if on else "0"
 
 
 def enabled() -> bool:
-    """Whether trials use the compiled closing where it applies."""
+    """Whether trials use the compiled loop where it applies."""
     return _state["on"]
 
 
 #: The kernel's argument types, so that :func:`enable` compiles it before any trial (and
 #: before a worker pool forks): the trial's buffers, pointers, indices and constants, the
-#: steps, and the state carried in and out (see planar_sim._ramp_kernel.ramp_steps).
+#: steps, and the state carried in and out (see planar_sim._loop_kernel.loop_steps).
 _SIGNATURE = (
     "void(f8[::1], f8[::1], i4[::1], i4[::1], u8[::1], i8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
-    "f8[::1], i8, i8, i8, i8, f8[::1], i8[::1], f8[::1], i8[::1], i8[::1])"
+    "f8[::1], i8, i8, i8, i8, f8[::1], i8[::1], f8[::1], i8[::1], i8[::1], f8[::1], f8[:, ::1], f8[::1], "
+    "f8[::1])"
 )
 
 
 @functools.cache
 def _kernel() -> Any:
     """The compiled module, with its kernel compiled (once per process)."""
-    from . import _ramp_kernel as rk
+    from . import _loop_kernel as rk
 
-    rk.ramp_steps.compile(_SIGNATURE)
+    rk.loop_steps.compile(_SIGNATURE)
     return rk
 
 
@@ -126,7 +128,7 @@ def model_matches(design: GripperDesign, n: int = 8) -> bool:
 
     The compiled loop carries its own copy of eq. 1, the passive torques and eq. 2; this
     compares them with :func:`tendon_model.scalar.scalar_model`'s on ``n`` random states,
-    bit for bit, so that a change of the derivation turns the compiled closing off instead of
+    bit for bit, so that a change of the derivation turns the compiled loop off instead of
     changing results.
     """
     from tendon_model.scalar import scalar_model
@@ -155,8 +157,8 @@ def _address(pointer: Any) -> int:
 
 
 @dataclass
-class RampKernel:
-    """One trial's arguments of the compiled closing (see :func:`planar_sim._ramp_kernel.ramp_steps`).
+class LoopKernel:
+    """One trial's arguments of the compiled loop (see :func:`planar_sim._loop_kernel.loop_steps`).
 
     ``fv``, ``iv`` and ``ext`` carry the loop's state in and out; ``ev_k``/``ev_m`` the mode
     switches of the last call. ``check_every`` and ``n_ramp`` say which steps the Python loop
@@ -173,33 +175,47 @@ class RampKernel:
     n_ramp: int
     keep: Any = None  # what the raw pointers point into, kept alive with the kernel
 
+    lc: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(15))
+    draws: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((2, 1)))
+    lv: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(5))
+    qout: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(9))
+    lift_of: Any = None  # the draws the lift's arrays were made from
+
+    def start_lift(self, constants: tuple[float, ...], d_angle: Any, d_sign: Any) -> None:
+        """The lift's constants (see loop_steps' ``lc``) and disturbance draws, once per lift."""
+        self.lc[:] = constants
+        self.draws = np.array([d_angle, d_sign], dtype=np.float64)
+        self.lift_of = d_angle
+
     def stop(self, k: int, phase: int) -> int:
-        """The first step from ``k`` on that the Python loop makes itself, in the ramp or the hold.
+        """The first step from ``k`` on that the Python loop makes itself (a check, the ramp's end).
 
         That is the step after which the loop checks the state (``k + 1`` a multiple of
-        ``check_every``) or, in the ramp, the ramp ends (``k + 1 >= n_ramp``); the hold's end
-        the kernel finds itself.
+        ``check_every``) or, in the ramp, the ramp ends (``k + 1 >= n_ramp``); the ends of the
+        hold and of the lift the kernel finds itself.
         """
         ce = self.check_every
         nxt = k + (ce - 1 - k % ce)
         return min(nxt, self.n_ramp - 1) if phase == 0 else nxt
 
-    def run(self, phase: int, k_phase: int, k0: int, k1: int) -> int:
-        """Make loop steps from ``k0`` on, before ``k1``, compiled; returns the first step not made.
+    def run(self, phase: int, k_phase: int, k0: int, k1: int) -> tuple[int, bool]:
+        """Make loop steps from ``k0`` on, before ``k1``, compiled.
 
-        The state is in ``fv``/``iv``/``ext`` before and after; the mode switches of these steps
-        in ``ev_k``/``ev_m`` (``iv[2]`` of them).
+        The state is in ``fv``/``iv``/``ext`` (and ``lv`` in the lift) before and after; the
+        mode switches of these steps in ``ev_k``/``ev_m`` (``iv[2]`` of them). Returns the first
+        step not made and whether the last step made was handed over for the Python loop's
+        object tests (its angles, rates and ``x_t`` in ``qout``).
         """
         self.iv[2] = 0
-        _kernel().ramp_steps(
-            *self.args, phase, k_phase, k0, k1, self.fv, self.iv, self.ext, self.ev_k, self.ev_m
-        )
+        self.iv[5] = 0
+        args = (self.fv, self.iv, self.ext, self.ev_k, self.ev_m, self.lc, self.draws, self.lv, self.qout)
+        _kernel().loop_steps(*self.args, phase, k_phase, k0, k1, *args)
         k = int(self.iv[4])
         stats["steps"] += k - k0
-        return k
+        return k, bool(self.iv[5])
 
 
-def ramp_kernel(
+def loop_kernel(
     design: GripperDesign,
     protocol: Any,
     model: Any,
@@ -207,8 +223,8 @@ def ramp_kernel(
     world: Any,
     constants: tuple[float, ...],
     belt: tuple,
-) -> tuple[RampKernel | None, str]:
-    """The compiled closing for one trial, or None and why it does not apply.
+) -> tuple[LoopKernel | None, str]:
+    """The compiled loop for one trial, or None and why it does not apply.
 
     Parameters
     ----------
@@ -216,7 +232,7 @@ def ramp_kernel(
         The trial's design, TrialProtocol, ScalarModel, BodyBatch and World.
     constants : tuple of float
         The loop's constants in the order of ``c`` in
-        :func:`planar_sim._ramp_kernel.ramp_steps` (``dt``, ``h_sub``, ``T_max``, ...,
+        :func:`planar_sim._loop_kernel.loop_steps` (``dt``, ``h_sub``, ``T_max``, ...,
         ``n_ramp``, ``settle``, ``n_settle``, ``n_hold_max``), as the Python loop computed them.
     belt : tuple
         ``belt_step``'s (thresholds, denominators, slopes, offsets).
@@ -256,7 +272,7 @@ def ramp_kernel(
     idx += [li(belt_body, "fx"), li(belt_body, "fy"), li(dp2, "fx"), li(dp2, "fy")]
     idx += [li(x, "torque") for x in (pp1, dp1, pp2, dp2)]
     idx += [si(dp1, "y"), si(dp1, "vy"), si(dp2, "vy")]
-    del ob
+    idx += [li(ob, "fx"), li(ob, "fy"), li(ob, "torque"), si(ob, "x"), si(ob, "y")]
     from pymunk._chipmunk_cffi import ffi
 
     pointers = [
@@ -283,10 +299,10 @@ def ramp_kernel(
     n_ramp = int(constants[17])
     ce = int(P.check_every)
     stats["trials"] += 1
-    kernel = RampKernel(
+    kernel = LoopKernel(
         args,
         np.zeros(6),
-        np.zeros(5, dtype=np.int64),
+        np.zeros(8, dtype=np.int64),
         np.zeros(8),
         np.zeros(ce, dtype=np.int64),
         np.zeros(ce, dtype=np.int64),

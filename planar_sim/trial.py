@@ -64,7 +64,7 @@ from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, BodyBatch, World, buil
 __all__ = ["run_trial", "run_trials", "package_versions", "check_seed", "can_branch", "SimulationError"]
 
 _MODE_OF_PIECE = ("a", "a", "b", "c")
-_MODE_OF_CODE = ("a", "b", "c")  # the compiled closing's codes of the modes (planar_sim.jit)
+_MODE_OF_CODE = ("a", "b", "c")  # the compiled loop's codes of the modes (planar_sim.jit)
 _MODE_CODE = {m: i for i, m in enumerate(_MODE_OF_CODE)}
 _isfinite = math.isfinite
 
@@ -509,180 +509,197 @@ def _simulate(
     # Bounding radius of the object about its centre, mm: its lowest point is above oy - r_obj.
     r_obj = max(math.hypot(x, y) for x, y in obj.outline()) * MM
 
-    # The compiled closing (planar_sim.jit, opt-in): its steps between checks in one numba loop.
-    ramp = None
+    # The compiled loop (planar_sim.jit, opt-in): the steps between checks in one numba kernel.
+    kernel = None
     if _jit.enabled():
         loop_constants = (dt, h_sub, T_max, c1, c2, s0, m_b, bu_c, mg_b, ctip, rho, tip_target, k_fb, ff)
         loop_constants += (v_fb_max, newton, newton_metre, n_ramp, settle, n_settle, n_hold_max)
-        ramp, _ = _jit.ramp_kernel(
+        kernel, _ = _jit.loop_kernel(
             design, P, model, batch, world, loop_constants, ((bu_r0, bu_r1, bu_r2), bu_den, bu_s, bu_o)
         )
 
+    made = False  # a step the compiled kernel made and handed back for its tests
     g_arr.num = 0
     each(c_space, g_fn, g_data)  # the state at the start
     while phase < 3:
-        if ramp is not None and phase < 2 and ramp.stop(k, phase) > k:
-            # The closing's steps between checks compiled (bit for bit these lines below); the loop
-            # makes the step the kernel stops before (a check, the ramp's end, the hold's end).
-            ramp.fv[:] = (theta_c, v_belt, T_s, v_palm, y_palm, T_m)
-            ramp.iv[0], ramp.iv[1], ramp.iv[3] = piece, _MODE_CODE[mode], n_quiet
-            ramp.ext[:] = (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2)
-            k_py = ramp.run(phase, k_phase, k, ramp.stop(k, phase))
-            theta_c, v_belt, T_s, v_palm, y_palm, T_m = (float(v) for v in ramp.fv)
-            piece, n_quiet = int(ramp.iv[0]), int(ramp.iv[3])
-            loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = (float(v) for v in ramp.ext)
-            for j in range(int(ramp.iv[2])):
-                new = _MODE_OF_CODE[int(ramp.ev_m[j])]
+        if kernel is not None and kernel.stop(k, phase) > k:
+            # The steps between checks compiled (bit for bit the lines below). The kernel stops
+            # before a step the loop makes itself (a check, a phase's end) and hands back, made,
+            # a lift step whose object test needs the loop (the object falling, or near the ground).
+            if phase == 2 and kernel.lift_of is not d_angle:
+                kernel.start_lift(
+                    (v_lift, fall2, hold2, r_obj, float(has_ground), float(movable), gF, gT, n_per_draw)
+                    + (n_lift_max, h_cap, y_lift0, rel0x, rel0y, obj_y0),
+                    d_angle,
+                    d_sign,
+                )
+            kernel.fv[:] = (theta_c, v_belt, T_s, v_palm, y_palm, T_m)
+            kernel.iv[:4] = (piece, _MODE_CODE[mode], 0, n_quiet)
+            kernel.iv[6:] = (j_draw, k_draw)
+            kernel.ext[:] = (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2)
+            kernel.lv[:] = (fxd, fyd, tqd, score, float(left_ground))
+            k_py, made = kernel.run(phase, k_phase, k, kernel.stop(k, phase))
+            theta_c, v_belt, T_s, v_palm, y_palm, T_m = (float(v) for v in kernel.fv)
+            piece, n_quiet, j_draw, k_draw = (int(kernel.iv[i]) for i in (0, 3, 6, 7))
+            loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = (float(v) for v in kernel.ext)
+            fxd, fyd, tqd, score = (float(v) for v in kernel.lv[:4])
+            left_ground = bool(kernel.lv[4])
+            for j in range(int(kernel.iv[2])):
+                new = _MODE_OF_CODE[int(kernel.ev_m[j])]
                 mode, x_s_max = _switch_mode(
-                    mode_times, switches, int(ramp.ev_k[j]) * dt, mode, new, x_s_max, law
+                    mode_times, switches, int(kernel.ev_k[j]) * dt, mode, new, x_s_max, law
                 )
             k = k_py
-        aP1, aD1, aP2, aD2, wP1, wD1, wP2, wD2, p2x, p2y = read_joints(st)
-        qM1 = c1 - aP1
-        qI1 = aP1 - aD1
-        qM2 = aP2 - c2
-        qI2 = aD2 - aP2
-        dqM1 = -wP1
-        dqI1 = wP1 - wD1
-        dqM2 = wP2
-        dqI2 = wD2 - wP2
-        if qM1 > hiM1:
-            hiM1 = qM1
-        elif qM1 < loM1:
-            loM1 = qM1
-        if qM2 > hiM2:
-            hiM2 = qM2
-        elif qM2 < loM2:
-            loM2 = qM2
-        if qI1 > hiI1:
-            hiI1 = qI1
-        elif qI1 < loI1:
-            loI1 = qI1
-        if qI2 > hiI2:
-            hiI2 = qI2
-        elif qI2 < loI2:
-            loI2 = qI2
+            if made:  # the handed-over step's angles, rates and x_t, for its tests below
+                qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, x0 = (float(v) for v in kernel.qout)
+        if not made:
+            aP1, aD1, aP2, aD2, wP1, wD1, wP2, wD2, p2x, p2y = read_joints(st)
+            qM1 = c1 - aP1
+            qI1 = aP1 - aD1
+            qM2 = aP2 - c2
+            qI2 = aD2 - aP2
+            dqM1 = -wP1
+            dqI1 = wP1 - wD1
+            dqM2 = wP2
+            dqI2 = wD2 - wP2
+            if qM1 > hiM1:
+                hiM1 = qM1
+            elif qM1 < loM1:
+                loM1 = qM1
+            if qM2 > hiM2:
+                hiM2 = qM2
+            elif qM2 < loM2:
+                loM2 = qM2
+            if qI1 > hiI1:
+                hiI1 = qI1
+            elif qI1 < loI1:
+                loI1 = qI1
+            if qI2 > hiI2:
+                hiI2 = qI2
+            elif qI2 < loI2:
+                loI2 = qI2
 
-        if phase == 0:
-            T_m = fixed if fixed is not None else T_max * (k / n_ramp if k < n_ramp else 1.0)
+            if phase == 0:
+                T_m = fixed if fixed is not None else T_max * (k / n_ramp if k < n_ramp else 1.0)
 
-        # Belt: add this step's slide to theta_c and put the belt body back on its place.
-        cd = cos(aD2)
-        sd = sin(aD2)
-        if blocked:
-            x0 = x_t_of(qM2, qI2, theta_c)
-            xn = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
-            piece = law.piece(xn)
-            T_s = law.slopes[piece] * xn + law.offsets[piece]
-        else:
-            pbx, pby, vbx, vby, vdx, vdy = read_belt(st)
-            nx = p2x + s0 * cd
-            ny = p2y + s0 * sd
-            theta_c -= ((pbx - nx) * cd + (pby - ny) * sd) * 1e-3
-            set_p(c_belt, (nx, ny))
-            # Both centres lie on the DP axis, so the DP's turning adds nothing along it.
-            v_belt = -((vbx - vdx) * cd + (vby - vdy) * sd) * 1e-3
-            # Pymunk moves positions with the current velocities before it applies this
-            # step's forces, so the belt force acts on x_t two position updates ahead.
-            x0 = x_t_of(qM2, qI2, theta_c)
-            x1 = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
-            w = (x1 - x0) / dt
-            if fric:  # belt drive a_m*T_m - a_s*T_s less the slider's smoothed Coulomb force in mode b
-                a_m, a_s = act_f(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, v_belt, T_m, T_s)[5:]
-                fs = f_sl * math.tanh((w + v_belt) / v_eps) if mode == "b" else 0.0
-                drive = (T_m * a_m) / a_s - fs
+            # Belt: add this step's slide to theta_c and put the belt body back on its place.
+            cd = cos(aD2)
+            sd = sin(aD2)
+            if blocked:
+                x0 = x_t_of(qM2, qI2, theta_c)
+                xn = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
+                piece = law.piece(xn)
+                T_s = law.slopes[piece] * xn + law.offsets[piece]
             else:
-                fs = 0.0
-                drive = T_m
-            # belt_update(law, x1 + dt*v_belt, v_belt, w, drive, m_b, b_c, dt), written out.
-            xt = x1 + dt * v_belt
-            rhs = drive + m_b * v_belt / dt + bu_c * (xt / dt + w)
-            piece = 0 if rhs <= bu_r0 else 1 if rhs <= bu_r1 else 2 if rhs < bu_r2 else 3
-            x_new = (rhs - bu_o[piece]) / bu_den[piece]
-            v_new = (x_new - xt) / dt - w
-            T_s = bu_s[piece] * x_new + bu_o[piece]
+                pbx, pby, vbx, vby, vdx, vdy = read_belt(st)
+                nx = p2x + s0 * cd
+                ny = p2y + s0 * sd
+                theta_c -= ((pbx - nx) * cd + (pby - ny) * sd) * 1e-3
+                set_p(c_belt, (nx, ny))
+                # Both centres lie on the DP axis, so the DP's turning adds nothing along it.
+                v_belt = -((vbx - vdx) * cd + (vby - vdy) * sd) * 1e-3
+                # Pymunk moves positions with the current velocities before it applies this
+                # step's forces, so the belt force acts on x_t two position updates ahead.
+                x0 = x_t_of(qM2, qI2, theta_c)
+                x1 = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
+                w = (x1 - x0) / dt
+                if fric:  # belt drive a_m*T_m - a_s*T_s less the slider's smoothed Coulomb force in mode b
+                    a_m, a_s = act_f(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, v_belt, T_m, T_s)[5:]
+                    fs = f_sl * math.tanh((w + v_belt) / v_eps) if mode == "b" else 0.0
+                    drive = (T_m * a_m) / a_s - fs
+                else:
+                    fs = 0.0
+                    drive = T_m
+                # belt_update(law, x1 + dt*v_belt, v_belt, w, drive, m_b, b_c, dt), written out.
+                xt = x1 + dt * v_belt
+                rhs = drive + m_b * v_belt / dt + bu_c * (xt / dt + w)
+                piece = 0 if rhs <= bu_r0 else 1 if rhs <= bu_r1 else 2 if rhs < bu_r2 else 3
+                x_new = (rhs - bu_o[piece]) / bu_den[piece]
+                v_new = (x_new - xt) / dt - w
+                T_s = bu_s[piece] * x_new + bu_o[piece]
+                if fric:
+                    T_s += fs
+                F = (m_b * (v_new - v_belt) / dt - mg_b * sd) * newton
+                fx = -F * cd
+                fy = -F * sd
+                ld[j_bx] = fx
+                ld[j_by] = fy
+                ld[j_dx] = -fx
+                ld[j_dy] = -fy
+                if tangential:
+                    arc.surface_velocity = _tip_surface_velocity(
+                        oquery, p2x + ctip * cd, p2y + ctip * sd, cd, sd, v_belt * MM
+                    )
+
             if fric:
-                T_s += fs
-            F = (m_b * (v_new - v_belt) / dt - mg_b * sd) * newton
-            fx = -F * cd
-            fy = -F * sd
-            ld[j_bx] = fx
-            ld[j_by] = fy
-            ld[j_dx] = -fx
-            ld[j_dy] = -fy
-            if tangential:
-                arc.surface_velocity = _tip_surface_velocity(
-                    oquery, p2x + ctip * cd, p2y + ctip * sd, cd, sd, v_belt * MM
+                tM1, tI1, tM2, tI2 = act_f(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, v_belt, T_m, T_s)[:4]
+            else:
+                tM1, tI1, tM2, tI2, _tc = act(qM1, qI1, qM2, qI2, T_m, T_s)
+            pM1, pI1, pM2, pI2 = pas(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2)
+            QM1 = tM1 + pM1
+            QI1 = tI1 + pI1
+            QM2 = tM2 + pM2
+            QI2 = tI2 + pI2
+            ld[j_pp1] = (QI1 - QM1) * newton_metre
+            ld[j_dp1] = -QI1 * newton_metre
+            ld[j_pp2] = (QM2 - QI2) * newton_metre
+            ld[j_dp2] = QI2 * newton_metre
+
+            if piece != 1 and mode_of_piece[piece] != mode:
+                mode, x_s_max = _switch_mode(
+                    mode_times, switches, k * dt, mode, mode_of_piece[piece], x_s_max, law
                 )
 
-        if fric:
-            tM1, tI1, tM2, tI2 = act_f(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, v_belt, T_m, T_s)[:4]
-        else:
-            tM1, tI1, tM2, tI2, _tc = act(qM1, qI1, qM2, qI2, T_m, T_s)
-        pM1, pI1, pM2, pI2 = pas(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2)
-        QM1 = tM1 + pM1
-        QI1 = tI1 + pI1
-        QM2 = tM2 + pM2
-        QI2 = tI2 + pI2
-        ld[j_pp1] = (QI1 - QM1) * newton_metre
-        ld[j_dp1] = -QI1 * newton_metre
-        ld[j_pp2] = (QM2 - QI2) * newton_metre
-        ld[j_dp2] = QI2 * newton_metre
+            if phase < 2:
+                if feedback and until_contact and _touches_hand(ob, links):
+                    # Opt-in: the feedback ends at the first hand-object contact; the palm holds its height.
+                    feedback = False
+                    set_v(c_palm, (0.0, 0.0))
+                    v_palm = 0.0
+                if feedback:
+                    # Lower tip and its vertical speed relative to the palm (what the joints do to it):
+                    # the palm cancels that speed and corrects the height error with time constant
+                    # palm_gain_time, so the tip holds its height instead of sagging onto the ground.
+                    y1 = st[i_y_dp1] + ctip * sin(aD1)
+                    y2 = p2y + ctip * sd
+                    if y1 <= y2:
+                        low = y1 - rho
+                        v_rel = st[i_vy_dp1] + wD1 * ctip * cos(aD1) - v_palm
+                    else:
+                        low = y2 - rho
+                        v_rel = st[i_vy_dp2] + wD2 * ctip * cd - v_palm
+                    v = (tip_target - low) * k_fb - v_rel * ff
+                    v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
+                    set_v(c_palm, (0.0, v))
+                    v_palm = v
+                    y_palm += v * dt
+            else:
+                if k == k_draw:  # a new draw every n_per_draw steps of the lift
+                    a = d_angle[j_draw]
+                    fxd = gF * cos(a) * newton
+                    fyd = gF * sin(a) * newton
+                    tqd = gT * d_sign[j_draw] * newton_metre
+                    j_draw += 1
+                    k_draw += n_per_draw
+                if movable:
+                    h_m = (y_palm - y_lift0) * 1e-3
+                    ld[j_ox] = fxd * h_m
+                    ld[j_oy] = fyd * h_m
+                    ld[j_ot] = tqd * h_m
+                y_palm += v_lift * dt
 
-        if piece != 1 and mode_of_piece[piece] != mode:
-            mode, x_s_max = _switch_mode(
-                mode_times, switches, k * dt, mode, mode_of_piece[piece], x_s_max, law
-            )
-
-        if phase < 2:
-            if feedback and until_contact and _touches_hand(ob, links):
-                # Opt-in: the feedback ends at the first hand-object contact; the palm holds its height.
-                feedback = False
-                set_v(c_palm, (0.0, 0.0))
-                v_palm = 0.0
-            if feedback:
-                # Lower tip and its vertical speed relative to the palm (what the joints do to it):
-                # the palm cancels that speed and corrects the height error with time constant
-                # palm_gain_time, so the tip holds its height instead of sagging onto the ground.
-                y1 = st[i_y_dp1] + ctip * sin(aD1)
-                y2 = p2y + ctip * sd
-                if y1 <= y2:
-                    low = y1 - rho
-                    v_rel = st[i_vy_dp1] + wD1 * ctip * cos(aD1) - v_palm
-                else:
-                    low = y2 - rho
-                    v_rel = st[i_vy_dp2] + wD2 * ctip * cd - v_palm
-                v = (tip_target - low) * k_fb - v_rel * ff
-                v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
-                set_v(c_palm, (0.0, v))
-                v_palm = v
-                y_palm += v * dt
-        else:
-            if k == k_draw:  # a new draw every n_per_draw steps of the lift
-                a = d_angle[j_draw]
-                fxd = gF * cos(a) * newton
-                fyd = gF * sin(a) * newton
-                tqd = gT * d_sign[j_draw] * newton_metre
-                j_draw += 1
-                k_draw += n_per_draw
-            if movable:
-                h_m = (y_palm - y_lift0) * 1e-3
-                ld[j_ox] = fxd * h_m
-                ld[j_oy] = fyd * h_m
-                ld[j_ot] = tqd * h_m
-            y_palm += v_lift * dt
-
-        # Pymunk clears forces and torques after every step: this dt's values are set before each.
-        s_arr.num = 0
-        each(c_space, s_fn, s_data)
-        space_step(c_space, h_sub)
-        for _ in more_substeps:
+            # Pymunk clears forces and torques after every step: this dt's values are set before each.
             s_arr.num = 0
             each(c_space, s_fn, s_data)
             space_step(c_space, h_sub)
-        g_arr.num = 0
-        each(c_space, g_fn, g_data)
-        k += 1
+            for _ in more_substeps:
+                s_arr.num = 0
+                each(c_space, s_fn, s_data)
+                space_step(c_space, h_sub)
+            g_arr.num = 0
+            each(c_space, g_fn, g_data)
+            k += 1
+        made = False
 
         if phase == 2:
             # Every step, so the trial ends at the step the object leaves the hand: nothing that

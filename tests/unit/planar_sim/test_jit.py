@@ -1,4 +1,4 @@
-"""The compiled closing (planar_sim.jit): the same trials bit for bit, and only where it applies."""
+"""The compiled trial loop (planar_sim.jit): the same trials bit for bit, and only where it applies."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ PAPER = GripperDesign.paper_optimum()
 
 @pytest.fixture
 def compiled(monkeypatch):
-    """Trials in the test body use the compiled closing; afterwards it and the environment are as before."""
+    """Trials in the test body use the compiled loop; afterwards it and the environment are as before."""
     before = jit.enabled()
     monkeypatch.delenv("CRAWLERGRIP_JIT", raising=False)  # enable() sets it; restored after the test
     jit.enable(True)
@@ -62,23 +62,36 @@ def _python_then_compiled(design, obj, **kw):
         (PAPER, "box:150x30"),
         (GripperDesign.from_vector(DESIGN_SPACE.sample(4, seed=1)[0]), "box:50x30"),  # a power grasp
         (GripperDesign.from_vector(DESIGN_SPACE.sample(4, seed=1)[2]), "cyl:8"),  # ejected
+        (GripperDesign.from_vector(DESIGN_SPACE.sample(4, seed=1)[0]), "box:150x10"),  # dropped in the lift
     ],
 )
-def test_compiled_ramp_gives_the_python_loops_trial_bit_for_bit(compiled, design, obj):
+def test_compiled_loop_gives_the_python_loops_trial_bit_for_bit(compiled, design, obj):
     a, b, steps = _python_then_compiled(design, obj, seed=3, trace=True)
-    assert steps == _closing_steps_compiled(a)  # or the test would prove nothing
+    assert steps == _steps_compiled(a)  # or the test would prove nothing
     _assert_same(a, b)
 
 
-def _closing_steps_compiled(r) -> int:
-    """The closing steps the kernel makes: all but each check_every-th and the hold's last."""
+def _steps_compiled(r) -> int:
+    """The steps the kernel makes: all but each check_every-th, the hold's last, a capped lift's last."""
     P = TrialProtocol()
     n_closing = round(r.closing_time / P.dt)  # ramp and hold
-    python_steps = {k for k in range(n_closing) if (k + 1) % P.check_every == 0} | {n_closing - 1}
-    return n_closing - len(python_steps)
+    python_steps = {k for k in range(r.steps) if (k + 1) % P.check_every == 0} | {n_closing - 1}
+    if r.ended_by == "cap":
+        python_steps.add(r.steps - 1)
+    return r.steps - len(python_steps)
 
 
-def test_branched_lifts_after_a_compiled_ramp_are_the_same(compiled):
+@pytest.mark.parametrize(
+    "change", [dict(static_object=True), dict(ground=False), dict(disturbance="inertial"), dict(lift=False)]
+)
+def test_protocol_variants_it_covers_give_the_same_trials(compiled, change):
+    P = TrialProtocol(**change)
+    a, b, steps = _python_then_compiled(PAPER, "box:150x30", seed=1, protocol=P, trace=True)
+    assert steps == _steps_compiled(a) > 0
+    _assert_same(a, b)
+
+
+def test_branched_lifts_compiled_are_the_same(compiled):
     jit.enable(False)
     plain = run_trials(PAPER, "cyl:80", seeds=[0, 1, 2])
     jit.enable(True)
@@ -106,7 +119,7 @@ def test_configurations_it_does_not_cover_run_in_python(compiled, change, why):
     h = w.hand
     batch = BodyBatch(w.space, (h.pp1, h.dp1, h.pp2, h.dp2, h.belt, h.palm, w.body))
     belt = ((0.0,) * 3, (0.0,) * 4, (0.0,) * 4, (0.0,) * 4)
-    kernel, reason = jit.ramp_kernel(PAPER, P, scalar_model(PAPER), batch, w, (0.0,) * 18, belt)
+    kernel, reason = jit.loop_kernel(PAPER, P, scalar_model(PAPER), batch, w, (0.0,) * 18, belt)
     assert kernel is None and why in reason
 
 
@@ -129,9 +142,7 @@ def test_enable_says_why_it_cannot(monkeypatch):
     jit.enable(False)
     monkeypatch.setattr(jit, "available", lambda: "numba is not installed")
     try:
-        with pytest.raises(
-            RuntimeError, match="the compiled closing cannot run here: numba is not installed"
-        ):
+        with pytest.raises(RuntimeError, match="the compiled loop cannot run here: numba is not installed"):
             jit.enable(True)
         assert not jit.enabled()
     finally:
@@ -150,6 +161,6 @@ def test_enable_sets_the_environment_for_worker_processes(compiled):
 def test_enable_compiles_the_one_kernel_trials_use(compiled):
     """enable() compiles before any trial (so forked workers inherit it), for the types trials pass."""
     rk = jit._kernel()
-    assert len(rk.ramp_steps.signatures) == 1
+    assert len(rk.loop_steps.signatures) == 1
     run_trial(PAPER, "cyl:80", seed=0)
-    assert len(rk.ramp_steps.signatures) == 1  # no second compilation for the real arguments
+    assert len(rk.loop_steps.signatures) == 1  # no second compilation for the real arguments

@@ -108,7 +108,7 @@ def test_unwritable_cache_still_works(tmp_path, monkeypatch):
 
 @pytest.mark.slow  # over 10 s
 def test_a_simulating_process_imports_no_sympy(fresh_cache):
-    env = dict(os.environ, CRAWLERGRIP_CACHE_DIR=str(fresh_cache))
+    env = dict(os.environ, CRAWLERGRIP_CACHE_DIR=str(fresh_cache), CRAWLERGRIP_JIT="0")  # numba imports scipy
     code = (
         "import sys\n"
         "from planar_sim import run_trial\n"
@@ -127,7 +127,7 @@ def test_a_simulating_process_imports_no_sympy(fresh_cache):
 @pytest.mark.slow  # three processes, one score on two workers
 def test_a_score_on_two_workers_imports_no_sympy(fresh_cache):
     """score_design binds the model before its pool forks, through the sympy-free path."""
-    env = dict(os.environ, CRAWLERGRIP_CACHE_DIR=str(fresh_cache))
+    env = dict(os.environ, CRAWLERGRIP_CACHE_DIR=str(fresh_cache), CRAWLERGRIP_JIT="0")  # numba imports scipy
     warm = "from planar_sim import run_trial\nrun_trial('paper', 'cyl:80', seed=0)\n"
     subprocess.run([sys.executable, "-c", warm], env=env, capture_output=True, text=True, check=True)
     code = (

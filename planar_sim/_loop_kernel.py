@@ -1,6 +1,6 @@
-"""The closing of the trial loop (ramp and hold), compiled with numba (imported by planar_sim.jit only).
+"""The trial loop's step, compiled with numba (imported by planar_sim.jit only).
 
-:func:`ramp_steps` is the closing step (phases 0 and 1) of ``planar_sim.trial._simulate`` for its default
+:func:`loop_steps` is the loop step (ramp, hold and lift) of ``planar_sim.trial._simulate`` for its default
 configuration, written again line for line so that numba can compile it: the same doubles in
 the same order (numba compiles without fast-math, so nothing is reassociated or fused), the
 same Chipmunk calls. Chipmunk is called through ctypes prototypes on the addresses of its
@@ -64,23 +64,55 @@ def x_t(qM2, qI2, theta_c, c):
 
 
 @numba.njit  # not cached: numba does not cache a function that holds ctypes function pointers
-def ramp_steps(
-    st, ld, g_num, s_num, ptr, idx, c, act_c, pas_c, xt_c, bu, phase, k_phase, k0, k1, fv, iv, ext, ev_k, ev_m
+def loop_steps(
+    st,
+    ld,
+    g_num,
+    s_num,
+    ptr,
+    idx,
+    c,
+    act_c,
+    pas_c,
+    xt_c,
+    bu,
+    phase,
+    k_phase,
+    k0,
+    k1,
+    fv,
+    iv,
+    ext,
+    ev_k,
+    ev_m,
+    lc,
+    draws,
+    lv,
+    qout,
 ):
-    """Loop steps ``k0 .. k1-1`` of the closing: ``phase`` 0 the ramp, 1 the hold (from step ``k_phase``).
+    """Loop steps ``k0 .. k1-1`` of one phase (from step ``k_phase``): 0 the ramp, 1 the hold, 2 the lift.
 
-    In the hold the kernel stops before the step that ends it (the settle count or
-    ``hold_max`` reached, which the Python loop decides from the joint rates at the start of
-    that step); ``iv[4]`` is the first step not made.
+    The kernel stops before a step whose end the Python loop decides: in the hold the step
+    that ends it (the settle count or ``hold_max``, known from the joint rates at the start
+    of the step), in the lift the step that reaches the lift's cap (known from the palm's
+    height). In the lift it stops after a step whose object test needs the Python loop (the
+    object beyond ``fall_margin``, or near the ground, where the loop asks Chipmunk for its
+    bounding box): it leaves that step's tests undone, puts the step's joint angles, rates
+    and ``x_t`` in ``qout`` and sets ``iv[5]`` to 1. ``iv[4]`` is the first step not made
+    (the one after the handed-over step when ``iv[5]`` is 1).
 
     ``st``/``ld`` are the trial's BodyBatch state and load buffers, ``g_num``/``s_num`` the
     counts of its read and write arrays, ``ptr`` Chipmunk pointers (space, read function and
     data, write function and data, belt body, palm body), ``idx`` buffer indices, ``c`` the
-    loop's constants and ``bu`` the belt update's (see :func:`planar_sim.jit.RampKernel`).
+    loop's constants and ``bu`` the belt update's (see :func:`planar_sim.jit.LoopKernel`).
     ``fv`` = (theta_c, v_belt, T_s, v_palm, y_palm, T_m), ``iv`` = (piece, mode, n_events,
-    n_quiet, first step not made), ``ext``
+    n_quiet, first step not made, handed over, j_draw, k_draw), ``ext``
     = the joint extremes (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2). A mode switch at
     step k to mode m (0 a, 1 b, 2 c) is appended to ``ev_k``/``ev_m`` for the caller's records.
+    The lift's constants are ``lc`` (v_lift, fall2, hold2, r_obj, has_ground, movable, gF, gT,
+    n_per_draw, n_lift_max, h_cap, y_lift0, rel0x, rel0y, obj_y0; Pymunk units), its
+    disturbance draws ``draws`` (angles, signs) and its state ``lv`` (fxd, fyd, tqd, score,
+    left_ground).
     """
     c_space, g_fn, g_data, s_fn, s_data, c_belt, c_palm = (
         ptr[0],
@@ -95,7 +127,28 @@ def ramp_steps(
     mg_b, ctip, rho, tip_target, k_fb, ff, v_fb_max = c[8], c[9], c[10], c[11], c[12], c[13], c[14]
     newton, newton_metre, n_ramp, settle, n_settle, n_hold_max = c[15], c[16], c[17], c[18], c[19], c[20]
     theta_c, v_belt, T_s, v_palm, y_palm, T_m = fv[0], fv[1], fv[2], fv[3], fv[4], fv[5]
-    piece, mode, n_ev, n_quiet = iv[0], iv[1], iv[2], iv[3]
+    piece, mode, n_ev, n_quiet, j_draw, k_draw = iv[0], iv[1], iv[2], iv[3], iv[6], iv[7]
+    v_lift, fall2, hold2, r_obj, has_ground, movable, gF, gT = (
+        lc[0],
+        lc[1],
+        lc[2],
+        lc[3],
+        lc[4],
+        lc[5],
+        lc[6],
+        lc[7],
+    )
+    n_per_draw, n_lift_max, h_cap, y_lift0, rel0x, rel0y, obj_y0 = (
+        lc[8],
+        lc[9],
+        lc[10],
+        lc[11],
+        lc[12],
+        lc[13],
+        lc[14],
+    )
+    fxd, fyd, tqd, score, left_ground = lv[0], lv[1], lv[2], lv[3], lv[4]
+    handed = 0
     loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = (
         ext[0],
         ext[1],
@@ -119,6 +172,9 @@ def ramp_steps(
         dqI1 = wP1 - wD1
         dqM2 = wP2
         dqI2 = wD2 - wP2
+        if phase == 2:
+            if k + 1 - k_phase >= n_lift_max or (y_palm + v_lift * dt) - y_lift0 >= h_cap:
+                break  # this step reaches the lift's cap: the Python loop makes it
         if phase == 1:
             quiet = abs(dqM1) < settle and abs(dqI1) < settle and abs(dqM2) < settle and abs(dqI2) < settle
             nq = n_quiet + 1 if quiet else 0
@@ -184,19 +240,34 @@ def ramp_steps(
             ev_m[n_ev] = new
             n_ev += 1
             mode = new
-        y1 = st[idx[24]] + ctip * math.sin(aD1)
-        y2 = p2y + ctip * sd
-        if y1 <= y2:
-            low = y1 - rho
-            v_rel = st[idx[25]] + wD1 * ctip * math.cos(aD1) - v_palm
+        if phase < 2:
+            y1 = st[idx[24]] + ctip * math.sin(aD1)
+            y2 = p2y + ctip * sd
+            if y1 <= y2:
+                low = y1 - rho
+                v_rel = st[idx[25]] + wD1 * ctip * math.cos(aD1) - v_palm
+            else:
+                low = y2 - rho
+                v_rel = st[idx[26]] + wD2 * ctip * cd - v_palm
+            v = (tip_target - low) * k_fb - v_rel * ff
+            v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
+            _set_velocity(c_palm, 0.0, v)
+            v_palm = v
+            y_palm += v * dt
         else:
-            low = y2 - rho
-            v_rel = st[idx[26]] + wD2 * ctip * cd - v_palm
-        v = (tip_target - low) * k_fb - v_rel * ff
-        v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
-        _set_velocity(c_palm, 0.0, v)
-        v_palm = v
-        y_palm += v * dt
+            if k == k_draw:  # a new draw every n_per_draw steps of the lift
+                a = draws[0, j_draw]
+                fxd = gF * math.cos(a) * newton
+                fyd = gF * math.sin(a) * newton
+                tqd = gT * draws[1, j_draw] * newton_metre
+                j_draw += 1
+                k_draw += n_per_draw
+            if movable:
+                h_m = (y_palm - y_lift0) * 1e-3
+                ld[idx[27]] = fxd * h_m
+                ld[idx[28]] = fyd * h_m
+                ld[idx[29]] = tqd * h_m
+            y_palm += v_lift * dt
         s_num[0] = 0
         _each_body(c_space, s_fn, s_data)
         _space_step(c_space, h_sub)
@@ -206,8 +277,38 @@ def ramp_steps(
         g_num[0] = 0
         _each_body(c_space, g_fn, g_data)
         k += 1
+        if phase == 2:
+            ox = st[idx[30]]
+            oy = st[idx[31]]
+            dxr = ox - rel0x
+            dyr = (oy - y_palm) - rel0y
+            d2 = dxr * dxr + dyr * dyr
+            if d2 > fall2 or (oy - r_obj < 2.0 and has_ground):
+                # the Python loop tests this step's object (it may end the trial)
+                qout[0], qout[1], qout[2], qout[3] = qM1, qI1, qM2, qI2
+                qout[4], qout[5], qout[6], qout[7], qout[8] = dqM1, dqI1, dqM2, dqI2, x0
+                handed = 1
+                break
+            h = y_palm - y_lift0
+            if d2 <= hold2:
+                lifted = oy - obj_y0
+                cand = lifted if lifted < h else h
+                if cand > score:
+                    score = cand
+            if oy - r_obj >= 2.0:
+                left_ground = 1.0
     fv[0], fv[1], fv[2], fv[3], fv[4], fv[5] = theta_c, v_belt, T_s, v_palm, y_palm, T_m
-    iv[0], iv[1], iv[2], iv[3], iv[4] = piece, mode, n_ev, n_quiet, k
+    iv[0], iv[1], iv[2], iv[3], iv[4], iv[5], iv[6], iv[7] = (
+        piece,
+        mode,
+        n_ev,
+        n_quiet,
+        k,
+        handed,
+        j_draw,
+        k_draw,
+    )
+    lv[0], lv[1], lv[2], lv[3], lv[4] = fxd, fyd, tqd, score, left_ground
     ext[0], ext[1], ext[2], ext[3], ext[4], ext[5], ext[6], ext[7] = (
         loM1,
         hiM1,

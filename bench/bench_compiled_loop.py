@@ -1,10 +1,10 @@
-"""Benchmark: whole trials with the compiled closing (planar_sim.jit) against the Python loop, same run.
+"""Benchmark: whole trials with the compiled loop (planar_sim.jit) against the Python loop, same run.
 
-Run ``python bench/bench_compiled_ramp.py`` (``--rounds N``, default 5) in an environment with
-numba (the ``jit``, ``dev`` or ``bench`` extra). Writes ``bench/results/compiled_ramp.md``.
+Run ``python bench/bench_compiled_loop.py`` (``--rounds N``, default 5) in an environment with
+numba (the ``jit``, ``dev`` or ``bench`` extra). Writes ``bench/results/compiled_loop.md``.
 
 For the paper design on the seven paper objects (seed 0) it runs every trial with the
-compiled ramp off and on, in alternating rounds in one process (after a warm-up that
+compiled loop off and on, in alternating rounds in one process (after a warm-up that
 compiles the kernel), and reports per object: whether the two results are the same bit for
 bit (every field but ``wall_time``, traces included), how many loop steps ran compiled, the
 fastest and median trial times and their ratio; then one design score (7 objects x 4
@@ -60,11 +60,11 @@ def _same(a, b) -> bool:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=5, help="alternating rounds per object (default 5)")
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "compiled_ramp.md"))
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "compiled_loop.md"))
     args = ap.parse_args()
     why = jit.available()
     if why:
-        sys.exit(f"bench_compiled_ramp.py: the compiled ramp cannot run here: {why}")
+        sys.exit(f"bench_compiled_loop.py: the compiled loop cannot run here: {why}")
     load0 = "{:.2f} / {:.2f} / {:.2f}".format(*os.getloadavg())
     first = subprocess.run([sys.executable, "-c", _FIRST], capture_output=True, text=True, check=True)
     t_import, t_enable, t_first, t_second = (float(x) for x in first.stdout.split())
@@ -103,16 +103,16 @@ def main() -> None:
 
     versions = dict(package_versions(), numba=numba.__version__)
     lines = [
-        "# Whole trials with the compiled closing (ramp and hold) against the Python loop (same run)",
+        "# Whole trials with the compiled loop against the Python loop (same run)",
         "",
         f"Measured {datetime.date.today().isoformat()} on {platform.machine()}, {os.cpu_count()} cores; "
         f"load average {load0} at the start. Versions: {versions}. "
-        f"`python bench/bench_compiled_ramp.py --rounds {args.rounds}`; paper design, default protocol, "
-        "seed 0; each trial alternately with the compiled ramp off and on (`planar_sim.jit.enable`), "
+        f"`python bench/bench_compiled_loop.py --rounds {args.rounds}`; paper design, default protocol, "
+        "seed 0; each trial alternately with the compiled loop off and on (`planar_sim.jit.enable`), "
         "in one process after a warm-up. Only the ratios transfer between machines.",
         "",
         "| object | same result bit for bit (traces too) | loop steps | of them compiled "
-        "| Python loop, fastest / median (ms) | compiled ramp, fastest / median (ms) "
+        "| Python loop, fastest / median (ms) | compiled loop, fastest / median (ms) "
         "| speed-up, fastest | speed-up, medians |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -130,8 +130,9 @@ def main() -> None:
         f"| all seven (sums of the fastest) | | | | {tot[False] * 1e3:.1f} | {tot[True] * 1e3:.1f} "
         f"| {tot[False] / tot[True]:.2f}x | |",
         "",
-        "The closing's steps (the ramp and the hold) between two checks run compiled; every "
-        "`check_every`-th step, the hold's last step and the lift run in the Python loop as before.",
+        "The steps between two checks run compiled; every `check_every`-th step, the ramp's and the "
+        "hold's last steps, a capped lift's last step and the object tests of a lift step whose object "
+        "is falling or near the ground run in the Python loop as before.",
         "",
         f"One design score (`score_design`, 7 objects x 4 trials, one worker; its lifts branch from "
         f"one shared closing per object), 3 alternating rounds: {min(scores[False]):.2f} s with the "
