@@ -17,7 +17,7 @@ included); only its ``wall_time`` differs. Measured in
 
 Enable it with ``CRAWLERGRIP_JIT=1`` in the environment (read when this module
 is first imported) or :func:`enable`. It is off by default: numba's import and
-the kernel's compilation take 3-5 s in each process that uses it, which one
+the kernel's compilation take 4-5 s in each process that uses it, which one
 ``crawlergrip simulate`` never wins back. A trial uses the compiled loop only
 where it applies (:func:`loop_kernel` says why not otherwise); then the Python
 loop runs as before:

@@ -539,19 +539,19 @@ def _simulate(
             kernel.ext[:] = (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2)
             kernel.lv[:] = (fxd, fyd, tqd, score, float(left_ground))
             k_py, made = kernel.run(phase, k_phase, k, kernel.stop(k, phase))
-            theta_c, v_belt, T_s, v_palm, y_palm, T_m = (float(v) for v in kernel.fv)
-            piece, n_quiet, j_draw, k_draw = (int(kernel.iv[i]) for i in (0, 3, 6, 7))
-            loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = (float(v) for v in kernel.ext)
-            fxd, fyd, tqd, score = (float(v) for v in kernel.lv[:4])
-            left_ground = bool(kernel.lv[4])
-            for j in range(int(kernel.iv[2])):
+            theta_c, v_belt, T_s, v_palm, y_palm, T_m = kernel.fv.tolist()  # Python floats, same bits
+            piece, _, n_events, n_quiet, _, _, j_draw, k_draw = kernel.iv.tolist()
+            loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = kernel.ext.tolist()
+            fxd, fyd, tqd, score, on_ground = kernel.lv.tolist()
+            left_ground = bool(on_ground)
+            for j in range(n_events):
                 new = _MODE_OF_CODE[int(kernel.ev_m[j])]
                 mode, x_s_max = _switch_mode(
                     mode_times, switches, int(kernel.ev_k[j]) * dt, mode, new, x_s_max, law
                 )
             k = k_py
             if made:  # the handed-over step's angles, rates and x_t, for its tests below
-                qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, x0 = (float(v) for v in kernel.qout)
+                qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, x0 = kernel.qout.tolist()
         if not made:
             aP1, aD1, aP2, aD2, wP1, wD1, wP2, wD2, p2x, p2y = read_joints(st)
             qM1 = c1 - aP1
