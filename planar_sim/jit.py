@@ -42,12 +42,14 @@ import math
 import os
 import platform
 import sys
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from tendon_model.design import GripperDesign
+from tendon_model.errors import CrawlergripWarning
 
 __all__ = ["available", "enable", "enabled", "model_matches", "loop_kernel", "LoopKernel", "stats"]
 
@@ -240,6 +242,14 @@ def loop_kernel(
     if not _state["on"]:
         return None, "off"
     why = available()
+    if why and not _state.get("warned"):
+        _state["warned"] = True
+        warnings.warn(
+            f"CRAWLERGRIP_JIT is set but the compiled loop cannot run here ({why}); "
+            "trials run in the Python loop, with the same results",
+            CrawlergripWarning,
+            stacklevel=3,
+        )
     P = protocol
     if not why:
         why = (
