@@ -54,8 +54,8 @@ from tendon_model.errors import CrawlergripWarning
 __all__ = ["available", "enable", "enabled", "model_matches", "loop_kernel", "LoopKernel", "stats"]
 
 _state = {"on": os.environ.get("CRAWLERGRIP_JIT", "") not in ("", "0")}
-#: Counters for tests and benchmarks: compiled loop steps and trials that used the kernel.
-stats = {"steps": 0, "trials": 0}
+#: Counter for tests and benchmarks: the loop steps made compiled in this process.
+stats = {"steps": 0}
 
 _MACHINES = frozenset({"x86_64", "amd64", "aarch64", "arm64"})
 
@@ -252,25 +252,21 @@ def loop_kernel(
         )
     P = protocol
     if not why:
-        why = (
-            "substeps != 2"
-            if P.substeps != 2
-            else "a fixed tension"
-            if P.fixed_tension is not None
-            else "the palm feedback is off or ends at contact"
-            if not P.palm_feedback or P.palm_feedback_until_contact
-            else "a blocked crawler or a tangential tip"
-            if P.crawler_blocked or P.belt_tip_tangential
-            else "transmission friction"
-            if model.has_friction
-            else "the literal MP spring"
-            if design.literal_mp_spring
-            else "Pymunk's batch layout"
-            if not batch.native
-            else "the compiled model differs from the generated one"
-            if not model_matches(design)
-            else ""
+        unsupported = (
+            (P.substeps != 2, "substeps != 2"),
+            (P.fixed_tension is not None, "a fixed tension"),
+            (
+                not P.palm_feedback or P.palm_feedback_until_contact,
+                "the palm feedback is off or ends at contact",
+            ),
+            (P.crawler_blocked or P.belt_tip_tangential, "a blocked crawler or a tangential tip"),
+            (model.has_friction, "transmission friction"),
+            (design.literal_mp_spring, "the literal MP spring"),
+            (not batch.native, "Pymunk's batch layout"),
         )
+        why = next((reason for bad, reason in unsupported if bad), "")
+    if not why and not model_matches(design):
+        why = "the compiled model differs from the generated one"
     if why:
         return None, why
     h = world.hand
@@ -308,7 +304,6 @@ def loop_kernel(
     )
     n_ramp = int(constants[17])
     ce = int(P.check_every)
-    stats["trials"] += 1
     kernel = LoopKernel(
         args,
         np.zeros(6),

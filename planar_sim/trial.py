@@ -522,7 +522,7 @@ def _simulate(
     g_arr.num = 0
     each(c_space, g_fn, g_data)  # the state at the start
     while phase < 3:
-        if kernel is not None and kernel.stop(k, phase) > k:
+        if kernel is not None and (k_stop := kernel.stop(k, phase)) > k:
             # The steps between checks compiled (bit for bit the lines below). The kernel stops
             # before a step the loop makes itself (a check, a phase's end) and hands back, made,
             # a lift step whose object test needs the loop (the object falling, or near the ground).
@@ -538,7 +538,7 @@ def _simulate(
             kernel.iv[6:] = (j_draw, k_draw)
             kernel.ext[:] = (loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2)
             kernel.lv[:] = (fxd, fyd, tqd, score, float(left_ground))
-            k_py, made = kernel.run(phase, k_phase, k, kernel.stop(k, phase))
+            k_py, made = kernel.run(phase, k_phase, k, k_stop)
             theta_c, v_belt, T_s, v_palm, y_palm, T_m = kernel.fv.tolist()  # Python floats, same bits
             piece, _, n_events, n_quiet, _, _, j_draw, k_draw = kernel.iv.tolist()
             loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2 = kernel.ext.tolist()
