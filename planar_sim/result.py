@@ -138,6 +138,12 @@ class TrialResult:
         The protocol's fields (SI).
     traces : dict of numpy.ndarray or None
         Time series (columns :data:`TRACE_FIELDS`) sampled every ``trace_every`` steps.
+    engine : str
+        The physics engine that simulated the trial (``"pymunk"`` or ``"mujoco"``,
+        :mod:`planar_sim.engine`).
+    engine_settings : dict
+        The engine's own solver settings (:meth:`EngineSettings.to_dict`); empty for Pymunk,
+        whose settings are the protocol's.
     """
 
     lift_height: float
@@ -164,6 +170,8 @@ class TrialResult:
     object: dict = field(default_factory=dict)
     protocol: dict = field(default_factory=dict)
     traces: dict | None = None
+    engine: str = "pymunk"
+    engine_settings: dict = field(default_factory=dict)
 
     @property
     def valid(self) -> bool:

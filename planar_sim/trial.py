@@ -46,8 +46,6 @@ from operator import itemgetter
 from typing import Any
 
 import numpy as np
-import pymunk
-from pymunk._chipmunk_cffi import lib as _cp
 
 from tendon_model._util import versions
 from tendon_model.design import GripperDesign, named_design
@@ -56,10 +54,12 @@ from tendon_model.scalar import V_EPS, scalar_model
 
 from . import jit as _jit
 from .crawler import SliderLaw, belt_step
+from .engine import Engine, EngineSettings, engine_settings
 from .objects import ObjectSpec, check_fits
 from .protocol import TrialProtocol
 from .result import TRACE_FIELDS, TrialResult
-from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE, BodyBatch, World, build_world
+from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE
+from .world import tip_surface_velocity as _tip_surface_velocity
 
 __all__ = ["run_trial", "run_trials", "package_versions", "check_seed", "can_branch", "SimulationError"]
 
@@ -73,13 +73,18 @@ class SimulationError(RuntimeError):
     """A trial could not be simulated for a reason of the machine, not of the input (a lost branch)."""
 
 
-_PIVOT_NAMES = ("MP1", "IP1", "MP2", "IP2")
 _PHASE_NAMES = ("closing", "hold", "lift")
 
 
-def package_versions() -> dict[str, str]:
-    """Versions of Python, Pymunk, NumPy and crawlergrip (collected once per process)."""
-    return versions(packages=("pymunk", "numpy", "crawlergrip"))
+def package_versions(engine: str = "pymunk") -> dict[str, str]:
+    """Versions of Python, the engine's package (Pymunk or MuJoCo), NumPy and crawlergrip.
+
+    Parameters
+    ----------
+    engine : str
+        ``"pymunk"`` or ``"mujoco"``: which engine package is listed.
+    """
+    return versions(packages=(engine, "numpy", "crawlergrip"))
 
 
 def check_seed(seed: Any) -> int:
@@ -113,34 +118,13 @@ def _as_design(design: GripperDesign | str) -> GripperDesign:
     return design if isinstance(design, GripperDesign) else named_design(design)
 
 
-def _contacts(world: World) -> tuple[list[str], dict[str, float]]:
-    """Hand parts touching the object now and their normal forces (N), sorted by name."""
-    links = world.hand.shape_link
-    forces: dict[str, float] = {}
-    dt = world.space.current_time_step or 1.0
-
-    def visit(arb: pymunk.Arbiter) -> None:
-        a, b = arb.shapes
-        other = b if a is world.shape else a
-        name = links.get(other)
-        if name is None:
-            return
-        n = arb.normal
-        j = arb.total_impulse
-        f = abs(j.x * n.x + j.y * n.y) / dt / NEWTON
-        forces[name] = forces.get(name, 0.0) + f
-
-    world.body.each_arbiter(visit)
-    names = sorted(forces)
-    return names, {k: forces[k] for k in names}
-
-
 def run_trial(
     design: GripperDesign | str,
     obj: ObjectSpec | str,
     protocol: TrialProtocol | None = None,
     seed: int = 0,
     trace: bool = False,
+    engine: str | EngineSettings | None = None,
 ) -> TrialResult:
     """Simulate one grasp trial.
 
@@ -156,6 +140,10 @@ def run_trial(
         Seed of the disturbance (numpy Generator). Same inputs, same result, bit for bit.
     trace : bool
         Record time series (every ``protocol.trace_every`` steps) for plots and animations.
+    engine : str or EngineSettings, optional
+        The physics beneath the trial: ``"pymunk"`` (default) or ``"mujoco"`` (needs the
+        ``mujoco`` extra), or an engine's settings (:mod:`planar_sim.engine`). The trial's
+        protocol, torques, disturbance draws and rules are the same in every engine.
 
     Returns
     -------
@@ -165,6 +153,8 @@ def run_trial(
     ------
     ArgumentError
         ``seed`` is not an integer >= 0 (see :func:`check_seed`).
+    UnknownKeyError
+        An unknown engine name.
     CrawlergripError
         The object is wider than the design's open hand (:func:`planar_sim.objects.check_fits`:
         the fingertips would start inside it), or ``design.literal_stopper`` is True: the
@@ -172,7 +162,7 @@ def run_trial(
         so the literal reading of eq. 8 (a torque pushing the joint further
         past the stop) cannot be simulated; it exists in :mod:`tendon_model` only.
     """
-    return _run(design, obj, protocol, [check_seed(seed)], trace, branch=False)[0]
+    return _run(design, obj, protocol, [check_seed(seed)], trace, branch=False, engine=engine)[0]
 
 
 def can_branch() -> bool:
@@ -201,6 +191,7 @@ def run_trials(
     seeds: Sequence[int] = (0,),
     trace: bool = False,
     branch: bool = True,
+    engine: str | EngineSettings | None = None,
 ) -> list[TrialResult]:
     """Simulate one trial per seed of the same design, object and protocol, sharing the closing.
 
@@ -229,6 +220,8 @@ def run_trials(
     branch : bool
         Share the closing (default). Without it, or where :func:`can_branch` is
         False, each trial runs whole.
+    engine : str or EngineSettings, optional
+        The physics engine (see :func:`run_trial`).
 
     Returns
     -------
@@ -245,7 +238,8 @@ def run_trials(
     seeds = [check_seed(s) for s in seeds]
     if not seeds:
         raise ArgumentError("seeds", seeds, "at least one seed")
-    return _run(design, obj, protocol, seeds, trace, branch=branch and len(seeds) > 1 and can_branch())
+    branch = branch and len(seeds) > 1 and can_branch()
+    return _run(design, obj, protocol, seeds, trace, branch=branch, engine=engine)
 
 
 def _run(
@@ -255,8 +249,10 @@ def _run(
     seeds: list[int],
     trace: bool,
     branch: bool,
+    engine: str | EngineSettings | None = None,
 ) -> list[TrialResult]:
     """Checks and set-up shared by :func:`run_trial` and :func:`run_trials`."""
+    settings = engine_settings(engine)
     design = _as_design(design)
     if design.literal_stopper:
         raise CrawlergripError(
@@ -269,14 +265,14 @@ def _run(
     if not isinstance(P, TrialProtocol):
         raise TypeError(f"protocol must be a TrialProtocol, got {type(P).__name__}")
     if not branch:
-        return [_run_whole(design, obj, P, s, trace) for s in seeds]
+        return [_run_whole(design, obj, P, s, trace, settings) for s in seeds]
     wall0 = time.perf_counter()
     model = scalar_model(design)
     law = SliderLaw.from_design(design)
-    world = build_world(design, obj, P)
+    eng = settings.build(design, obj, P)
     child = _Branch()
     try:
-        out = _simulate(design, obj, P, seeds, trace, model, law, world, wall0, child)
+        out = _simulate(design, obj, P, seeds, trace, model, law, eng, settings, wall0, child)
     except BaseException as e:
         if child.pipe is not None:
             _child_exit(child.pipe, e)
@@ -287,13 +283,13 @@ def _run(
 
 
 def _run_whole(
-    design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: int, trace: bool
+    design: GripperDesign, obj: ObjectSpec, P: TrialProtocol, seed: int, trace: bool, settings: EngineSettings
 ) -> TrialResult:
     wall0 = time.perf_counter()
     model = scalar_model(design)
     law = SliderLaw.from_design(design)
-    world = build_world(design, obj, P)
-    return _simulate(design, obj, P, [seed], trace, model, law, world, wall0, None)[0]
+    eng = settings.build(design, obj, P)
+    return _simulate(design, obj, P, [seed], trace, model, law, eng, settings, wall0, None)[0]
 
 
 class _Branch:
@@ -358,7 +354,8 @@ def _simulate(
     trace: bool,
     model: Any,
     law: SliderLaw,
-    world: World,
+    eng: Engine,
+    settings: EngineSettings,
     wall0: float,
     child: _Branch | None,
 ) -> list[TrialResult]:
@@ -367,40 +364,32 @@ def _simulate(
     branched: list[TrialResult] = []
     wall_shared = 0.0
     wall_own = wall0
-    hand = world.hand
-    space = world.space
-    pp1, dp1, pp2, dp2, belt, palm = hand.pp1, hand.dp1, hand.pp2, hand.dp2, hand.belt, hand.palm
-    ob = world.body
-    oshape = world.shape
-    # Every body's state is read in one Chipmunk call after each step and every force and torque
-    # set in one before it (BodyBatch: the same C accessors Pymunk's properties call, in C). The
-    # rest goes through Chipmunk's own functions on the raw pointers, and the space is stepped so.
-    batch = BodyBatch(space, (pp1, dp1, pp2, dp2, belt, palm, ob))
-    st = batch.state
-    ld = batch.load
-    each = batch.each
-    g_fn, g_data, g_arr = batch.get_fn, batch.get_data, batch.get_arr
-    s_fn, s_data, s_arr = batch.set_fn, batch.set_data, batch.set_arr
-    si = batch.state_index
-    li = batch.load_index
+    # The engine's bodies: their state is read after each step and their loads set before it,
+    # through flat buffers (Pymunk: one Chipmunk call each way, planar_sim.world.BodyBatch).
+    st = eng.state
+    ld = eng.load
+    si = eng.state_index
+    li = eng.load_index
+    eng_step = eng.step
+    place_belt = eng.place_belt
+    set_palm_v = eng.set_palm_velocity
     # What every step reads: the finger angles and rates, the position of DP2.
     read_joints = itemgetter(
-        *(si(b, f) for f in ("angle", "w") for b in (pp1, dp1, pp2, dp2)), si(dp2, "x"), si(dp2, "y")
+        *(si(b, f) for f in ("angle", "w") for b in ("pp1", "dp1", "pp2", "dp2")), si("dp2", "x"), si("dp2", "y")
     )
     read_belt = itemgetter(
-        si(belt, "x"), si(belt, "y"), si(belt, "vx"), si(belt, "vy"), si(dp2, "vx"), si(dp2, "vy")
+        si("belt", "x"), si("belt", "y"), si("belt", "vx"), si("belt", "vy"), si("dp2", "vx"), si("dp2", "vy")
     )
-    i_y_dp1, i_vy_dp1, i_vy_dp2 = si(dp1, "y"), si(dp1, "vy"), si(dp2, "vy")
-    read_ob = itemgetter(si(ob, "x"), si(ob, "y"))
-    read_ob_v = itemgetter(si(ob, "vx"), si(ob, "vy"))
-    j_pp1, j_dp1, j_pp2, j_dp2 = (li(b, "torque") for b in (pp1, dp1, pp2, dp2))
-    j_bx, j_by, j_dx, j_dy = li(belt, "fx"), li(belt, "fy"), li(dp2, "fx"), li(dp2, "fy")
-    j_ox, j_oy, j_ot = li(ob, "fx"), li(ob, "fy"), li(ob, "torque")
-    set_p = _cp.cpBodySetPosition
-    set_v = _cp.cpBodySetVelocity
-    space_step = _cp.cpSpaceStep
-    c_space = space._space
-    c_belt, c_palm = belt._body, palm._body
+    i_y_dp1, i_vy_dp1, i_vy_dp2 = si("dp1", "y"), si("dp1", "vy"), si("dp2", "vy")
+    read_ob = itemgetter(si("object", "x"), si("object", "y"))
+    read_ob_v = itemgetter(si("object", "vx"), si("object", "vy"))
+    i_ob_angle = si("object", "angle")
+    j_pp1, j_dp1, j_pp2, j_dp2 = (li(b, "torque") for b in ("pp1", "dp1", "pp2", "dp2"))
+    j_bx, j_by, j_dx, j_dy = li("belt", "fx"), li("belt", "fy"), li("dp2", "fx"), li("dp2", "fy")
+    j_ox, j_oy, j_ot = li("object", "fx"), li("object", "fy"), li("object", "torque")
+    # Chipmunk moves the bodies before it applies a step's forces: the belt force then acts on the
+    # slider end two position updates ahead; a velocities-first engine, one (see below).
+    positions_first = eng.positions_first
     act = model.actuation
     pas = model.passive
     x_t_of = model.x_t
@@ -410,9 +399,6 @@ def _simulate(
     newton, newton_metre = NEWTON, NEWTON_METRE
 
     dt = P.dt
-    n_sub = P.substeps
-    h_sub = dt / n_sub  # Pymunk's step: the controller runs every dt, the solver every h_sub
-    more_substeps = range(n_sub - 1)
     n_ramp = int(round(P.ramp_time / dt))
     n_hold_max = int(round(P.hold_max / dt))
     n_settle = max(1, int(round(P.settle_time / dt)))
@@ -421,9 +407,9 @@ def _simulate(
     th = design.theta_ofs
     c1 = th - math.pi / 2  # alpha_P1 = c1 - theta_M1
     c2 = 1.5 * math.pi - th  # alpha_P2 = c2 + theta_M2
-    ctip = hand.tip_centre  # mm from the IP
+    ctip = eng.tip_centre  # mm from the IP
     rho = design.tip_radius * MM
-    s0 = hand.belt_offset
+    s0 = eng.belt_offset
     blocked = P.crawler_blocked
     m_b = P.belt_mass
     b_c = P.belt_drag
@@ -434,10 +420,7 @@ def _simulate(
     movable = not P.static_object
     until_contact = P.palm_feedback_until_contact
     tangential = P.belt_tip_tangential and not blocked
-    arc = hand.belt_arc
-    oquery = oshape.point_query
-    links = hand.shape_link
-    tip_target = world.tip_target * MM
+    tip_target = eng.tip_target * MM
     ff = 1.0 if P.palm_feedforward else 0.0
     v_palm = 0.0
     k_fb = 1.0 / P.palm_gain_time
@@ -453,7 +436,7 @@ def _simulate(
         gF, gT = P.c_F, P.c_tau
     else:
         gF = obj.mass * P.c_a
-        gT = ob.moment / (KG * MM * MM) * P.c_alpha if not P.static_object else 0.0
+        gT = eng.object_moment / (KG * MM * MM) * P.c_alpha if not P.static_object else 0.0
     n_per_draw = max(1, int(round(P.disturbance_period / dt)))
     k_draw = j_draw = 0  # the lift step of the next draw, and its index
 
@@ -465,7 +448,7 @@ def _simulate(
     mode_times: dict[str, float] = {}
     switches: list[tuple[float, str, str]] = []
     x_s_max = 0.0
-    y_palm = world.y_palm0 * MM
+    y_palm = eng.y_palm0 * MM
     phase = 0  # 0 closing, 1 hold, 2 lift, 3 done
     n_quiet = 0
     k = 0
@@ -490,10 +473,7 @@ def _simulate(
     stop_tol = P.max_stop_violation
     fall2 = (P.fall_margin * MM) ** 2
     hold2 = (P.hold_margin * MM) ** 2
-    pivots = hand.pivots
-    c_pivots = [(parent._body, tuple(anchor), child._body) for parent, anchor, child in pivots]
-    c_ground_shape = oshape._shape if world.ground is not None else None
-    has_ground = world.ground is not None
+    has_ground = P.ground
     h_cap = P.lift_cap * MM
     mode_of_piece = _MODE_OF_PIECE
     T_m = 0.0
@@ -511,16 +491,15 @@ def _simulate(
 
     # The compiled loop (planar_sim.jit, opt-in): the steps between checks in one numba kernel.
     kernel = None
-    if _jit.enabled():
-        loop_constants = (dt, h_sub, T_max, c1, c2, s0, m_b, bu_c, mg_b, ctip, rho, tip_target, k_fb, ff)
+    if _jit.enabled() and eng.name == "pymunk":
+        loop_constants = (dt, dt / P.substeps, T_max, c1, c2, s0, m_b, bu_c, mg_b, ctip, rho, tip_target, k_fb, ff)
         loop_constants += (v_fb_max, newton, newton_metre, n_ramp, settle, n_settle, n_hold_max)
         kernel, _ = _jit.loop_kernel(
-            design, P, model, batch, world, loop_constants, ((bu_r0, bu_r1, bu_r2), bu_den, bu_s, bu_o)
+            design, P, model, eng.batch, eng.world, loop_constants, ((bu_r0, bu_r1, bu_r2), bu_den, bu_s, bu_o)
         )
 
     made = False  # a step the compiled kernel made and handed back for its tests
-    g_arr.num = 0
-    each(c_space, g_fn, g_data)  # the state at the start
+    # The state at the start is in ``st`` (the engine read it when it was built).
     while phase < 3:
         if kernel is not None and (k_stop := kernel.stop(k, phase)) > k:
             # The steps between checks compiled (bit for bit the lines below). The kernel stops
@@ -595,7 +574,7 @@ def _simulate(
                 nx = p2x + s0 * cd
                 ny = p2y + s0 * sd
                 theta_c -= ((pbx - nx) * cd + (pby - ny) * sd) * 1e-3
-                set_p(c_belt, (nx, ny))
+                place_belt(nx, ny)
                 # Both centres lie on the DP axis, so the DP's turning adds nothing along it.
                 v_belt = -((vbx - vdx) * cd + (vby - vdy) * sd) * 1e-3
                 # Pymunk moves positions with the current velocities before it applies this
@@ -627,9 +606,7 @@ def _simulate(
                 ld[j_dx] = -fx
                 ld[j_dy] = -fy
                 if tangential:
-                    arc.surface_velocity = _tip_surface_velocity(
-                        oquery, p2x + ctip * cd, p2y + ctip * sd, cd, sd, v_belt * MM
-                    )
+                    eng.tangential_tip(p2x + ctip * cd, p2y + ctip * sd, cd, sd, v_belt * MM)
 
             if fric:
                 tM1, tI1, tM2, tI2 = act_f(qM1, qI1, qM2, qI2, dqM1, dqI1, dqM2, dqI2, v_belt, T_m, T_s)[:4]
@@ -651,10 +628,10 @@ def _simulate(
                 )
 
             if phase < 2:
-                if feedback and until_contact and _touches_hand(ob, links):
+                if feedback and until_contact and eng.touches_hand():
                     # Opt-in: the feedback ends at the first hand-object contact; the palm holds its height.
                     feedback = False
-                    set_v(c_palm, (0.0, 0.0))
+                    set_palm_v(0.0)
                     v_palm = 0.0
                 if feedback:
                     # Lower tip and its vertical speed relative to the palm (what the joints do to it):
@@ -670,7 +647,7 @@ def _simulate(
                         v_rel = st[i_vy_dp2] + wD2 * ctip * cd - v_palm
                     v = (tip_target - low) * k_fb - v_rel * ff
                     v = 0.0 if v < 0.0 else (v_fb_max if v > v_fb_max else v)
-                    set_v(c_palm, (0.0, v))
+                    set_palm_v(v)
                     v_palm = v
                     y_palm += v * dt
             else:
@@ -688,16 +665,7 @@ def _simulate(
                     ld[j_ot] = tqd * h_m
                 y_palm += v_lift * dt
 
-            # Pymunk clears forces and torques after every step: this dt's values are set before each.
-            s_arr.num = 0
-            each(c_space, s_fn, s_data)
-            space_step(c_space, h_sub)
-            for _ in more_substeps:
-                s_arr.num = 0
-                each(c_space, s_fn, s_data)
-                space_step(c_space, h_sub)
-            g_arr.num = 0
-            each(c_space, g_fn, g_data)
+            eng_step()
             k += 1
         made = False
 
@@ -720,7 +688,7 @@ def _simulate(
             elif oy - r_obj >= 2.0:
                 left_ground = True
             elif has_ground:
-                bottom = oshape.bb.bottom
+                bottom = eng.object_bottom()
                 if bottom > 2.0:
                     left_ground = True
                 elif left_ground and bottom < 0.5:
@@ -734,7 +702,7 @@ def _simulate(
                 n_quiet = 0
             if n_quiet >= n_settle or k - k_phase >= n_hold_max:
                 closing_time = k * dt
-                contacts, forces = _contacts(world)
+                contacts, forces = eng.contacts()
                 fingers = [c for c in contacts if c != "ground"]
                 if not P.lift:
                     phase, ended_by = 3, "no_lift"
@@ -747,7 +715,7 @@ def _simulate(
                     ox, oy = read_ob(st)
                     rel0x, rel0y = ox, oy - y_palm
                     obj_y0 = oy
-                    palm.velocity = (0.0, v_lift)
+                    set_palm_v(v_lift)
                     if child is not None:
                         # Everything so far is the same for every seed: fork the lifts here.
                         wall_shared = time.perf_counter() - wall0
@@ -779,7 +747,7 @@ def _simulate(
                         y_palm * 1e-3,
                         ox * 1e-3,
                         oy * 1e-3,
-                        ob.angle,
+                        st[i_ob_angle],
                         mode,
                     )
                 )
@@ -798,10 +766,8 @@ def _simulate(
                 qI2,
                 th,
                 stop_tol,
-                pivots,
-                c_pivots,
+                eng,
                 max_gap,
-                c_ground_shape,
                 max_pen,
                 dqM1,
                 dqI1,
@@ -822,7 +788,7 @@ def _simulate(
     if invalid:
         outcome, score_m = "invalid", 0.0
     elif ended_by == "not_grasped":
-        ox, oy = ob.position
+        ox, oy = read_ob(st)
         moved = math.hypot(ox, oy - obj.rest_height() * MM) * 1e-3
         outcome = "ejected" if moved > P.fall_margin else "dropped"
         score_m = 0.0
@@ -864,12 +830,14 @@ def _simulate(
         seed=seed,
         dt=dt,
         iterations=P.iterations,
-        versions=package_versions(),
+        versions=package_versions(settings.name),
         design=design.to_dict(),
         object=obj.to_dict(),
         protocol=P.to_dict(),
         traces=traces,
         wall_time=wall_shared + time.perf_counter() - wall_own,
+        engine=settings.name,
+        engine_settings={} if settings.name == "pymunk" else settings.to_dict(),
     )
     if child is None or child.pipe is not None:
         return [out]
@@ -904,43 +872,6 @@ def _disturbance_draws(seed: int, n: int) -> tuple[list[float], list[float]]:
     return rng.uniform(0.0, 2.0 * math.pi, n).tolist(), np.where(rng.random(n) < 0.5, -1.0, 1.0).tolist()
 
 
-def _tip_surface_velocity(
-    query: Any, cx: float, cy: float, cd: float, sd: float, v: float
-) -> tuple[float, float]:
-    """Surface velocity (world axes, mm/s) of the belt's tip circle for a tangential belt.
-
-    The belt body carries the tip circle at ``v`` (mm/s, towards the palm positive) along the DP
-    axis; the belt itself runs round the arc from the outer side to the inner face. At the point
-    of the circle facing the object (angle ``phi`` from the DP axis towards the inner face, clamped
-    to +-90 deg) the body's motion has the tangential part ``v*sin(phi)``; the missing
-    ``v*(1 - sin(phi))`` is returned along the arc's tangent. ``query`` is the object shape's
-    ``point_query``, ``(cx, cy)`` the circle centre (mm), ``(cd, sd)`` the DP direction.
-    """
-    g = query((cx, cy)).gradient  # unit, from the object's nearest point towards the centre
-    ux, uy = -g.x, -g.y
-    ul_x = ux * cd + uy * sd  # towards the object, in the DP frame (x along the DP, y inner side)
-    ul_y = uy * cd - ux * sd
-    if ul_x < 0.0:
-        ul_x, ul_y = 0.0, (1.0 if ul_y >= 0.0 else -1.0)
-    s = v * (1.0 - ul_y)
-    tx, ty = -ul_y * s, ul_x * s  # the arc's tangent (counter-clockwise in the DP frame), scaled
-    return (tx * cd - ty * sd, tx * sd + ty * cd)
-
-
-def _touches_hand(body: pymunk.Body, links: dict) -> bool:
-    """True when any hand shape (a key of ``links``) is in contact with ``body`` now."""
-    found = False
-
-    def visit(arb: pymunk.Arbiter) -> None:
-        nonlocal found
-        a, b = arb.shapes
-        if a in links or b in links:
-            found = True
-
-    body.each_arbiter(visit)
-    return found
-
-
 def _check(
     ox: float,
     oy: float,
@@ -956,10 +887,8 @@ def _check(
     qI2: float,
     th: float,
     stop_tol: float,
-    pivots: list,
-    c_pivots: list,
+    eng: Engine,
     max_gap: float,
-    c_ground_shape: Any,
     max_pen: float,
     *dq: float,
 ) -> tuple[str, float, float]:
@@ -967,23 +896,18 @@ def _check(
 
     Pymunk units (mm). ``mp_low`` is the lowest MP angle and ``mp_over``/``ip_over`` the
     largest overshoot of an MP/IP past its range since the start (rad), so a range stop
-    overrun between two checks is caught. ``c_pivots`` are the ``pivots`` with Chipmunk's
-    body pointers (read through its C accessors, as Pymunk's properties do);
-    ``c_ground_shape`` is the object shape's pointer when there is a ground, else None.
+    overrun between two checks is caught. The pivot gap and the object's depth below the
+    ground come from the engine (:meth:`Engine.joint_gap`, :meth:`Engine.ground_penetration`),
+    and so does any reason of its own (:meth:`Engine.health`: a solver that reset its state).
     Returns ``(reason, gap_mm, ground_penetration_mm)``.
     """
     if not all(map(_isfinite, (ox, oy, vx, vy, qM1, qI1, qM2, qI2, *dq))):
         return "NaN or infinite state", 0.0, 0.0
-    gap = 0.0
-    for parent, anchor, child in c_pivots:
-        pp = _cp.cpBodyLocalToWorld(parent, anchor)
-        cp = _cp.cpBodyGetPosition(child)
-        g = (pp.x - cp.x) ** 2 + (pp.y - cp.y) ** 2
-        if g > gap:
-            gap = g
-    gap = math.sqrt(gap)
-    pen = -_cp.cpShapeGetBB(c_ground_shape).b if c_ground_shape is not None else 0.0
-    pen = pen if pen > 0.0 else 0.0
+    gap, gap_reason = eng.joint_gap(max_gap)
+    pen = eng.ground_penetration()
+    sick = eng.health()
+    if sick:
+        return sick, gap, pen
     if vx * vx + vy * vy > max_v * max_v:
         return f"object speed {math.hypot(vx, vy) * 1e-3:.3g} m/s above the limit", gap, pen
     if max(map(abs, dq)) > 500.0:
@@ -997,12 +921,8 @@ def _check(
     if min(qM1 + qI1, qM2 + qI2) - th < -stop_tol:
         f = 1 if qM1 + qI1 <= qM2 + qI2 else 2
         return f"parallel-link stopper {f} violated by {th - min(qM1 + qI1, qM2 + qI2):.3g} rad", gap, pen
-    if gap > max_gap:
-        for name, (parent, anchor, child) in zip(_PIVOT_NAMES, pivots, strict=True):
-            px, py = parent.local_to_world(anchor)
-            cx, cy = child.position
-            if (px - cx) ** 2 + (py - cy) ** 2 > max_gap * max_gap:
-                return f"{name} joint separated by {math.hypot(px - cx, py - cy):.3g} mm", gap, pen
+    if gap_reason:
+        return gap_reason, gap, pen
     if pen > max_pen:
         return f"object {pen:.3g} mm into the ground", gap, pen
     return "", gap, pen

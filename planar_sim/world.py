@@ -29,11 +29,12 @@ from pymunk._chipmunk_cffi import lib as _cp
 from tendon_model.design import GripperDesign
 from tendon_model.kinematics import initial_pose, palm_height_for_tip_clearance
 
+from .engine import Engine
 from .hand import GROUND_FILTER, OBJECT_FILTER, Hand, build_hand
 from .objects import ObjectSpec
 from .protocol import TrialProtocol
 
-__all__ = ["World", "build_world", "BodyBatch", "MM", "KG", "NEWTON", "NEWTON_METRE", "GRAVITY"]
+__all__ = ["World", "build_world", "BodyBatch", "PymunkEngine", "tip_surface_velocity", "MM", "KG", "NEWTON", "NEWTON_METRE", "GRAVITY"]
 
 MM: float = 1e3
 """mm per m."""
@@ -394,3 +395,176 @@ class _Count:
     """Stands in for a batch array's element count (the Python path has none)."""
 
     num = 0
+
+
+class PymunkEngine(Engine):
+    """The trial's world in Pymunk (:class:`~planar_sim.engine.Engine` for ``engine="pymunk"``).
+
+    Builds the space with :func:`build_world`; the state is read and the loads written through
+    one :class:`BodyBatch` (Chipmunk's own accessors, so the same doubles as Pymunk's
+    properties), and a step is ``protocol.substeps`` calls of ``cpSpaceStep``, each after the
+    loads were set again (Chipmunk clears them after every step).
+
+    Parameters
+    ----------
+    design : GripperDesign
+    obj : ObjectSpec
+    protocol : TrialProtocol
+
+    Attributes
+    ----------
+    world : World
+        The space and its handles.
+    batch : BodyBatch
+        The state and load buffers (also :attr:`state` and :attr:`load`).
+    """
+
+    name = "pymunk"
+    positions_first = True
+
+    def __init__(self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol) -> None:
+        world = build_world(design, obj, protocol)
+        hand = world.hand
+        self.world = world
+        self._bodies = {
+            "palm": hand.palm,
+            "pp1": hand.pp1,
+            "dp1": hand.dp1,
+            "pp2": hand.pp2,
+            "dp2": hand.dp2,
+            "belt": hand.belt,
+            "object": world.body,
+        }
+        order = tuple(self._bodies[n] for n in ("pp1", "dp1", "pp2", "dp2", "belt", "palm", "object"))
+        self.batch = batch = BodyBatch(world.space, order)
+        self.state = batch.state
+        self.load = batch.load
+        self.y_palm0 = world.y_palm0
+        self.tip_target = world.tip_target
+        self.tip_centre = hand.tip_centre
+        self.belt_offset = hand.belt_offset
+        self.object_moment = 0.0 if protocol.static_object else world.body.moment
+        self._n_sub = protocol.substeps
+        self._h = protocol.dt / protocol.substeps
+        each, c_space = batch.each, batch.c_space
+        g_fn, g_data, g_arr = batch.get_fn, batch.get_data, batch.get_arr
+        s_fn, s_data, s_arr = batch.set_fn, batch.set_data, batch.set_arr
+        space_step = _cp.cpSpaceStep
+        h_sub = self._h
+        more = range(self._n_sub - 1)
+
+        def step() -> None:
+            s_arr.num = 0
+            each(c_space, s_fn, s_data)
+            space_step(c_space, h_sub)
+            for _ in more:
+                s_arr.num = 0
+                each(c_space, s_fn, s_data)
+                space_step(c_space, h_sub)
+            g_arr.num = 0
+            each(c_space, g_fn, g_data)
+
+        self.step = step  # type: ignore[method-assign]
+        set_p, set_v = _cp.cpBodySetPosition, _cp.cpBodySetVelocity
+        c_belt, c_palm = hand.belt._body, hand.palm._body
+        self.place_belt = lambda x, y: set_p(c_belt, (x, y))  # type: ignore[method-assign]
+        self.set_palm_velocity = lambda vy: set_v(c_palm, (0.0, vy))  # type: ignore[method-assign]
+        self._c_pivots = [(p._body, tuple(a), c._body) for p, a, c in hand.pivots]
+        self._c_ground_shape = world.shape._shape if world.ground is not None else None
+
+    def state_index(self, body: str, field: str) -> int:
+        return self.batch.state_index(self._bodies[body], field)
+
+    def load_index(self, body: str, field: str) -> int:
+        return self.batch.load_index(self._bodies[body], field)
+
+    def tangential_tip(self, cx: float, cy: float, cd: float, sd: float, v: float) -> None:
+        """Set the tip arc's surface velocity so the belt runs round it (see ``tip_surface_velocity``)."""
+        self.world.hand.belt_arc.surface_velocity = tip_surface_velocity(
+            self.world.shape.point_query, cx, cy, cd, sd, v
+        )
+
+    def touches_hand(self) -> bool:
+        found = False
+        links = self.world.hand.shape_link
+
+        def visit(arb: pymunk.Arbiter) -> None:
+            nonlocal found
+            a, b = arb.shapes
+            if a in links or b in links:
+                found = True
+
+        self.world.body.each_arbiter(visit)
+        return found
+
+    def contacts(self) -> tuple[list[str], dict[str, float]]:
+        world = self.world
+        links = world.hand.shape_link
+        forces: dict[str, float] = {}
+        dt = world.space.current_time_step or 1.0
+
+        def visit(arb: pymunk.Arbiter) -> None:
+            a, b = arb.shapes
+            other = b if a is world.shape else a
+            name = links.get(other)
+            if name is None:
+                return
+            n = arb.normal
+            j = arb.total_impulse
+            f = abs(j.x * n.x + j.y * n.y) / dt / NEWTON
+            forces[name] = forces.get(name, 0.0) + f
+
+        world.body.each_arbiter(visit)
+        names = sorted(forces)
+        return names, {k: forces[k] for k in names}
+
+    def object_bottom(self) -> float:
+        return self.world.shape.bb.bottom
+
+    def joint_gap(self, max_gap: float) -> tuple[float, str]:
+        gap = 0.0
+        for parent, anchor, child in self._c_pivots:
+            pp = _cp.cpBodyLocalToWorld(parent, anchor)
+            cp = _cp.cpBodyGetPosition(child)
+            g = (pp.x - cp.x) ** 2 + (pp.y - cp.y) ** 2
+            if g > gap:
+                gap = g
+        gap = math.sqrt(gap)
+        if gap <= max_gap:
+            return gap, ""
+        for name, (parent, anchor, child) in zip(_PIVOT_NAMES, self.world.hand.pivots, strict=True):
+            px, py = parent.local_to_world(anchor)
+            cx, cy = child.position
+            if (px - cx) ** 2 + (py - cy) ** 2 > max_gap * max_gap:
+                return gap, f"{name} joint separated by {math.hypot(px - cx, py - cy):.3g} mm"
+        return gap, ""
+
+    def ground_penetration(self) -> float:
+        if self._c_ground_shape is None:
+            return 0.0
+        pen = -_cp.cpShapeGetBB(self._c_ground_shape).b
+        return pen if pen > 0.0 else 0.0
+
+
+_PIVOT_NAMES = ("MP1", "IP1", "MP2", "IP2")
+
+
+def tip_surface_velocity(query: Any, cx: float, cy: float, cd: float, sd: float, v: float) -> tuple[float, float]:
+    """Surface velocity (world axes, mm/s) of the belt's tip circle for a tangential belt.
+
+    The belt body carries the tip circle at ``v`` (mm/s, towards the palm positive) along the DP
+    axis; the belt itself runs round the arc from the outer side to the inner face. At the point
+    of the circle facing the object (angle ``phi`` from the DP axis towards the inner face, clamped
+    to +-90 deg) the body's motion has the tangential part ``v*sin(phi)``; the missing
+    ``v*(1 - sin(phi))`` is returned along the arc's tangent. ``query`` is the object shape's
+    ``point_query``, ``(cx, cy)`` the circle centre (mm), ``(cd, sd)`` the DP direction.
+    """
+    g = query((cx, cy)).gradient  # unit, from the object's nearest point towards the centre
+    ux, uy = -g.x, -g.y
+    ul_x = ux * cd + uy * sd  # towards the object, in the DP frame (x along the DP, y inner side)
+    ul_y = uy * cd - ux * sd
+    if ul_x < 0.0:
+        ul_x, ul_y = 0.0, (1.0 if ul_y >= 0.0 else -1.0)
+    s = v * (1.0 - ul_y)
+    tx, ty = -ul_y * s, ul_x * s  # the arc's tangent (counter-clockwise in the DP frame), scaled
+    return (tx * cd - ty * sd, tx * sd + ty * cd)

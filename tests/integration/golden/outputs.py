@@ -58,9 +58,20 @@ VOLATILE_KEYS = {
 }
 
 
+#: Keys added to results after the record, with the value every recorded (Pymunk) output has:
+#: dropped when they hold it, so the record still proves that nothing simulated has changed
+#: (0.4 named the engine of a trial; the record's trials are all Pymunk's).
+ADDED_DEFAULTS = {"engine": "pymunk", "engine_settings": {}}
+
+
+def _without_added_defaults(d: dict) -> dict:
+    return {k: v for k, v in d.items() if not (k in ADDED_DEFAULTS and v == ADDED_DEFAULTS[k])}
+
+
 def _scrub(value: Any, tmp: str) -> Any:
-    """Drop volatile keys and replace the temporary folder's path with ``<tmp>``."""
+    """Drop volatile keys (and added keys at their defaults); replace the temporary folder's path."""
     if isinstance(value, dict):
+        value = _without_added_defaults(value)
         return {k: _scrub(v, tmp) for k, v in value.items() if k not in VOLATILE_KEYS}
     if isinstance(value, list):
         return [_scrub(v, tmp) for v in value]
@@ -107,6 +118,7 @@ def _trials() -> dict[str, Any]:
                     continue
                 fp = r.fingerprint()
                 fp.pop("versions")  # the package versions are not behaviour (see VOLATILE_KEYS)
+                fp = _without_added_defaults(fp)
                 out[f"{name}/{obj}/{seed}"] = {
                     "sha256": _digest(fp),
                     "outcome": r.outcome,

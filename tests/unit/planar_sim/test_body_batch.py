@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import functools
 
 import pymunk
 import pytest
 
 import planar_sim.trial as trial_mod
+import planar_sim.world as world_mod
 from planar_sim.objects import check_fits
 from planar_sim.protocol import TrialProtocol
 from planar_sim.world import LOAD_FIELDS, STATE_FIELDS, BodyBatch, _native_layout, build_world
@@ -70,6 +70,14 @@ def test_a_body_of_another_space_is_refused():
 def test_trial_through_the_body_by_body_path_is_the_same(monkeypatch):
     """The fallback (an old Pymunk without batch iterators) gives the same trial bit for bit."""
     fast = trial_mod.run_trial(PAPER, "box:50x10", seed=1, trace=True)
-    monkeypatch.setattr(trial_mod, "BodyBatch", functools.partial(BodyBatch, native=False))
+    made = []
+
+    def body_by_body(*args, **kw):
+        batch = BodyBatch(*args, native=False, **kw)
+        made.append(batch)
+        return batch
+
+    monkeypatch.setattr(world_mod, "BodyBatch", body_by_body)
     slow = trial_mod.run_trial(PAPER, "box:50x10", seed=1, trace=True)
+    assert len(made) == 1 and not made[0].native  # the trial went through the fallback
     assert slow.fingerprint() == fast.fingerprint()

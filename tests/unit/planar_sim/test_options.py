@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from planar_sim.protocol import TrialProtocol
-from planar_sim.trial import _tip_surface_velocity, run_trial
+from planar_sim.trial import run_trial
+from planar_sim.world import tip_surface_velocity as _tip_surface_velocity
 from tendon_model.errors import ProtocolError
 
 OPTIONS = ("belt_tip_tangential", "palm_feedback_until_contact")
