@@ -578,7 +578,8 @@ def _simulate(
                 # Both centres lie on the DP axis, so the DP's turning adds nothing along it.
                 v_belt = -((vbx - vdx) * cd + (vby - vdy) * sd) * 1e-3
                 # Pymunk moves positions with the current velocities before it applies this
-                # step's forces, so the belt force acts on x_t two position updates ahead.
+                # step's forces, so the belt force acts on x_t two position updates ahead; an
+                # engine that updates velocities first (MuJoCo), one.
                 x0 = x_t_of(qM2, qI2, theta_c)
                 x1 = x_t_of(qM2 + dt * dqM2, qI2 + dt * dqI2, theta_c)
                 w = (x1 - x0) / dt
@@ -590,7 +591,7 @@ def _simulate(
                     fs = 0.0
                     drive = T_m
                 # belt_update(law, x1 + dt*v_belt, v_belt, w, drive, m_b, b_c, dt), written out.
-                xt = x1 + dt * v_belt
+                xt = x1 + dt * v_belt if positions_first else x0
                 rhs = drive + m_b * v_belt / dt + bu_c * (xt / dt + w)
                 piece = 0 if rhs <= bu_r0 else 1 if rhs <= bu_r1 else 2 if rhs < bu_r2 else 3
                 x_new = (rhs - bu_o[piece]) / bu_den[piece]
@@ -829,7 +830,7 @@ def _simulate(
         steps=k,
         seed=seed,
         dt=dt,
-        iterations=P.iterations,
+        iterations=P.iterations if settings.name == "pymunk" else settings.iterations,
         versions=package_versions(settings.name),
         design=design.to_dict(),
         object=obj.to_dict(),

@@ -1,0 +1,542 @@
+"""The trial's world in MuJoCo: the same hand, object and ground as a planar MJCF model.
+
+MuJoCo is the second engine beneath the one trial definition of
+:mod:`planar_sim.trial` (``engine="mujoco"``; :mod:`planar_sim.engine`). It needs
+the ``mujoco`` package (the ``mujoco`` extra) and imports it only when a MuJoCo
+world is built.
+
+The model (:func:`mjcf`) is generated from the design, in SI units, in MuJoCo's
+x-z plane (x to the right, z up; the project's y is MuJoCo's z, and a hinge
+about -y turns counter-clockwise as seen in every figure of the project):
+
+- the palm: a body on a vertical slide joint, driven at the commanded speed (its
+  height and speed are set before every MuJoCo step, so the hand's reactions do
+  not move it, as Pymunk's kinematic palm);
+- each finger a kinematic chain palm -> PP -> DP of hinge joints whose
+  coordinates are the project's joint angles (``theta_M`` from 0, ``theta_I``
+  from ``theta_ofs`` via the hinge's reference angle), with the mechanism's
+  ranges as joint limits (``0 <= theta_M <= theta_M_max``,
+  ``theta_I <= theta_I_max``) and the parallel-link stopper as the lower limit
+  of a fixed tendon ``theta_M + theta_I >= theta_ofs``;
+- the crawler belt: a body on a slide joint along finger 2's DP, carrying the
+  belt's contact surfaces (the inner face and the tip arc, ``BELT_PROUD`` proud
+  of the DP). Its slide speed is the belt's surface speed, so the object's
+  friction on the belt enters MuJoCo's solve; the trial puts it back at its
+  nominal place after every step and adds the slide to ``theta_c``, as with
+  Pymunk's belt body. The belt surface translates with the slide: round the tip
+  it moves along the DP axis, not along the arc (the same as Pymunk's default);
+- the object: a body on two slide joints and a hinge (it moves in the plane
+  only), a box, a sphere for a cylinder (its section in the plane is the disc)
+  or a convex prism for a polygon; its mass and moment of inertia are the
+  planar object's;
+- link shapes with the same sections as Pymunk's: a link is a capsule of
+  diameter ``link_thickness`` along its axis (a DP with another tip radius a box
+  and a sphere), so every contact lies in the plane.
+
+Contacts: only the pairs the hardware has, listed one by one (MuJoCo's
+``<contact><pair>``), each with its own friction coefficient as the product
+of the two surfaces' coefficients, as in Pymunk (:mod:`planar_sim.world`): the
+object against every hand part and the ground, the hand against the ground,
+the two fingers against each other, the palm against the DPs and the belt, and
+a PP's palm guard against the palm (:func:`planar_sim.hand.guard_start`).
+
+Masses and inertias are those of :mod:`planar_sim.hand`: links of
+``finger_density`` over their area times ``finger_depth``, the belt's
+``belt_mass``, and the object's own mass and moment of inertia.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+from xml.sax.saxutils import quoteattr
+
+from tendon_model.design import GripperDesign
+from tendon_model.errors import CrawlergripError
+
+from .crawler import BELT_PROUD
+from .engine import BODY_NAMES, Engine, MujocoSettings
+from .hand import guard_start
+from .objects import ObjectSpec
+from .protocol import TrialProtocol
+from .world import MM, NEWTON, NEWTON_METRE, start_palm_height
+
+__all__ = ["mjcf", "MujocoEngine", "import_mujoco", "object_moment"]
+
+_FIELDS = ("angle", "x", "y", "vx", "vy", "w")
+_LOADS = ("fx", "fy", "torque")
+_BIG = 10.0  # rad: an effectively open side of a joint range
+
+
+def import_mujoco() -> Any:
+    """The ``mujoco`` module, or a :class:`CrawlergripError` saying how to install it."""
+    try:
+        import mujoco
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise CrawlergripError(
+            "engine 'mujoco' needs the mujoco package: pip install 'crawlergrip[mujoco]' "
+            f"(import failed: {e})"
+        ) from None
+    return mujoco
+
+
+def object_moment(obj: ObjectSpec) -> float:
+    """The object's moment of inertia about its centre (the body origin) in the plane, kg m^2.
+
+    A box ``m*(w^2 + t^2)/12``, a disc ``m*r^2/2``, a polygon the moment of its
+    uniform area about the origin (the same formulas Pymunk's ``moment_for_*`` use).
+    """
+    m = obj.mass
+    if obj.kind == "box":
+        return m * (obj.width**2 + obj.thickness**2) / 12.0
+    if obj.kind == "cyl":
+        return m * (obj.width / 2) ** 2 / 2.0
+    vs = obj.outline()
+    num = den = 0.0
+    for (x0, y0), (x1, y1) in zip(vs, vs[1:] + vs[:1], strict=True):
+        c = x0 * y1 - x1 * y0
+        num += c * (x0 * x0 + x0 * x1 + x1 * x1 + y0 * y0 + y0 * y1 + y1 * y1)
+        den += c
+    return m * num / (6.0 * den)
+
+
+def _f(v: float) -> str:
+    return repr(float(v))
+
+
+def _v(*vs: float) -> str:
+    return " ".join(_f(v) for v in vs)
+
+
+def _inertial(mass: float, com_x: float, lx: float, ly: float, lz: float) -> str:
+    """An inertial element of a uniform box (sizes lx, ly, lz, m) with its centre at (com_x, 0, 0)."""
+    ixx = mass * (ly * ly + lz * lz) / 12.0
+    iyy = mass * (lx * lx + lz * lz) / 12.0
+    izz = mass * (lx * lx + ly * ly) / 12.0
+    return f'<inertial pos="{_v(com_x, 0, 0)}" mass="{_f(mass)}" diaginertia="{_v(ixx, iyy, izz)}"/>'
+
+
+def _link_geoms(name: str, length: float, distal: bool, t: float, rho: float) -> tuple[list[str], list[str]]:
+    """Geoms of a link along its local x (capsule, or box + sphere tip), and their names."""
+    if distal and abs(rho - t / 2) > 1e-12:
+        c = length - rho
+        return [
+            f'<geom name="{name}" type="box" pos="{_v(c / 2, 0, 0)}" size="{_v(c / 2, 0.015, t / 2)}"/>',
+            f'<geom name="{name}_tip" type="sphere" pos="{_v(c, 0, 0)}" size="{_f(rho)}"/>',
+        ], [name, f"{name}_tip"]
+    c = length - rho if distal else length
+    return [f'<geom name="{name}" type="capsule" fromto="{_v(0, 0, 0, c, 0, 0)}" size="{_f(t / 2)}"/>'], [name]
+
+
+def mjcf(
+    design: GripperDesign,
+    obj: ObjectSpec | None,
+    protocol: TrialProtocol | None = None,
+    settings: MujocoSettings | None = None,
+) -> str:
+    """The MJCF text of one trial's world: the open hand over the ground, the object resting under it.
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The hand (SI).
+    obj : ObjectSpec or None
+        The object, placed resting centred under the palm (offset by
+        ``protocol.placement_offset``); None for the hand alone (over the ground, palm at
+        the height it would have over a flat object).
+    protocol : TrialProtocol, optional
+        Masses, frictions, time step, gravity and ground (default ``TrialProtocol()``).
+    settings : MujocoSettings, optional
+        MuJoCo's solver settings (default ``MujocoSettings()``).
+
+    Returns
+    -------
+    str
+        A complete ``<mujoco>`` document; ``mujoco.MjModel.from_xml_string`` loads it. Joint
+        names: ``palm_z``, ``MP1``, ``IP1``, ``MP2``, ``IP2``, ``belt`` (absent when the
+        crawler is blocked), ``obj_x``, ``obj_z``, ``obj_rot`` (absent for a static object);
+        tendons ``stopper1``/``stopper2`` are the parallel-link stoppers.
+    """
+    P = protocol if protocol is not None else TrialProtocol()
+    S = settings if settings is not None else MujocoSettings()
+    th = design.theta_ofs
+    l_M, l_P, l_D = design.l_M, design.l_P, design.l_D
+    t = design.link_thickness
+    rho = design.tip_radius
+    depth = P.finger_depth
+    dens = P.finger_density
+    placed = obj if obj is not None else ObjectSpec("box", 0.05, 0.01)
+    y_palm0, _ = start_palm_height(design, placed, P)
+
+    def link_mass(length: float, distal: bool) -> float:
+        c = length - rho if distal else length
+        area = c * t + (math.pi * rho * rho / 2 if distal else 0.0)
+        return dens * area * depth
+
+    aP1, aD1 = th - math.pi / 2, -math.pi / 2
+    aP2, aD2 = 1.5 * math.pi - th, 1.5 * math.pi
+    mp_max, ip_max = design.theta_M_max, design.theta_I_max
+    mu_b, mu_f, mu_g = P.friction_belt, P.friction_finger, P.friction_ground
+    ts = P.dt / S.substeps
+    c_tip = l_D - rho
+    s0 = c_tip / 2
+    proud = BELT_PROUD
+    r_face = min(2.0e-3, t / 4)
+    s_g = guard_start(design)
+
+    parts: dict[str, list[str]] = {}
+    lines: list[str] = []
+    add = lines.append
+
+    def finger(i: int, x_mp: float, a_p: float, a_d: float, axis: str) -> None:
+        add(f'<body name="pp{i}" pos="{_v(x_mp, 0, 0)}" axisangle="0 -1 0 {_f(a_p)}">')
+        add(f'<joint name="MP{i}" type="hinge" axis="{axis}" range="{_v(0.0, mp_max)}"/>')
+        add(_inertial(link_mass(l_P, False), l_P / 2, l_P, depth, t))
+        g, names = _link_geoms(f"PP{i}", l_P, False, t, rho)
+        lines.extend(g)
+        parts[f"PP{i}"] = names
+        if math.isfinite(s_g):
+            add(f'<geom name="guard{i}" type="capsule" fromto="{_v(s_g, 0, 0, l_P, 0, 0)}" size="{_f(t / 2)}"/>')
+        add(f'<body name="dp{i}" pos="{_v(l_P, 0, 0)}" axisangle="0 -1 0 {_f(a_d - a_p)}">')
+        add(f'<joint name="IP{i}" type="hinge" axis="{axis}" ref="{_f(th)}" range="{_v(-_BIG, ip_max)}"/>')
+        add(_inertial(link_mass(l_D, True), l_D / 2, l_D, depth, t))
+        g, names = _link_geoms(f"DP{i}", l_D, True, t, rho)
+        lines.extend(g)
+        parts[f"DP{i}"] = names
+        if i == 2:
+            m_b = P.belt_mass
+            add(f'<body name="belt" pos="{_v(s0, 0, 0)}">')
+            if not P.crawler_blocked:
+                add('<joint name="belt" type="slide" axis="1 0 0"/>')
+            add(_inertial(m_b, 0.0, l_D, depth, t))
+            z_face = t / 2 - r_face + proud
+            add(
+                f'<geom name="belt_face" type="capsule" fromto="{_v(-s0, 0, z_face, c_tip - s0, 0, z_face)}" '
+                f'size="{_f(r_face)}"/>'
+            )
+            add(f'<geom name="belt_arc" type="sphere" pos="{_v(c_tip - s0, 0, 0)}" size="{_f(rho + proud)}"/>')
+            parts["belt"] = ["belt_face", "belt_arc"]
+            add("</body>")
+        add("</body>")
+        add("</body>")
+
+    add(f'<body name="palm" pos="{_v(0, 0, y_palm0)}" gravcomp="1">')
+    add('<joint name="palm_z" type="slide" axis="0 0 1"/>')
+    add(_inertial(S.palm_mass, 0.0, l_M, depth, t))
+    add(f'<geom name="palm" type="capsule" fromto="{_v(-l_M / 2, 0, 0, l_M / 2, 0, 0)}" size="{_f(t / 2)}"/>')
+    parts["palm"] = ["palm"]
+    finger(1, l_M / 2, aP1, aD1, "0 1 0")
+    finger(2, -l_M / 2, aP2, aD2, "0 -1 0")
+    add("</body>")
+
+    if obj is not None:
+        x0 = P.placement_offset
+        add(f'<body name="object" pos="{_v(x0, 0, obj.rest_height())}">')
+        if not P.static_object:
+            add('<joint name="obj_x" type="slide" axis="1 0 0"/>')
+            add('<joint name="obj_z" type="slide" axis="0 0 1"/>')
+            add('<joint name="obj_rot" type="hinge" axis="0 -1 0"/>')
+            m = obj.mass
+            i_y = object_moment(obj)
+            # The planar moment is about y; the other two only need to make a valid inertia.
+            add(f'<inertial pos="0 0 0" mass="{_f(m)}" diaginertia="{_v(i_y, i_y, i_y)}"/>')
+        if obj.kind == "box":
+            add(f'<geom name="object" type="box" size="{_v(obj.width / 2, obj.depth / 2, obj.thickness / 2)}"/>')
+        elif obj.kind == "cyl":
+            add(f'<geom name="object" type="sphere" size="{_f(obj.width / 2)}"/>')
+        else:
+            add('<geom name="object" type="mesh" mesh="object"/>')
+        add("</body>")
+
+    # Contact pairs, each with its friction (the product of the two surfaces' coefficients).
+    mu_part = {name: (mu_b if name == "belt" else mu_f) for name in parts}
+    pairs: list[tuple[str, str, float]] = []
+    if obj is not None:
+        for name, geoms in parts.items():
+            pairs += [(g, "object", mu_part[name] * obj.friction) for g in geoms]
+        if P.ground:
+            pairs.append(("object", "ground", mu_g * obj.friction))
+    if P.ground:
+        for name, geoms in parts.items():
+            pairs += [(g, "ground", mu_part[name] * mu_g) for g in geoms]
+    for a in ("PP1", "DP1"):
+        for b in ("PP2", "DP2", "belt"):
+            pairs += [(ga, gb, mu_part[a] * mu_part[b]) for ga in parts[a] for gb in parts[b]]
+    for b in ("DP1", "DP2", "belt"):
+        pairs += [("palm", gb, mu_f * mu_part[b]) for gb in parts[b]]
+    if math.isfinite(s_g):
+        pairs += [("guard1", "palm", mu_f * mu_f), ("guard2", "palm", mu_f * mu_f)]
+
+    solref = _v(max(S.contact_timeconst, 2 * ts), S.contact_dampratio)
+    solref_lim = _v(max(S.limit_timeconst, 2 * ts), 1.0)
+    solimp = _v(*S.solimp)
+    g = -9.81 if P.gravity else 0.0
+    head = [
+        '<mujoco model="crawlergrip">',
+        '<compiler angle="radian" autolimits="true"/>',
+        f'<option timestep="{_f(ts)}" gravity="{_v(0, 0, g)}" iterations="{S.iterations}" '
+        f'ls_iterations="{S.ls_iterations}" tolerance="{_f(S.tolerance)}" cone="{S.cone}" '
+        f'impratio="{_f(S.impratio)}" noslip_iterations="{S.noslip_iterations}" integrator="Euler"/>',
+        "<size memory=\"4M\"/>",
+        "<default>",
+        f'<geom contype="0" conaffinity="0" condim="3" solref="{solref}" solimp="{solimp}"/>',
+        f'<joint solreflimit="{solref_lim}" solimplimit="{solimp}"/>',
+        f'<tendon solreflimit="{solref_lim}" solimplimit="{solimp}"/>',
+        "</default>",
+    ]
+    if obj is not None and obj.kind not in ("box", "cyl"):
+        verts = []
+        for x, y in obj.outline():
+            verts += [x, -obj.depth / 2, y, x, obj.depth / 2, y]
+        head += ["<asset>", f'<mesh name="object" vertex="{_v(*verts)}"/>', "</asset>"]
+    head.append("<worldbody>")
+    if P.ground:
+        head.append('<geom name="ground" type="plane" size="100 100 0.1"/>')
+    tail = ["</worldbody>", "<tendon>"]
+    for i in (1, 2):
+        tail.append(f'<fixed name="stopper{i}" range="{_v(th, _BIG)}">')
+        tail.append(f'<joint joint="MP{i}" coef="1"/><joint joint="IP{i}" coef="1"/>')
+        tail.append("</fixed>")
+    tail.append("</tendon>")
+    tail.append("<contact>")
+    for g1, g2, mu in pairs:
+        tail.append(
+            f"<pair geom1={quoteattr(g1)} geom2={quoteattr(g2)} condim=\"3\" "
+            f'friction="{_v(mu, mu, 0.005, 0.0001, 0.0001)}" solref="{solref}" solimp="{solimp}"/>'
+        )
+    tail.append("</contact>")
+    tail.append("</mujoco>")
+    return "\n".join(head + lines + tail) + "\n"
+
+
+class MujocoEngine(Engine):
+    """The trial's world in MuJoCo (:class:`~planar_sim.engine.Engine` for ``engine="mujoco"``).
+
+    The state of the seven bodies is computed after every step from MuJoCo's joint
+    coordinates and rates (the planar chain's kinematics, in Pymunk's units), and the loads
+    are applied as MuJoCo's Cartesian forces and torques at the bodies' centres of mass
+    (``xfrc_applied``). MuJoCo steps velocities before positions (semi-implicit Euler).
+
+    Parameters
+    ----------
+    design : GripperDesign
+    obj : ObjectSpec
+    protocol : TrialProtocol
+    settings : MujocoSettings
+
+    Attributes
+    ----------
+    model, data : mujoco.MjModel, mujoco.MjData
+    xml : str
+        The model's MJCF (:func:`mjcf`).
+    """
+
+    name = "mujoco"
+    positions_first = False
+
+    def __init__(
+        self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol, settings: MujocoSettings
+    ) -> None:
+        mj = import_mujoco()
+        if protocol.belt_tip_tangential:
+            raise CrawlergripError(
+                "belt_tip_tangential=True cannot be simulated with engine 'mujoco': MuJoCo has no moving "
+                "contact surfaces (the belt moves as a body on a slide joint); use engine 'pymunk'"
+            )
+        self._mj = mj
+        self.xml = mjcf(design, obj, protocol, settings)
+        self.model = m = mj.MjModel.from_xml_string(self.xml)
+        self.data = d = mj.MjData(m)
+        self.settings = settings
+        self._obj = obj
+        self._movable = not protocol.static_object
+        self._blocked = protocol.crawler_blocked
+        self.y_palm0, self.tip_target = start_palm_height(design, obj, protocol)
+        rho = design.tip_radius
+        self.tip_centre = (design.l_D - rho) * MM
+        self.belt_offset = self.tip_centre / 2
+        self.object_moment = object_moment(obj) * 1e9 if self._movable else 0.0  # g mm^2
+        self._n_sub = settings.substeps
+        self._h = protocol.dt / settings.substeps
+        self._palm_z = self.y_palm0
+        self._palm_v = 0.0
+        th = design.theta_ofs
+        self._c1 = th - math.pi / 2
+        self._c2 = 1.5 * math.pi - th
+        self._half = design.l_M / 2 * MM
+        self._lP = design.l_P * MM
+        self._lD = design.l_D * MM
+        self.state = [0.0] * (6 * len(BODY_NAMES))
+        self.load = [0.0] * (3 * len(BODY_NAMES))
+        jid = {mj.mj_id2name(m, mj.mjtObj.mjOBJ_JOINT, i): i for i in range(m.njnt)}
+        self._q_belt = int(m.jnt_qposadr[jid["belt"]]) if "belt" in jid else -1
+        self._body_id = [mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, n) for n in BODY_NAMES]
+        gid = {mj.mj_id2name(m, mj.mjtObj.mjOBJ_GEOM, i): i for i in range(m.ngeom)}
+        self._object_geom = gid["object"]
+        self._ground_geom = gid.get("ground", -2)
+        part_of = {}
+        for g, i in gid.items():
+            for part in ("palm", "PP1", "DP1", "PP2", "DP2"):
+                if g == part or g == f"{part}_tip":
+                    part_of[i] = part
+            if g.startswith("belt_"):
+                part_of[i] = "belt"
+        self._part_of = part_of
+        self._bad = [int(mj.mjtWarning.mjWARN_BADQACC), int(mj.mjtWarning.mjWARN_CNSTRFULL)]
+        self._bad += [int(mj.mjtWarning.mjWARN_CONTACTFULL)]
+        self._ids = self._body_id
+        self._xfrc = d.xfrc_applied
+        # Slide joints measure from the body's place in the model: the palm's from its start
+        # height, the object's from its resting place.
+        self._z0 = self.y_palm0 * MM
+        self._o0 = (protocol.placement_offset * MM, obj.rest_height() * MM)
+        mj.mj_forward(m, d)
+        self._refresh()
+
+    # -- the contract -------------------------------------------------------------------------
+
+    def state_index(self, body: str, field: str) -> int:
+        return BODY_NAMES.index(body) * 6 + _FIELDS.index(field)
+
+    def load_index(self, body: str, field: str) -> int:
+        return BODY_NAMES.index(body) * 3 + _LOADS.index(field)
+
+    def step(self) -> None:
+        ld = self.load
+        xf = self._xfrc
+        # Loads in Pymunk units -> N and N m, world axes; a torque counter-clockwise in the plane
+        # is a torque about MuJoCo's -y axis.
+        for k, b in enumerate(self._ids):
+            fx, fy, tq = ld[3 * k], ld[3 * k + 1], ld[3 * k + 2]
+            xf[b, 0] = fx / NEWTON
+            xf[b, 2] = fy / NEWTON
+            xf[b, 4] = -tq / NEWTON_METRE
+        mj, m, d = self._mj, self.model, self.data
+        qpos, qvel = d.qpos, d.qvel
+        h = self._h
+        v = self._palm_v * 1e-3
+        for _ in range(self._n_sub):
+            qpos[0] = self._palm_z - self.y_palm0
+            qvel[0] = v
+            mj.mj_step(m, d)
+            self._palm_z += v * h
+        self._refresh()
+
+    def _refresh(self) -> None:
+        """The seven bodies' planar state (Pymunk units) from the joint coordinates and rates."""
+        d = self.data
+        qp = d.qpos.tolist()
+        qv = d.qvel.tolist()
+        z, qM1, qI1, qM2, qI2 = self._z0 + qp[0] * MM, qp[1], qp[2], qp[3], qp[4]
+        vz, vM1, vI1, vM2, vI2 = qv[0] * MM, qv[1], qv[2], qv[3], qv[4]
+        if self._q_belt >= 0:
+            s, ds = qp[5] * MM, qv[5] * MM
+            k = 6
+        else:
+            s = ds = 0.0
+            k = 5
+        half, lP, lD = self._half, self._lP, self._lD
+        aP1 = self._c1 - qM1
+        aD1 = aP1 - qI1
+        aP2 = self._c2 + qM2
+        aD2 = aP2 + qI2
+        wP1, wP2 = -vM1, vM2
+        wD1, wD2 = wP1 - vI1, wP2 + vI2
+        cP1, sP1, cD1, sD1 = math.cos(aP1), math.sin(aP1), math.cos(aD1), math.sin(aD1)
+        cP2, sP2, cD2, sD2 = math.cos(aP2), math.sin(aP2), math.cos(aD2), math.sin(aD2)
+        ip1x, ip1y = half + lP * cP1, z + lP * sP1
+        ip2x, ip2y = -half + lP * cP2, z + lP * sP2
+        vi1x, vi1y = -wP1 * lP * sP1, vz + wP1 * lP * cP1
+        vi2x, vi2y = -wP2 * lP * sP2, vz + wP2 * lP * cP2
+        rb = self.belt_offset + s
+        st = self.state
+        st[0:6] = (0.0, 0.0, z, 0.0, vz, 0.0)
+        st[6:12] = (aP1, half, z, -wP1 * lP / 2 * sP1, vz + wP1 * lP / 2 * cP1, wP1)
+        st[12:18] = (aD1, ip1x, ip1y, vi1x - wD1 * lD / 2 * sD1, vi1y + wD1 * lD / 2 * cD1, wD1)
+        st[18:24] = (aP2, -half, z, -wP2 * lP / 2 * sP2, vz + wP2 * lP / 2 * cP2, wP2)
+        st[24:30] = (aD2, ip2x, ip2y, vi2x - wD2 * lD / 2 * sD2, vi2y + wD2 * lD / 2 * cD2, wD2)
+        st[30:36] = (
+            aD2,
+            ip2x + rb * cD2,
+            ip2y + rb * sD2,
+            vi2x - wD2 * rb * sD2 + ds * cD2,
+            vi2y + wD2 * rb * cD2 + ds * sD2,
+            wD2,
+        )
+        if self._movable:
+            x0, y0 = self._o0
+            st[36:42] = (qp[k + 2], x0 + qp[k] * MM, y0 + qp[k + 1] * MM, qv[k] * MM, qv[k + 1] * MM, qv[k + 2])
+        else:
+            o = self.data.xpos[self._body_id[6]]
+            st[36:42] = (0.0, o[0] * MM, o[2] * MM, 0.0, 0.0, 0.0)
+
+    def place_belt(self, x: float, y: float) -> None:
+        # The nominal place is the slide's zero; the trial has added the slide to theta_c.
+        if self._q_belt >= 0:
+            self.data.qpos[self._q_belt] = 0.0
+
+    def set_palm_velocity(self, vy: float) -> None:
+        self._palm_v = vy
+
+    def tangential_tip(self, cx: float, cy: float, cd: float, sd: float, v: float) -> None:
+        raise CrawlergripError("belt_tip_tangential is not available with engine 'mujoco'")
+
+    # -- the trial's questions ----------------------------------------------------------------
+
+    def _object_contacts(self) -> list[tuple[int, str]]:
+        d = self.data
+        og = self._object_geom
+        out = []
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if c.dist > 0.0:
+                continue
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if g1 == og or g2 == og:
+                part = self._part_of.get(g2 if g1 == og else g1)
+                if part is not None:
+                    out.append((i, part))
+        return out
+
+    def touches_hand(self) -> bool:
+        return bool(self._object_contacts())
+
+    def contacts(self) -> tuple[list[str], dict[str, float]]:
+        import numpy as np
+
+        f6 = np.zeros(6)
+        forces: dict[str, float] = {}
+        for i, part in self._object_contacts():
+            self._mj.mj_contactForce(self.model, self.data, i, f6)
+            forces[part] = forces.get(part, 0.0) + abs(float(f6[0]))
+        names = sorted(forces)
+        return names, {k: forces[k] for k in names}
+
+    def object_bottom(self) -> float:
+        st = self.state
+        a, ox, oy = st[36], st[37], st[38]
+        obj = self._obj
+        if obj.kind == "cyl":
+            return oy - obj.width / 2 * MM
+        if obj.kind == "box":
+            return oy - (obj.width / 2 * abs(math.sin(a)) + obj.thickness / 2 * abs(math.cos(a))) * MM
+        c, s = math.cos(a), math.sin(a)
+        return oy + min(x * s + y * c for x, y in obj.outline()) * MM
+
+    def joint_gap(self, max_gap: float) -> tuple[float, str]:
+        """Always 0: the joints are MuJoCo's reduced coordinates, they cannot come apart."""
+        return 0.0, ""
+
+    def ground_penetration(self) -> float:
+        if self._ground_geom < 0:
+            return 0.0
+        b = self.object_bottom()
+        return -b if b < 0.0 else 0.0
+
+    def health(self) -> str:
+        w = self.data.warning
+        for i in self._bad:
+            if w[i].number > 0:
+                name = self._mj.mjtWarning(i).name
+                return f"MuJoCo warning {name} (the solver reset or dropped constraints)"
+        return ""
