@@ -189,6 +189,8 @@ class DesignScore:
     randomization: dict[str, Any] | None = None
     versions: dict[str, str] = field(default_factory=dict)
     wall_time: float = math.nan
+    engine: str = "pymunk"
+    engine_settings: dict[str, Any] = field(default_factory=dict)
 
     @property
     def n_invalid(self) -> int:
@@ -248,6 +250,8 @@ class DesignScore:
             "randomization": self.randomization,
             "versions": self.versions,
             "wall_time_s": json_safe(self.wall_time),
+            "engine": self.engine,
+            "engine_settings": self.engine_settings,
         }
 
     def to_json(self, path: str | Path | None = None, indent: int = 2) -> str:
@@ -309,12 +313,15 @@ def _run_one(
     sim_seed: int,
     randomization: Randomization | None,
     rand_seq: np.random.SeedSequence,
+    engine: Any = None,
 ) -> dict[str, Any]:
     """One trial, run wherever the executor puts it; returns a small picklable dict."""
     fn = trial_fn or _default_trial_fn()
     drawn = randomization.draw(rand_seq) if randomization is not None else {}
     proto, obj_arg = apply_randomization(protocol, obj, drawn)
-    kw = {"protocol": proto} if proto is not None else {}
+    kw: dict[str, Any] = {"protocol": proto} if proto is not None else {}
+    if engine is not None:
+        kw["engine"] = engine
     return _row(fn(design, obj_arg, seed=sim_seed, **kw), drawn)
 
 
@@ -334,7 +341,9 @@ def _row(r: Any, drawn: dict[str, float]) -> dict[str, Any]:
     }
 
 
-def _run_object(design: GripperDesign, obj: str, protocol: Any, sim_seeds: list[int]) -> list[dict[str, Any]]:
+def _run_object(
+    design: GripperDesign, obj: str, protocol: Any, sim_seeds: list[int], engine: Any = None
+) -> list[dict[str, Any]]:
     """All trials of one object that differ only in their seed, the closing simulated once.
 
     :func:`planar_sim.run_trials` branches the lifts from the shared closing; each result
@@ -342,7 +351,7 @@ def _run_object(design: GripperDesign, obj: str, protocol: Any, sim_seeds: list[
     """
     from planar_sim.trial import run_trials
 
-    return [_row(r, {}) for r in run_trials(design, obj, protocol, seeds=sim_seeds)]
+    return [_row(r, {}) for r in run_trials(design, obj, protocol, seeds=sim_seeds, engine=engine)]
 
 
 def _resolve_objects(objects: Sequence[Any] | None) -> list[Any]:
@@ -376,6 +385,7 @@ def score_design(
     workers: int = 1,
     progress: bool | None = False,
     trial_fn: Callable[..., Any] | None = None,
+    engine: Any = None,
 ) -> DesignScore:
     """Score a design by simulating ``trials`` grasp trials of each object.
 
@@ -408,6 +418,9 @@ def score_design(
         ``trial_fn(design, obj, protocol=..., seed=...)`` returning an object
         with ``lift_height`` (m), ``outcome`` and ``invalid_reason``; default
         :func:`planar_sim.run_trial`. Must be picklable for process executors.
+    engine : str or planar_sim.engine.EngineSettings, optional
+        The physics engine of the trials: ``"pymunk"`` (default) or ``"mujoco"``, or an
+        engine's settings; passed on to ``trial_fn`` as ``engine=`` when given.
 
     Returns
     -------
@@ -419,6 +432,15 @@ def score_design(
     check_int("seed", seed, 0)
     check_workers(workers)
     objs = _resolve_objects(objects)
+    eng = None
+    if engine is not None:
+        from planar_sim.engine import engine_settings
+
+        eng = engine_settings(engine)
+        if eng.name == "mujoco":
+            from planar_sim.mujoco_world import import_mujoco
+
+            import_mujoco()  # refused here, in one line, rather than in every worker
     if protocol is None and (trial_fn is None or randomize is not None):
         from planar_sim.protocol import TrialProtocol
 
@@ -428,7 +450,7 @@ def score_design(
     for i, o in enumerate(objs):
         for j in range(trials):
             sim_seed, rand_seq = trial_seeds(seed, i, j)
-            tasks.append((trial_fn, design, o, protocol, sim_seed, randomize, rand_seq))
+            tasks.append((trial_fn, design, o, protocol, sim_seed, randomize, rand_seq, eng))
             where.append((i, j, sim_seed))
     res: list[dict[str, Any] | None] = [None] * len(tasks)
     pool = workers if executor is None else None
@@ -444,7 +466,7 @@ def score_design(
     if plain and (randomize is None or not randomize.active) and trials > 1:
         # The seeds draw only the lift: one task per object, its lifts branched from one closing.
         groups = [
-            (design, o, protocol, [where[k][2] for k in range(len(tasks)) if where[k][0] == i])
+            (design, o, protocol, [where[k][2] for k in range(len(tasks)) if where[k][0] == i], eng)
             for i, o in enumerate(objs)
         ]
         for i, rows in map_tasks(_run_object, groups, executor, pool, progress=progress, desc="objects"):
@@ -473,8 +495,10 @@ def score_design(
         seed=int(seed),
         protocol=_protocol_dict(protocol),
         randomization=randomize.to_dict() if randomize is not None else None,
-        versions=versions(),
+        versions=versions(*(("mujoco",) if eng is not None and eng.name == "mujoco" else ())),
         wall_time=time.perf_counter() - t0,
+        engine=eng.name if eng is not None else "pymunk",
+        engine_settings=eng.to_dict() if eng is not None and eng.name != "pymunk" else {},
     )
 
 
@@ -507,6 +531,8 @@ class ScoreFunction:
         Non-optimized design fields (SI), e.g. ``(("x_max", 0.015),)``.
     trial_fn : callable, optional
         Replacement for :func:`planar_sim.run_trial` (tests).
+    engine : str or planar_sim.engine.EngineSettings, optional
+        The physics engine (default Pymunk).
     """
 
     objects: tuple[str, ...] | None = None
@@ -517,6 +543,7 @@ class ScoreFunction:
     invalid: str = "nan"
     constants: tuple[tuple[str, Any], ...] = ()
     trial_fn: Callable[..., Any] | None = None
+    engine: Any = None
 
     def __post_init__(self) -> None:
         if self.invalid not in ("nan", "valid_trials"):
@@ -547,6 +574,7 @@ class ScoreFunction:
             "invalid": self.invalid,
             "constants": [list(c) for c in self.constants],
             "trial_fn": getattr(self.trial_fn, "__qualname__", None),
+            **({"engine": _engine_dict(self.engine)} if self.engine is not None else {}),
         }
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
@@ -559,6 +587,7 @@ class ScoreFunction:
             self.protocol,
             randomize=self.randomize,
             trial_fn=self.trial_fn,
+            engine=self.engine,
         )
         if s.valid or self.invalid == "nan":
             c = s._combined()
@@ -567,3 +596,10 @@ class ScoreFunction:
             c = s.score_valid_trials
             hs = [o.mean_valid_lift_height for o in s.objects]
         return np.array([c["score"], c["mean"], c["minimum"], s.n_invalid, *hs], dtype=float)
+
+
+def _engine_dict(engine: Any) -> dict[str, Any]:
+    """An engine given by name or settings as its settings dict (batch row keys, records)."""
+    from planar_sim.engine import engine_settings
+
+    return engine_settings(engine).to_dict()

@@ -297,7 +297,9 @@ class MujocoSettings(EngineSettings):
         _check("solimp", ok, "three numbers (d0, dwidth, width)", s)
         _check("solimp", 0 < s[0] <= s[1] < 1 and s[2] > 0, "0 < d0 <= dwidth < 1 and width > 0", s)
         _check("cone", self.cone in ("elliptic", "pyramidal"), "'elliptic' or 'pyramidal'", self.cone)
-        _check("impratio", isinstance(self.impratio, (int, float)) and self.impratio >= 1, ">= 1", self.impratio)
+        _check(
+            "impratio", isinstance(self.impratio, (int, float)) and self.impratio >= 1, ">= 1", self.impratio
+        )
 
     def reference(self) -> MujocoSettings:
         """A quarter of the step and five times the iterations, the same constraint time constants.

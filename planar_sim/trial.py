@@ -59,7 +59,6 @@ from .objects import ObjectSpec, check_fits
 from .protocol import TrialProtocol
 from .result import TRACE_FIELDS, TrialResult
 from .world import GRAVITY, KG, MM, NEWTON, NEWTON_METRE
-from .world import tip_surface_velocity as _tip_surface_velocity
 
 __all__ = ["run_trial", "run_trials", "package_versions", "check_seed", "can_branch", "SimulationError"]
 
@@ -375,7 +374,9 @@ def _simulate(
     set_palm_v = eng.set_palm_velocity
     # What every step reads: the finger angles and rates, the position of DP2.
     read_joints = itemgetter(
-        *(si(b, f) for f in ("angle", "w") for b in ("pp1", "dp1", "pp2", "dp2")), si("dp2", "x"), si("dp2", "y")
+        *(si(b, f) for f in ("angle", "w") for b in ("pp1", "dp1", "pp2", "dp2")),
+        si("dp2", "x"),
+        si("dp2", "y"),
     )
     read_belt = itemgetter(
         si("belt", "x"), si("belt", "y"), si("belt", "vx"), si("belt", "vy"), si("dp2", "vx"), si("dp2", "vy")
@@ -492,10 +493,31 @@ def _simulate(
     # The compiled loop (planar_sim.jit, opt-in): the steps between checks in one numba kernel.
     kernel = None
     if _jit.enabled() and eng.name == "pymunk":
-        loop_constants = (dt, dt / P.substeps, T_max, c1, c2, s0, m_b, bu_c, mg_b, ctip, rho, tip_target, k_fb, ff)
+        loop_constants = (
+            dt,
+            dt / P.substeps,
+            T_max,
+            c1,
+            c2,
+            s0,
+            m_b,
+            bu_c,
+            mg_b,
+            ctip,
+            rho,
+            tip_target,
+            k_fb,
+            ff,
+        )
         loop_constants += (v_fb_max, newton, newton_metre, n_ramp, settle, n_settle, n_hold_max)
         kernel, _ = _jit.loop_kernel(
-            design, P, model, eng.batch, eng.world, loop_constants, ((bu_r0, bu_r1, bu_r2), bu_den, bu_s, bu_o)
+            design,
+            P,
+            model,
+            eng.batch,
+            eng.world,
+            loop_constants,
+            ((bu_r0, bu_r1, bu_r2), bu_den, bu_s, bu_o),
         )
 
     made = False  # a step the compiled kernel made and handed back for its tests

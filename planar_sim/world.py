@@ -34,7 +34,18 @@ from .hand import GROUND_FILTER, OBJECT_FILTER, Hand, build_hand
 from .objects import ObjectSpec
 from .protocol import TrialProtocol
 
-__all__ = ["World", "build_world", "BodyBatch", "PymunkEngine", "tip_surface_velocity", "MM", "KG", "NEWTON", "NEWTON_METRE", "GRAVITY"]
+__all__ = [
+    "World",
+    "build_world",
+    "BodyBatch",
+    "PymunkEngine",
+    "tip_surface_velocity",
+    "MM",
+    "KG",
+    "NEWTON",
+    "NEWTON_METRE",
+    "GRAVITY",
+]
 
 MM: float = 1e3
 """mm per m."""
@@ -549,7 +560,9 @@ class PymunkEngine(Engine):
 _PIVOT_NAMES = ("MP1", "IP1", "MP2", "IP2")
 
 
-def tip_surface_velocity(query: Any, cx: float, cy: float, cd: float, sd: float, v: float) -> tuple[float, float]:
+def tip_surface_velocity(
+    query: Any, cx: float, cy: float, cd: float, sd: float, v: float
+) -> tuple[float, float]:
     """Surface velocity (world axes, mm/s) of the belt's tip circle for a tangential belt.
 
     The belt body carries the tip circle at ``v`` (mm/s, towards the palm positive) along the DP

@@ -16,6 +16,7 @@ import importlib
 import sys
 import warnings
 from pathlib import Path
+from typing import Any
 
 from tendon_model.errors import CrawlergripError, CrawlergripWarning, UnknownKeyError
 
@@ -44,6 +45,7 @@ COMMAND_MODULES = (
     "study_cmd",
     "report_cmd",
     "calibrate_cmd",
+    "export_cmd",
 )
 
 
@@ -182,6 +184,34 @@ def add_design_argument(parser: argparse.ArgumentParser, what: str = "the design
         default="paper",
         help=f"{what}: 'paper' or a design file (.toml/.json, mm convention); default paper",
     )
+
+
+def add_engine_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--engine {pymunk,mujoco}`` (default pymunk): the physics beneath the trials."""
+    parser.add_argument(
+        "--engine",
+        default="pymunk",
+        metavar="{pymunk,mujoco}",
+        help="physics engine of the trials: pymunk (default) or mujoco (needs the mujoco extra); "
+        "the same trial protocol and rules in both",
+    )
+
+
+def resolve_engine(name: str) -> Any:
+    """The engine settings for ``--engine NAME``; an unknown name or a missing package is one line.
+
+    Returns
+    -------
+    planar_sim.engine.EngineSettings
+    """
+    from planar_sim.engine import engine_settings
+
+    eng = engine_settings(name)
+    if eng.name == "mujoco":
+        from planar_sim.mujoco_world import import_mujoco
+
+        import_mujoco()
+    return eng
 
 
 def choices_metavar(choices: tuple[str, ...] | list[str]) -> str:

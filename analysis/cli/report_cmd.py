@@ -7,7 +7,7 @@ import json
 import time
 from pathlib import Path
 
-from analysis.cli import add_workers_argument, resolve_workers
+from analysis.cli import add_engine_argument, add_workers_argument, resolve_engine, resolve_workers
 from analysis.progress import add_quiet_argument, finished, progress_flag
 
 __all__ = ["register", "run"]
@@ -39,6 +39,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--trials", type=int, default=4, metavar="M", help="simulated trials per object (default 4)"
     )
     p.add_argument("--seed", type=int, default=0, help="base seed of trials and samples (default 0)")
+    add_engine_argument(p)
     add_workers_argument(p, "processes for the simulated trials")
     p.add_argument("--quick", action="store_true", help="small samples and one trial per object")
     p.add_argument(
@@ -65,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     workers = resolve_workers(args.workers)
+    engine = resolve_engine(args.engine)
     check_output_dir(args.out, "--out")
     if args.design == "best":
         if not args.study:
@@ -92,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         label=label,
         workers=workers,
         progress=progress_flag(args),
+        engine=engine,
         measurements=args.measurements,
     )
     degraded = {k: paths.notes.get(k, []) for k, st in paths.sections.items() if st == "degraded"}

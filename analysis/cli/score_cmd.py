@@ -14,7 +14,14 @@ import argparse
 import math
 import time
 
-from analysis.cli import add_design_argument, add_workers_argument, describe, resolve_workers
+from analysis.cli import (
+    add_design_argument,
+    add_engine_argument,
+    add_workers_argument,
+    describe,
+    resolve_engine,
+    resolve_workers,
+)
 from analysis.progress import add_quiet_argument, finished, progress_flag
 
 __all__ = ["register", "run"]
@@ -34,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--trials", type=int, default=4, help="trials per object (default 4)")
     add_workers_argument(p)
     p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    add_engine_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     p.add_argument("--out", default=None, help="also write the JSON result to this file")
     add_quiet_argument(p)
@@ -50,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     if args.out:
         check_output_file(args.out, "--out")  # before minutes of simulation, not after
+    engine = resolve_engine(args.engine)
     design = named_design(args.design)
     objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
     if objects is not None and not objects:
@@ -67,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         workers=workers,
         progress=progress_flag(args),
+        engine=engine,
     )
     if args.out:
         s.to_json(args.out)
@@ -76,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         finished("score", done, time.perf_counter() - t0)
         return 0
     print(
-        f"design: {args.design}   trials per object: {s.trials}   seed: {s.seed}   "
+        f"design: {args.design}   engine: {s.engine}   trials per object: {s.trials}   seed: {s.seed}   "
         f"wall time: {s.wall_time:.2f} s"
     )
     w = max(len(o.object) for o in s.objects)

@@ -13,7 +13,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from analysis.cli import add_design_argument
+from analysis.cli import add_design_argument, add_engine_argument, resolve_engine
 from analysis.cli._output import check_output_file
 from tendon_model.errors import CrawlergripError
 
@@ -24,7 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` subcommand."""
     p = subparsers.add_parser(
         "simulate",
-        help="simulate one grasp trial (Pymunk)",
+        help="simulate one grasp trial (Pymunk or MuJoCo)",
         description="Simulate one whole grasp trial: close with the tension ramp, hold, lift under "
         "disturbance. Lengths in the output are in mm unless --json (SI).",
     )
@@ -36,6 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="object spec: box:WxT, cyl:D or poly:x1,y1;x2,y2;... (mm); default box:50x10",
     )
     p.add_argument("--seed", type=int, default=0, help="disturbance seed (default 0)")
+    add_engine_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON (SI units)")
     p.add_argument("--out", metavar="FILE", help="also write the JSON result (SI units) to this file")
     p.add_argument("--traces", action="store_true", help="include the time series in the JSON")
@@ -51,10 +52,11 @@ def run(args: argparse.Namespace) -> int:
     from tendon_model.design import named_design
 
     check_outputs(args)
+    engine = resolve_engine(args.engine)
     design = named_design(args.design)
     obj = check_fits(design, args.obj)  # parsed; an object wider than the open hand is refused
     want_pictures = bool(args.filmstrip or args.gif)
-    result = run_trial(design, obj, seed=args.seed, trace=want_pictures or args.traces)
+    result = run_trial(design, obj, seed=args.seed, trace=want_pictures or args.traces, engine=engine)
     if args.out:
         result.to_json(args.out, traces=args.traces)
         print(f"result written to {args.out}", file=sys.stderr)
@@ -65,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         mt = ", ".join(f"{k} at {v:.3f} s" for k, v in sorted(result.mode_times.items())) or "none"
         print(
             f"slider modes first reached: {mt} ({len(result.mode_switches)} mode changes); "
-            f"{result.steps} steps of {result.dt * 1e3:g} ms in "
+            f"{result.steps} steps of {result.dt * 1e3:g} ms ({result.engine}) in "
             f"{result.wall_time * 1e3:.0f} ms wall"
         )
     if args.filmstrip:

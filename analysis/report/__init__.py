@@ -29,7 +29,9 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from planar_sim.engine import engine_settings
 from tendon_model.design import GripperDesign
 from tendon_model.errors import ArgumentError
 
@@ -99,6 +101,7 @@ def build_report(
     workers: int | None = None,
     progress: bool | None = False,
     measurements: str | Path | None = None,
+    engine: Any = None,
 ) -> ReportPaths:
     """Build the design report and write it as HTML and PDF.
 
@@ -130,6 +133,9 @@ def build_report(
     measurements : str or pathlib.Path, optional
         Measurements taken on a prototype (the CSV of ``crawlergrip calibrate``), shown against
         the model with and without friction; read before anything is built.
+    engine : str or planar_sim.engine.EngineSettings, optional
+        The physics engine of the simulated trials (default Pymunk). With MuJoCo installed the
+        report also scores the design in the other engine, side by side per object.
 
     Returns
     -------
@@ -187,6 +193,7 @@ def build_report(
             quick=quick,
             executor=executor,
             measurements=measurements,
+            engine=engine_settings(engine),
         )
         sections = build_sections(ctx)
     except BaseException:
@@ -205,6 +212,7 @@ def build_report(
         ("trials per object", str(n_trials)),
         ("base seed", str(seed)),
         ("mode", "quick" if quick else "full"),
+        ("physics engine", engine_settings(engine).name),
     ]
     facts += sorted(ctx.facts.items())
     facts += [(f"{k}", val) for k, val in v.items() if f"{k} version" not in ctx.facts]

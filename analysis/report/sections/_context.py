@@ -42,6 +42,8 @@ class ReportContext:
     measurements : str or None
         A measurement CSV of a prototype (:func:`analysis.calibrate.read_measurements`),
         shown against the model in the transmission-friction section.
+    engine : planar_sim.engine.EngineSettings or None
+        The physics engine of the simulated trials (None: Pymunk).
     """
 
     design: GripperDesign
@@ -55,6 +57,7 @@ class ReportContext:
     facts: dict[str, str] = field(default_factory=dict)
     cache: dict[str, Any] = field(default_factory=dict)
     on_section: Callable[[str], None] | None = None
+    engine: Any = None
     measurements: str | None = None
 
 

@@ -15,7 +15,7 @@ from ..findings import counts_text, outcome_counts, plural, simulate_command
 from ._context import ReportContext, _design_arg, _findings, _fmt, _slug
 
 
-def _filmstrip_task(design: GripperDesign, obj: str, seed: int) -> dict[str, Any]:
+def _filmstrip_task(design: GripperDesign, obj: str, seed: int, engine: Any = None) -> dict[str, Any]:
     """Run one traced trial and render its filmstrip; picklable for process pools."""
     import os
     import tempfile
@@ -24,7 +24,7 @@ def _filmstrip_task(design: GripperDesign, obj: str, seed: int) -> dict[str, Any
 
     from ..document import FIGURE_DPI
 
-    r = run_trial(design, obj, seed=seed, trace=True)
+    r = run_trial(design, obj, seed=seed, trace=True, engine=engine)
     fd, tmp = tempfile.mkstemp(suffix=".png")
     os.close(fd)
     try:
@@ -75,7 +75,7 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
     with sec.attempt("the score (analysis.scoring.score_design)"):
         from analysis.scoring import score_design
 
-        score = score_design(d, trials=ctx.trials, seed=ctx.seed, executor=ctx.executor)
+        score = score_design(d, trials=ctx.trials, seed=ctx.seed, executor=ctx.executor, engine=ctx.engine)
         ctx.cache["score"] = score
         rows = []
         for o in score.objects:
@@ -132,8 +132,11 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
             fig,
         )
         for k, v in (score.versions or {}).items():
-            if k in ("crawlergrip", "pymunk", "numpy"):
+            if k in ("crawlergrip", "pymunk", "numpy", "mujoco"):
                 ctx.facts[f"{k} version"] = str(v)
+    if "score" in ctx.cache:
+        with sec.attempt("the two-engine table (analysis.scoring.score_design in both engines)"):
+            _two_engine_table(ctx, sec, ctx.cache["score"])
     with sec.attempt("the filmstrips (planar_sim.run_trial(...).filmstrip)"):
         from analysis.scoring import trial_seeds
         from planar_sim.result import stop_reason
@@ -145,10 +148,13 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
             objs = list(PAPER_OBJECTS)
         seeds = [trial_seeds(ctx.seed, i, 0)[0] for i in range(len(objs))]
         if ctx.executor is not None:
-            futs = [ctx.executor.submit(_filmstrip_task, d, o, s) for o, s in zip(objs, seeds, strict=True)]
+            futs = [
+                ctx.executor.submit(_filmstrip_task, d, o, s, ctx.engine)
+                for o, s in zip(objs, seeds, strict=True)
+            ]
             results = [f.result() for f in futs]
         else:
-            results = [_filmstrip_task(d, o, s) for o, s in zip(objs, seeds, strict=True)]
+            results = [_filmstrip_task(d, o, s, ctx.engine) for o, s in zip(objs, seeds, strict=True)]
         strips = {}
         for o, s, r in zip(objs, seeds, results, strict=True):
             strips[o] = {**r, "seed": s}
@@ -191,3 +197,52 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
                 r["png"],
                 wide=True,
             )
+
+
+def _two_engine_table(ctx: ReportContext, sec: Section, score: Any) -> None:
+    """The same trials in the other engine, per object beside the first: does the verdict hold?"""
+    import importlib.util
+
+    from analysis.scoring import score_design
+
+    other = "mujoco" if score.engine == "pymunk" else "pymunk"
+    if other == "mujoco" and importlib.util.find_spec("mujoco") is None:
+        sec.note(
+            "The second engine (MuJoCo) is not installed, so the verdicts above come from one contact model "
+            "only: pip install 'crawlergrip[mujoco]' adds the side-by-side table (docs/simulation.md, "
+            "'Two engines')."
+        )
+        return
+    second = score_design(ctx.design, trials=ctx.trials, seed=ctx.seed, executor=ctx.executor, engine=other)
+    ctx.cache["score_" + other] = second
+    rows = []
+    for a, b in zip(score.objects, second.objects, strict=True):
+        ha, hb = a.mean_lift_height, b.mean_lift_height
+        agree = sum(x == y for x, y in zip(a.outcomes, b.outcomes, strict=True))
+        rows.append(
+            [
+                a.object,
+                f"{1e3 * ha:.0f}" if np.isfinite(ha) else "invalid",
+                counts_text(outcome_counts(a.outcomes)),
+                f"{1e3 * hb:.0f}" if np.isfinite(hb) else "invalid",
+                counts_text(outcome_counts(b.outcomes)),
+                f"{agree}/{len(a.outcomes)}",
+            ]
+        )
+    rows.append(["score (eq. 11)", _fmt(score.score, 4), "", _fmt(second.score, 4), "", ""])
+    sec.add_table(
+        "two-engines",
+        f"The same trials (same seeds, so the same disturbance draws) in both engines: {score.engine} "
+        f"(the rest of this report) and {other}. The two differ only in the contact model and its solver; "
+        "where their mean lifts or outcomes differ, the verdict depends on the contact model "
+        "(docs/simulation.md, 'Two engines'). Same outcome: trials of the same seed that ended the same way.",
+        [
+            "object",
+            f"mean h {score.engine} (mm)",
+            "outcomes",
+            f"mean h {other} (mm)",
+            "outcomes",
+            "same outcome",
+        ],
+        rows,
+    )
