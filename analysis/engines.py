@@ -194,5 +194,7 @@ def engine_agreement(
         if progress:
             import sys
 
-            print(f"  {run}: {len(designs)} designs in {out.wall_time[run]:.0f} s", file=sys.stderr, flush=True)
+            print(
+                f"  {run}: {len(designs)} designs in {out.wall_time[run]:.0f} s", file=sys.stderr, flush=True
+            )
     return out

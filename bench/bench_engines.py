@@ -59,7 +59,13 @@ def main() -> None:
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.jobs) as pool:
         cmp = engine_agreement(
-            designs, PAPER_OBJECTS, trials=args.seeds, labels=labels, executor=pool, noise_seed=1, progress=True
+            designs,
+            PAPER_OBJECTS,
+            trials=args.seeds,
+            labels=labels,
+            executor=pool,
+            noise_seed=1,
+            progress=True,
         )
     wall = time.perf_counter() - t0
     s = cmp.summary()

@@ -50,6 +50,7 @@ OBJECTS = ("box:50x10", "box:150x30")
 PEERS = {"pybullet": "PyBullet, 50 iterations (default)", "mujoco": "MuJoCo, solref 0.004 s"}
 ENGINE_MODULE = {"pybullet": "pybullet", "mujoco": "mujoco"}
 JIT_PREFIX = "crawlergrip+jit:"  # a crawlergrip run with the opt-in compiled loop (planar_sim.jit)
+MJ_PREFIX = "crawlergrip+mujoco:"  # a crawlergrip trial with MuJoCo as its engine (engine="mujoco")
 
 # One trial as a whole process: imports, build, one trial, exit (wall clock measured by the parent).
 _PROC_CODE = {
@@ -87,6 +88,7 @@ def _child(job: str, trials: int, calm: bool = False) -> None:
         from tendon_model.design import GripperDesign
 
         compiled = job.startswith(JIT_PREFIX)
+        engine = "mujoco" if job.startswith(MJ_PREFIX) else "pymunk"
         jit.enable(compiled)  # imports numba and compiles the ramp when on (counted as import)
         t_import = time.perf_counter() - t0
         obj = job.split(":", 1)[1]
@@ -95,7 +97,7 @@ def _child(job: str, trials: int, calm: bool = False) -> None:
 
         def one() -> dict:
             w0, c0 = time.perf_counter(), time.process_time()
-            r = run_trial(design, obj, seed=0)
+            r = run_trial(design, obj, seed=0, engine=engine)
             wall, cpu = time.perf_counter() - w0, time.process_time() - c0
             return {
                 "wall": wall,
@@ -128,7 +130,7 @@ def _child(job: str, trials: int, calm: bool = False) -> None:
     first = time.perf_counter() - w0
     runs = [one() for _ in range(trials)]
     out = {"job": job, "import": t_import, "build": build, "first": first, "runs": runs}
-    if build is None and not compiled:
+    if build is None and not compiled and engine == "pymunk":
         out["engine"] = _engine_time(lambda: run_trial(design, obj, seed=0))
         out["calls"] = _call_costs(design, obj)
     if calm and build is not None:
@@ -363,6 +365,10 @@ def report(
             label = f"crawlergrip `run_trial`, paper design, {key.split(':', 1)[1]}"
             if key.startswith(JIT_PREFIX):
                 label += ", compiled loop (`CRAWLERGRIP_JIT=1`)"
+            if key.startswith(MJ_PREFIX):
+                label += ', engine="mujoco" (MuJoCo steps, not Pymunk\'s)'
+                pym, per_pym = "-", "-"
+                per[key]["pymunk_step"] = float("nan")
         else:
             held = {r["held"] for r in runs}
             drops = sorted({r["drop_lift"] for r in runs if r["drop_lift"] is not None})
@@ -402,6 +408,26 @@ def report(
             )
     floors = _engine_floor(per, child_info, peer_keys)
     lines += floors
+    mj_rows = [
+        (o, per[MJ_PREFIX + o], per[f"crawlergrip:{o}"])
+        for o in OBJECTS
+        if MJ_PREFIX + o in per and f"crawlergrip:{o}" in per
+    ]
+    if mj_rows:
+        lines += [
+            "",
+            "The second engine's cost (issue 23, item 8): the same crawlergrip trial with "
+            '`engine="mujoco"` against the default Pymunk trial, same run (goal: at most 1.5x):',
+            "",
+            "| object | MuJoCo trial (s) | Pymunk trial (s) | ratio, medians | ratio, fastest runs | goal |",
+            "|---|---|---|---|---|---|",
+        ]
+        for o, m, pm in mj_rows:
+            r = m["trial"] / pm["trial"]
+            lines.append(
+                f"| {o} | {m['trial']:.3f} | {pm['trial']:.3f} | {r:.2f} | {m['best'] / pm['best']:.2f} "
+                f"| {'meets' if r <= 1.5 else '**misses**'} |"
+            )
     lines += [
         "",
         "Whole processes (wall clock from start to exit: interpreter, imports, build, one trial), "
@@ -505,8 +531,15 @@ def report(
 
 
 def _run_name(key: str) -> str:
-    """The object of a crawlergrip run, and whether its ramp was compiled."""
-    return key.split(":", 1)[1] + (", compiled loop" if key.startswith(JIT_PREFIX) else "")
+    """The object of a crawlergrip run, and whether its ramp was compiled or its engine MuJoCo."""
+    tag = (
+        ", compiled loop"
+        if key.startswith(JIT_PREFIX)
+        else ", engine mujoco"
+        if key.startswith(MJ_PREFIX)
+        else ""
+    )
+    return key.split(":", 1)[1] + tag
 
 
 def _goals(per: dict[str, dict], cg: dict | None, tag: str) -> list[tuple]:
@@ -664,6 +697,8 @@ def main() -> None:
         skipped.append(f"crawlergrip with the compiled loop: {jit.available()}")
     else:
         jobs += [f"{JIT_PREFIX}{o}" for o in OBJECTS]
+    if "mujoco" in peers:
+        jobs += [f"{MJ_PREFIX}{o}" for o in OBJECTS]
     jobs += peers
     script = Path(sys.executable).parent / "crawlergrip"
     procs: dict[str, list[str]] = {

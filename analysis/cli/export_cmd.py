@@ -37,7 +37,9 @@ _ACTUATORS = """<actuator>
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``export`` subcommand."""
-    p = sub.add_parser("export", help="write the design as a MuJoCo (MJCF) model", description=describe(__doc__))
+    p = sub.add_parser(
+        "export", help="write the design as a MuJoCo (MJCF) model", description=describe(__doc__)
+    )
     add_design_argument(p)
     p.add_argument("--format", default="mjcf", metavar="{mjcf}", help="file format (default mjcf)")
     p.add_argument("--out", required=True, metavar="FILE", help="the file to write (.xml for mjcf)")
