@@ -263,6 +263,7 @@ def loop_kernel(
             (model.has_friction, "transmission friction"),
             (design.literal_mp_spring, "the literal MP spring"),
             (not batch.native, "Pymunk's batch layout"),
+            (len(world.bodies) > 1, "an object of several bodies (a sheet)"),
         )
         why = next((reason for bad, reason in unsupported if bad), "")
     if not why and not model_matches(design):

@@ -5,7 +5,16 @@ asks for an object it accepts a spec string:
 
 * ``box:WxT`` -- a box W mm wide and T mm thick, lying flat;
 * ``cyl:D`` -- a cylinder (a disc in the plane) of diameter D mm;
-* ``poly:x1,y1;x2,y2;...`` -- a convex polygon, vertices in mm, counter-clockwise.
+* ``poly:x1,y1;x2,y2;...`` -- a convex polygon, vertices in mm, counter-clockwise;
+* ``sheet:LxT`` -- a flexible sheet L mm long and T mm thick lying flat, a chain
+  of rigid segments joined by rotary springs (see "Flexible sheets" below);
+  ``sheet:LxT/N`` sets the number of segments N (odd, >= 3).
+
+Any spec may end in ``@material``, a name of :data:`tendon_model.materials.MATERIALS`
+(``box:150x3@rubber``, ``cyl:40@steel``, ``sheet:150x3@rubber``): the object then
+has that material's density and frictions. Without it the object is of the
+``default`` material, the project's object of versions 0.1-0.3 (500 kg/m^3,
+the protocol's coefficients), and nothing about it changed.
 
 A polygon must be simple and convex: at least 3 distinct vertices, every
 turn counter-clockwise, no two edges crossing, one winding around its
@@ -20,9 +29,29 @@ extent) must lie in [:data:`MIN_SIZE`, :data:`MAX_SIZE`] = [1 mm, 1 m]: smaller
 objects are below the contact resolution of the world (mm units, 1 mm
 clearances), larger ones are far outside any hand of the design space.
 
-All three have the same depth (out of plane, default 100 mm, the paper's) and
-density (default 500 kg/m^3: the paper gives none), so the mass is
-``area * depth * density``. :data:`PAPER_OBJECTS` are the paper's seven.
+All kinds have the same depth (out of plane, default 100 mm, the paper's); the
+density is the material's (default 500 kg/m^3: the paper gives none), so the mass is
+``area * depth * density``. :data:`PAPER_OBJECTS` are the paper's seven,
+:data:`PROTOTYPE_EXPERIMENTS` the prototype's experiments of the paper's section V
+(scenario set ``prototype``, :func:`scenario_objects`).
+
+Frictions. The protocol's coefficients (``friction_belt``, ``friction_finger``,
+``friction_ground``) are those of the default material. An object of another
+material scales each by the ratio of its own coefficient to the default
+material's (:func:`contact_frictions`), so under the default protocol the pair
+coefficients are the material's own and a randomized protocol scales them alike.
+
+Flexible sheets. A ``sheet`` is a chain of N rigid segments of length
+``l = L/N`` (the same box, cut), joined at their ends by pivots with rotary
+springs of stiffness ``k = E I / l``, where ``E I = E T^3 / 12 * depth`` is the
+sheet's bending stiffness (N m^2, over its whole depth), and rotary dampers
+(:func:`sheet_chain`). A joint between segments i and i+1 lumps the bending of
+the length ``l`` centred on it (the midpoint rule of ``theta' = M / EI``), so
+the chain converges to an Euler-Bernoulli beam as N grows (tested: a clamped
+sheet's tip deflection under its own weight and under a tip load). Its pose
+for the trial's rules (fall, hold, score, lift-off, the disturbance) is that of
+its **middle segment** (N is odd): the segment that starts centred under the
+palm.
 
 :func:`check_fits` refuses an object wider than a design's open hand (the
 fingertips would start inside it); callers that know both the design and the
@@ -32,10 +61,12 @@ object (the command line, before any simulation) call it.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-from tendon_model.errors import CrawlergripError, UnknownKeyError
+from tendon_model.errors import CrawlergripError, ProtocolError, UnknownKeyError
+from tendon_model.materials import DEFAULT_MATERIAL, Material, material
 
 __all__ = [
     "ObjectSpec",
@@ -47,6 +78,18 @@ __all__ = [
     "MIN_SIZE",
     "MAX_SIZE",
     "MIN_AREA",
+    "SHEET_SEGMENT_LENGTH",
+    "SHEET_DAMPING_RATIO",
+    "SheetChain",
+    "sheet_chain",
+    "default_segments",
+    "contact_frictions",
+    "friction_scales",
+    "PROTOTYPE_EXPERIMENTS",
+    "PrototypeExperiment",
+    "SCENARIO_SETS",
+    "scenario_objects",
+    "prototype_experiment",
 ]
 
 #: Smallest and largest object size (box width/thickness, cylinder diameter, polygon extent), m.
@@ -60,10 +103,23 @@ _SIZE_NAMES: dict[str, tuple[str, str]] = {
     "box": ("box width", "box thickness"),
     "cyl": ("cylinder diameter", "cylinder diameter"),
     "poly": ("polygon x extent", "polygon y extent"),
+    "sheet": ("sheet length", "sheet thickness"),
 }
 
 #: The kinds of object a spec string can name.
-OBJECT_KINDS: tuple[str, ...] = ("box", "cyl", "poly")
+OBJECT_KINDS: tuple[str, ...] = ("box", "cyl", "poly", "sheet")
+
+#: Target segment length of a sheet's default chain, m (:func:`default_segments`).
+SHEET_SEGMENT_LENGTH: float = 0.010
+#: Damping ratio of a sheet joint's rotary damper, against the joint's own mode
+#: (the fastest of the chain; slower bending modes are damped less). Not a
+#: material value: it keeps the chain from ringing at the solver's step.
+SHEET_DAMPING_RATIO: float = 0.5
+#: Largest omega * h of a sheet joint's fastest mode at the default Pymunk step
+#: h = 0.25 ms for the default segment count (Chipmunk's rotary spring is explicit).
+_SHEET_OMEGA_H: float = 0.5
+_DEFAULT_PHYSICS_DT: float = 2.5e-4
+_MAX_SEGMENTS: int = 101
 
 #: The paper's seven objects (Ko 2020, section III-B), as spec strings.
 PAPER_OBJECTS: tuple[str, ...] = (
@@ -96,12 +152,18 @@ class ObjectSpec:
     depth : float
         Out-of-plane depth, m.
     friction : float
-        Friction coefficient of the object's surface. Pymunk multiplies the two
-        coefficients of a contact; the world gives the object 1.0 times this
-        value and each other surface its own coefficient, so a pair's friction
-        is (belt, finger or ground coefficient) * ``friction``.
+        A factor on every friction coefficient of the object's contacts
+        (dimensionless, default 1). A pair's coefficient is the protocol's
+        (belt, finger or ground) times the material's ratio
+        (:func:`friction_scales`) times ``friction`` (:func:`contact_frictions`).
     name : str
         The spec string it came from (or a description).
+    material : str
+        Name of its material in :data:`tendon_model.materials.MATERIALS` (``"default"``:
+        the project's object of versions 0.1-0.3).
+    segments : int
+        Sheets: the number of rigid segments of the chain (odd, 3-101; 0 picks
+        :func:`default_segments`). Other kinds: 0.
     """
 
     kind: str
@@ -112,6 +174,8 @@ class ObjectSpec:
     depth: float = 0.100
     friction: float = 1.0
     name: str = ""
+    material: str = "default"
+    segments: int = 0
 
     def __post_init__(self) -> None:
         if self.kind not in OBJECT_KINDS:
@@ -131,21 +195,51 @@ class ObjectSpec:
                 )
         if self.kind == "poly":
             _check_convex_ccw(self.vertices)
+        mat = material(self.material)  # an unknown name lists the valid ones
+        object.__setattr__(self, "material", mat.name)
+        if self.kind == "sheet":
+            if mat.youngs_modulus is None:
+                raise CrawlergripError(
+                    f"a sheet needs a material with a Young's modulus; {mat.name!r} has none "
+                    f"(e.g. sheet:{_mm(self.width)}x{_mm(self.thickness)}@rubber)"
+                )
+            n = self.segments
+            if isinstance(n, bool) or not isinstance(n, int):
+                raise ProtocolError("segments", n, "an odd integer 3 <= segments <= 101 (0: the default)")
+            if n == 0:
+                object.__setattr__(self, "segments", default_segments(self))
+            elif not (3 <= n <= _MAX_SEGMENTS and n % 2 == 1):
+                raise ProtocolError("segments", n, "an odd integer 3 <= segments <= 101 (0: the default)")
+        elif self.segments != 0:
+            raise ProtocolError(
+                "segments", self.segments, "segments = 0 for a rigid object (only a sheet has them)"
+            )
         if not self.name:
             object.__setattr__(self, "name", self.spec())
 
     def spec(self) -> str:
-        """The spec string of this object (mm)."""
+        """The spec string of this object (mm), ``@material`` unless the material is the default."""
         if self.kind == "box":
-            return f"box:{_mm(self.width)}x{_mm(self.thickness)}"
-        if self.kind == "cyl":
-            return f"cyl:{_mm(self.width)}"
-        return "poly:" + ";".join(f"{_mm(x)},{_mm(y)}" for x, y in self.vertices)
+            s = f"box:{_mm(self.width)}x{_mm(self.thickness)}"
+        elif self.kind == "cyl":
+            s = f"cyl:{_mm(self.width)}"
+        elif self.kind == "sheet":
+            s = f"sheet:{_mm(self.width)}x{_mm(self.thickness)}"
+            if self.segments != default_segments(self):
+                s += f"/{self.segments}"
+        else:
+            s = "poly:" + ";".join(f"{_mm(x)},{_mm(y)}" for x, y in self.vertices)
+        return s if self.material == "default" else f"{s}@{self.material}"
+
+    @property
+    def material_spec(self) -> Material:
+        """The :class:`~tendon_model.materials.Material` of this object."""
+        return material(self.material)
 
     @property
     def area(self) -> float:
         """In-plane area of the shape Pymunk collides with, m^2 (a polygon: its convex hull)."""
-        if self.kind == "box":
+        if self.kind in ("box", "sheet"):
             return self.width * self.thickness
         if self.kind == "cyl":
             return math.pi * self.width**2 / 4
@@ -159,9 +253,9 @@ class ObjectSpec:
     def outline(self) -> list[tuple[float, float]]:
         """Vertices of the object in its body frame (origin at the centroid), m.
 
-        A cylinder is returned as a 48-gon (for drawing only).
+        A cylinder is returned as a 48-gon (for drawing only); a sheet as its flat outline.
         """
-        if self.kind == "box":
+        if self.kind in ("box", "sheet"):
             w, t = self.width / 2, self.thickness / 2
             return [(-w, -t), (w, -t), (w, t), (-w, t)]
         if self.kind == "cyl":
@@ -189,8 +283,14 @@ class ObjectSpec:
         return replace(self, density=self.density * factor)
 
     def to_dict(self) -> dict[str, Any]:
-        """Fields as a JSON-friendly dict (SI)."""
-        return {
+        """Fields as a JSON-friendly dict (SI).
+
+        ``material`` (and the material's values) and, for a sheet, ``segments``
+        are added only where they are not the default, so that an object of the
+        default material is recorded as in versions 0.1-0.3 (and its trials keep
+        their fingerprints).
+        """
+        d: dict[str, Any] = {
             "kind": self.kind,
             "spec": self.spec(),
             "width": self.width,
@@ -201,6 +301,11 @@ class ObjectSpec:
             "friction": self.friction,
             "mass": self.mass,
         }
+        if self.material != "default":
+            d["material"] = self.material_spec.to_dict()
+        if self.kind == "sheet":
+            d["segments"] = self.segments
+        return d
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> ObjectSpec:
@@ -214,6 +319,8 @@ class ObjectSpec:
             depth=d["depth"],
             friction=d["friction"],
             name=d.get("spec", ""),
+            material=_material_name(d.get("material", "default")),
+            segments=int(d.get("segments", 0)),
         )
 
 
@@ -339,17 +446,19 @@ def _number(text: str, what: str, spec: str) -> float:
 
 
 def parse_object(
-    spec: str | ObjectSpec, *, density: float = 500.0, depth: float = 0.100, friction: float = 1.0
+    spec: str | ObjectSpec, *, density: float | None = None, depth: float = 0.100, friction: float = 1.0
 ) -> ObjectSpec:
     """An :class:`ObjectSpec` from a spec string (mm) or an existing spec.
 
     Parameters
     ----------
     spec : str or ObjectSpec
-        ``"box:WxT"``, ``"cyl:D"`` or ``"poly:x1,y1;x2,y2;..."`` in mm (polygon
-        convex, counter-clockwise). An ObjectSpec is returned unchanged.
+        ``"box:WxT"``, ``"cyl:D"``, ``"poly:x1,y1;x2,y2;..."`` (polygon convex,
+        counter-clockwise) or ``"sheet:LxT"`` / ``"sheet:LxT/N"`` in mm, each
+        optionally followed by ``@material`` (a name of
+        :data:`tendon_model.materials.MATERIALS`). An ObjectSpec is returned unchanged.
     density : float, optional
-        kg/m^3 (paper objects: 500).
+        kg/m^3; default the material's (the default material and the paper's objects: 500).
     depth : float, optional
         m (paper: 0.1).
     friction : float, optional
@@ -369,16 +478,48 @@ def parse_object(
     if not isinstance(spec, str):
         raise CrawlergripError(f"object spec must be a string like 'box:50x10', got {spec!r}")
     s = spec.strip()
-    kind, sep, body = s.partition(":")
+    shape_text, at, mat_text = s.partition("@")
+    if at and not mat_text.strip():
+        raise CrawlergripError(f"object spec {spec!r}: a material name must follow '@' (e.g. @rubber)")
+    mat = material(mat_text) if at else DEFAULT_MATERIAL
+    kind, sep, body = shape_text.partition(":")
     kind = kind.strip().lower()
     if not sep:
         raise CrawlergripError(
-            f"object spec {spec!r} must look like 'box:WxT', 'cyl:D' or 'poly:x1,y1;x2,y2;...' (mm); "
-            f"paper objects: {', '.join(PAPER_OBJECTS)}"
+            f"object spec {spec!r} must look like 'box:WxT', 'cyl:D', 'poly:x1,y1;x2,y2;...' or "
+            f"'sheet:LxT' (mm), optionally '@material'; paper objects: {', '.join(PAPER_OBJECTS)}"
         )
     if kind not in OBJECT_KINDS:
         raise UnknownKeyError("object kind", kind, OBJECT_KINDS)
-    common = dict(density=density, depth=depth, friction=friction, name=s)
+    common = dict(
+        density=mat.density if density is None else density,
+        depth=depth,
+        friction=friction,
+        name=s,
+        material=mat.name,
+    )
+    if kind == "sheet":
+        dims, slash, n_text = body.partition("/")
+        parts = dims.lower().split("x")
+        if len(parts) != 2:
+            raise CrawlergripError(
+                f"object spec {spec!r}: a sheet is 'sheet:LxT' or 'sheet:LxT/N' (length x thickness, mm; "
+                "N segments)"
+            )
+        w, t = (_number(p.strip(), n, spec) for p, n in zip(parts, ("length", "thickness"), strict=False))
+        if w <= 0 or t <= 0:
+            raise CrawlergripError(f"object spec {spec!r}: length and thickness must be > 0 mm")
+        n = 0
+        if slash:
+            try:
+                n = int(n_text.strip())
+            except ValueError:
+                raise CrawlergripError(
+                    f"object spec {spec!r}: the segment count {n_text!r} is not an integer"
+                ) from None
+            if n == 0:
+                raise ProtocolError("segments", n, "an odd integer 3 <= segments <= 101")
+        return ObjectSpec("sheet", w * 1e-3, t * 1e-3, segments=n, **common)
     if kind == "box":
         parts = body.lower().split("x")
         if len(parts) != 2:
@@ -411,9 +552,268 @@ def parse_object(
     return ObjectSpec("poly", max(xs) - min(xs), max(ys) - min(ys), vs, **common)
 
 
+def _material_name(m: Any) -> str:
+    return m.get("name", "default") if isinstance(m, dict) else str(m)
+
+
+def default_segments(obj: ObjectSpec) -> int:
+    """The default segment count of a sheet: about :data:`SHEET_SEGMENT_LENGTH` each, odd, stable.
+
+    The odd count nearest ``L / SHEET_SEGMENT_LENGTH`` (at least 3), lowered
+    (by 2 at a time, not below 3) until the chain's fastest joint mode has
+    ``omega * h <= 0.5`` at the default Pymunk step ``h`` = 0.25 ms
+    (:attr:`SheetChain.omega_max`): Chipmunk's rotary spring is explicit, and a
+    stiff sheet cut fine would ring. A sheet too stiff even at 3 segments keeps
+    3; :func:`planar_sim.world.build_world` then refuses it at the trial's step.
+
+    Parameters
+    ----------
+    obj : ObjectSpec
+        A sheet (its ``segments`` is ignored).
+
+    Returns
+    -------
+    int
+    """
+    n = max(3, int(round(obj.width / SHEET_SEGMENT_LENGTH)))
+    if n % 2 == 0:
+        n += 1 if obj.width / SHEET_SEGMENT_LENGTH >= n else -1
+        n = max(3, n)
+    n = min(n, _MAX_SEGMENTS)
+    while n > 3 and _chain(obj, n).omega_max * _DEFAULT_PHYSICS_DT > _SHEET_OMEGA_H:
+        n -= 2
+    return n
+
+
+@dataclass(frozen=True)
+class SheetChain:
+    """The rigid-segment chain of a flexible sheet (SI), engine-independent.
+
+    Attributes
+    ----------
+    segments : int
+        Number of rigid segments (odd).
+    segment_length : float
+        ``L / segments``, m.
+    bending_stiffness : float
+        ``E I = E T^3 / 12 * depth``, N m^2 (the whole depth).
+    joint_stiffness : float
+        Rotary spring of each of the ``segments - 1`` joints, ``E I / segment_length``, N m/rad.
+    joint_damping : float
+        Rotary damper of each joint, ``2 * SHEET_DAMPING_RATIO * sqrt(k * I_c / 4)``, N m s/rad
+        (``I_c/4``: the effective inertia of the joint's fastest, alternating mode).
+    segment_mass : float
+        kg.
+    segment_moment : float
+        Moment of inertia of one segment about its centre, ``m (l^2 + T^2) / 12``, kg m^2.
+    omega_max : float
+        Angular frequency of the fastest mode (neighbouring segments turning
+        against each other), ``sqrt(4 k / I_c)``, rad/s.
+    """
+
+    segments: int
+    segment_length: float
+    bending_stiffness: float
+    joint_stiffness: float
+    joint_damping: float
+    segment_mass: float
+    segment_moment: float
+    omega_max: float
+
+    def centres(self, x0: float = 0.0) -> list[float]:
+        """x of each segment's centre for a flat sheet centred at ``x0``, m, left to right."""
+        L = self.segments * self.segment_length
+        return [x0 - L / 2 + (i + 0.5) * self.segment_length for i in range(self.segments)]
+
+
+def _chain(obj: ObjectSpec, n: int) -> SheetChain:
+    E = material(obj.material).youngs_modulus
+    if E is None:
+        raise CrawlergripError(f"material {obj.material!r} has no Young's modulus: it cannot be a sheet")
+    ell = obj.width / n
+    EI = E * obj.thickness**3 / 12.0 * obj.depth
+    k = EI / ell
+    m = obj.mass / n
+    I_c = m * (ell**2 + obj.thickness**2) / 12.0
+    c = 2.0 * SHEET_DAMPING_RATIO * math.sqrt(k * I_c / 4.0)
+    return SheetChain(n, ell, EI, k, c, m, I_c, math.sqrt(4.0 * k / I_c))
+
+
+def sheet_chain(obj: ObjectSpec) -> SheetChain:
+    """The chain a sheet is simulated as (any engine): segments, springs, dampers, masses.
+
+    Parameters
+    ----------
+    obj : ObjectSpec
+        A ``sheet`` object.
+
+    Returns
+    -------
+    SheetChain
+
+    Raises
+    ------
+    CrawlergripError
+        ``obj`` is not a sheet.
+    """
+    if obj.kind != "sheet":
+        raise CrawlergripError(f"object {obj.name} is a {obj.kind}, not a sheet: it has no chain")
+    return _chain(obj, obj.segments)
+
+
+def friction_scales(obj: ObjectSpec) -> tuple[float, float, float]:
+    """Factors of the object's material on the protocol's belt, finger and ground coefficients.
+
+    Each is the material's coefficient over the default material's (belt 1.0,
+    fingers 0.5, ground 0.5): exactly 1.0 for the default material.
+
+    Returns
+    -------
+    (float, float, float)
+        Belt, finger (and palm), ground; dimensionless.
+    """
+    m, d = material(obj.material), DEFAULT_MATERIAL
+    return (m.mu_belt / d.mu_belt, m.mu_finger / d.mu_finger, m.mu_ground / d.mu_ground)
+
+
+def contact_frictions(obj: ObjectSpec, protocol: Any) -> dict[str, float]:
+    """The friction coefficient of each contact pair of the object, for any engine.
+
+    Parameters
+    ----------
+    obj : ObjectSpec
+    protocol : TrialProtocol
+        Its ``friction_belt``, ``friction_finger``, ``friction_ground``.
+
+    Returns
+    -------
+    dict
+        ``{"belt": ..., "finger": ..., "ground": ...}``: the protocol's coefficient
+        times :func:`friction_scales` times ``obj.friction`` (dimensionless).
+    """
+    sb, sf, sg = friction_scales(obj)
+    return {
+        "belt": protocol.friction_belt * sb * obj.friction,
+        "finger": protocol.friction_finger * sf * obj.friction,
+        "ground": protocol.friction_ground * sg * obj.friction,
+    }
+
+
 def paper_objects() -> list[ObjectSpec]:
     """The paper's seven objects as :class:`ObjectSpec` (500 kg/m^3, 100 mm deep)."""
     return [parse_object(s) for s in PAPER_OBJECTS]
+
+
+@dataclass(frozen=True)
+class PrototypeExperiment:
+    """One experiment of the paper's prototype (Ko 2020, section V) and the object standing for it.
+
+    Attributes
+    ----------
+    name : str
+        Short name (``rubber_sheet``, ...).
+    spec : str
+        The object spec string simulated (mm, ``@material``).
+    paper_outcome : str
+        What the hardware did, in the trial's outcome words (``power``, ``pinch``, ...).
+    paper : str
+        What the paper says, in a few words, and where.
+    reading : str
+        The dimensions and material chosen here and why (the paper gives few).
+    """
+
+    name: str
+    spec: str
+    paper_outcome: str
+    paper: str
+    reading: str
+
+
+#: The prototype's experiments that the trial protocol can express (Ko 2020, section V,
+#: Figs. 8-10), each with its object and the paper's outcome. The fifth, sheets picked from
+#: the top (cloth, a plastic bag, a napkin, paper; Fig. 10), is not here: the protocol
+#: always approaches from the side with the fingertips 1 mm above the ground and closes
+#: on an object lying flat; a top approach that pinches a crumpled fold of a sheet
+#: thinner than 1 mm needs another approach and cloth-like objects (see docs/simulation.md).
+PROTOTYPE_EXPERIMENTS: tuple[PrototypeExperiment, ...] = (
+    PrototypeExperiment(
+        "rubber_sheet",
+        "sheet:150x3@rubber",
+        "power",
+        "'successfully picked a 3-mm-thick rubber sheet' (Fig. 8 top; also with the Panda arm, Fig. 9: "
+        "'easily picked'); the abstract: 'power-grasped a thin sheet'",
+        "3 mm as in the paper; 150 mm long (the paper's widest box), 100 mm deep (the paper's object "
+        "depth); flexible, rubber (E = 4 MPa, 1200 kg/m^3)",
+    ),
+    PrototypeExperiment(
+        "softcover_book",
+        "box:150x15@paper",
+        "power",
+        "'the gripper lifted a softcover book' (Fig. 8 middle); the abstract: 'power-grasped ... a "
+        "softcover book'",
+        "a 15 mm paper block (about 250 pages), grasped across its 150 mm width; rigid (a book does bend, "
+        "but its pages slide on each other, so a monolithic sheet of paper's modulus would be far too "
+        "stiff and a loose stack is not modelled); paper's density and frictions",
+    ),
+    PrototypeExperiment(
+        "lying_cylinder",
+        "cyl:50@abs",
+        "power",
+        "'the crawler lifted the cylinder lying on the surface to end up with a power grasp' (Fig. 8 "
+        "bottom left)",
+        "a 50 mm plastic cylinder (bottle-sized; the issue found 25-60 mm pinched, never drawn in); "
+        "solid ABS, 1050 kg/m^3",
+    ),
+    PrototypeExperiment(
+        "small_object",
+        "box:30x30@wood",
+        "power",
+        "'It can also envelop grasp small-sized objects' (Fig. 8 bottom right)",
+        "a 30 mm wooden block, small against the 150 mm aperture, to be enveloped (PPs or palm touching)",
+    ),
+)
+
+#: Named object sets for ``--objects``: the paper's seven and the prototype's experiments.
+SCENARIO_SETS: dict[str, tuple[str, ...]] = {
+    "paper": PAPER_OBJECTS,
+    "prototype": tuple(e.spec for e in PROTOTYPE_EXPERIMENTS),
+}
+
+
+def scenario_objects(items: str | Sequence[str]) -> list[str]:
+    """Object spec strings with the names of :data:`SCENARIO_SETS` expanded in place.
+
+    Parameters
+    ----------
+    items : str or sequence of str
+        A comma-separated list or a sequence of spec strings and set names
+        (``"prototype"``, ``"paper,cyl:40@steel"``).
+
+    Returns
+    -------
+    list of str
+        The specs, in order (a set name becomes its objects).
+    """
+    parts = items.split(",") if isinstance(items, str) else list(items)
+    out: list[str] = []
+    for p in parts:
+        if not isinstance(p, str):
+            out.append(p)
+            continue
+        p = p.strip()
+        if not p:
+            continue
+        out.extend(SCENARIO_SETS.get(p.lower(), (p,)))
+    return out
+
+
+def prototype_experiment(spec: str | ObjectSpec) -> PrototypeExperiment | None:
+    """The :data:`PROTOTYPE_EXPERIMENTS` entry whose object is ``spec`` (compared parsed), or None."""
+    o = parse_object(spec)
+    for e in PROTOTYPE_EXPERIMENTS:
+        if parse_object(e.spec).spec() == o.spec():
+            return e
+    return None
 
 
 def check_fits(design: Any, obj: str | ObjectSpec, hand: str = "the open hand") -> ObjectSpec:

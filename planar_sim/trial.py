@@ -116,12 +116,13 @@ def _as_design(design: GripperDesign | str) -> GripperDesign:
 def _contacts(world: World) -> tuple[list[str], dict[str, float]]:
     """Hand parts touching the object now and their normal forces (N), sorted by name."""
     links = world.hand.shape_link
+    own = set(world.shapes)
     forces: dict[str, float] = {}
     dt = world.space.current_time_step or 1.0
 
     def visit(arb: pymunk.Arbiter) -> None:
         a, b = arb.shapes
-        other = b if a is world.shape else a
+        other = b if a in own else a
         name = links.get(other)
         if name is None:
             return
@@ -130,7 +131,8 @@ def _contacts(world: World) -> tuple[list[str], dict[str, float]]:
         f = abs(j.x * n.x + j.y * n.y) / dt / NEWTON
         forces[name] = forces.get(name, 0.0) + f
 
-    world.body.each_arbiter(visit)
+    for body in world.bodies:  # a sheet's segments too
+        body.each_arbiter(visit)
     names = sorted(forces)
     return names, {k: forces[k] for k in names}
 
@@ -651,7 +653,7 @@ def _simulate(
                 )
 
             if phase < 2:
-                if feedback and until_contact and _touches_hand(ob, links):
+                if feedback and until_contact and any(_touches_hand(b, links) for b in world.bodies):
                     # Opt-in: the feedback ends at the first hand-object contact; the palm holds its height.
                     feedback = False
                     set_v(c_palm, (0.0, 0.0))
