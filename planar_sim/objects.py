@@ -85,6 +85,7 @@ __all__ = [
     "default_segments",
     "contact_frictions",
     "friction_scales",
+    "cantilever_tip_deflection",
     "PROTOTYPE_EXPERIMENTS",
     "PrototypeExperiment",
     "SCENARIO_SETS",
@@ -116,8 +117,9 @@ SHEET_SEGMENT_LENGTH: float = 0.010
 #: material value: it keeps the chain from ringing at the solver's step.
 SHEET_DAMPING_RATIO: float = 0.5
 #: Largest omega * h of a sheet joint's fastest mode at the default Pymunk step
+#: (measured: a clamped chain matches its statics to 1% up to 1.56, is 20% off at 3.1)
 #: h = 0.25 ms for the default segment count (Chipmunk's rotary spring is explicit).
-_SHEET_OMEGA_H: float = 0.5
+_SHEET_OMEGA_H: float = 1.0
 _DEFAULT_PHYSICS_DT: float = 2.5e-4
 _MAX_SEGMENTS: int = 101
 
@@ -561,7 +563,7 @@ def default_segments(obj: ObjectSpec) -> int:
 
     The odd count nearest ``L / SHEET_SEGMENT_LENGTH`` (at least 3), lowered
     (by 2 at a time, not below 3) until the chain's fastest joint mode has
-    ``omega * h <= 0.5`` at the default Pymunk step ``h`` = 0.25 ms
+    ``omega * h <= 1`` at the default Pymunk step ``h`` = 0.25 ms
     (:attr:`SheetChain.omega_max`): Chipmunk's rotary spring is explicit, and a
     stiff sheet cut fine would ring. A sheet too stiff even at 3 segments keeps
     3; :func:`planar_sim.world.build_world` then refuses it at the trial's step.
@@ -659,6 +661,40 @@ def sheet_chain(obj: ObjectSpec) -> SheetChain:
     if obj.kind != "sheet":
         raise CrawlergripError(f"object {obj.name} is a {obj.kind}, not a sheet: it has no chain")
     return _chain(obj, obj.segments)
+
+
+def cantilever_tip_deflection(
+    obj: ObjectSpec, length: float, tip_load: float = 0.0, gravity: float = 9.81
+) -> float:
+    """Euler-Bernoulli tip deflection of a sheet clamped at one end, small deflections, m.
+
+    ``q L^4 / (8 E I) + P L^3 / (3 E I)`` with ``q = density * g * T * depth``
+    (its own weight per unit length, N/m), ``P = tip_load`` (N) and
+    ``E I = E T^3 / 12 * depth`` (N m^2): the reference the sheet chain of any
+    engine is checked against.
+
+    Parameters
+    ----------
+    obj : ObjectSpec
+        A sheet (its material's Young's modulus, thickness, depth and density).
+    length : float
+        Free length from the clamp to the tip, m.
+    tip_load : float
+        Load at the tip, N, downwards.
+    gravity : float
+        m/s^2 (0: the tip load alone).
+
+    Returns
+    -------
+    float
+        Downward deflection of the tip, m.
+    """
+    E = material(obj.material).youngs_modulus
+    if E is None:
+        raise CrawlergripError(f"material {obj.material!r} has no Young's modulus")
+    EI = E * obj.thickness**3 / 12.0 * obj.depth
+    q = obj.density * gravity * obj.thickness * obj.depth
+    return q * length**4 / (8.0 * EI) + tip_load * length**3 / (3.0 * EI)
 
 
 def friction_scales(obj: ObjectSpec) -> tuple[float, float, float]:

@@ -32,11 +32,10 @@ from pymunk._chipmunk_cffi import ffi as _ffi
 from pymunk._chipmunk_cffi import lib as _cp
 
 from tendon_model.design import GripperDesign
+from tendon_model.errors import CrawlergripError
 from tendon_model.kinematics import initial_pose, palm_height_for_tip_clearance
 
 from .hand import GROUND_FILTER, OBJECT_FILTER, Hand, build_hand
-from tendon_model.errors import CrawlergripError
-
 from .objects import ObjectSpec, friction_scales, sheet_chain
 from .protocol import TrialProtocol
 
@@ -202,7 +201,7 @@ SHEET_FILTER = pymunk.ShapeFilter(
 )
 
 #: Largest omega * h of a sheet chain's fastest mode at the trial's Pymunk step h.
-MAX_SHEET_OMEGA_H: float = 1.0
+MAX_SHEET_OMEGA_H: float = 1.6
 
 
 def build_sheet_chain(
