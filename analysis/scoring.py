@@ -347,12 +347,14 @@ def _run_object(design: GripperDesign, obj: str, protocol: Any, sim_seeds: list[
 
 def _resolve_objects(objects: Sequence[Any] | None) -> list[Any]:
     """Object specs (strings or ObjectSpec) checked by the simulator's parser; default the paper's seven."""
-    from planar_sim.objects import PAPER_OBJECTS, parse_object
+    from planar_sim.objects import PAPER_OBJECTS, parse_object, scenario_objects
 
     if objects is None:
         objects = PAPER_OBJECTS
     if isinstance(objects, str) or dataclasses.is_dataclass(objects):
         objects = [objects]
+    # A set name ("prototype", "paper") stands for its objects.
+    objects = [o for x in objects for o in (scenario_objects([x]) if isinstance(x, str) else [x])]
     objs = [o if dataclasses.is_dataclass(o) else str(o).strip() for o in objects]
     if not objs:
         raise ArgumentError("objects", objs, "must hold at least one object")
@@ -384,8 +386,10 @@ def score_design(
     design : GripperDesign
         The design (SI).
     objects : sequence of str or planar_sim.ObjectSpec, optional
-        Objects (spec strings such as ``"box:50x10"``, ``"cyl:20"`` in mm, or
-        specs); default the paper's seven, :data:`planar_sim.PAPER_OBJECTS`.
+        Objects (spec strings such as ``"box:50x10"``, ``"cyl:20"``, ``"sheet:150x3@rubber"``
+        in mm, or specs; a name of :data:`planar_sim.objects.SCENARIO_SETS` such as
+        ``"prototype"`` stands for its objects); default the paper's seven,
+        :data:`planar_sim.PAPER_OBJECTS`.
     trials : int
         Trials per object (>= 1), the paper's m = 4.
     seed : int

@@ -60,7 +60,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--objects",
         default=None,
-        help="comma-separated object specs (box:WxT, cyl:D in mm); default the paper's seven",
+        help="comma-separated object specs (box:WxT, cyl:D, sheet:LxT in mm, optionally @material) or "
+        "sets ('paper', 'prototype'); default the paper's seven",
     )
     p.add_argument("--trials-per-object", type=int, default=4, help="simulated trials per object (default 4)")
     p.add_argument(
@@ -120,7 +121,9 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     _check_flags(args)
-    objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
+    from planar_sim.objects import scenario_objects
+
+    objects = None if args.objects is None else scenario_objects(args.objects)
     if objects is not None and not objects:
         raise ArgumentError("--objects", args.objects, "must name at least one object")
     if args.objective not in ("simulation", "analytic"):

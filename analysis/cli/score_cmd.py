@@ -29,7 +29,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--objects",
         default=None,
-        help="comma-separated object specs (box:WxT, cyl:D in mm); default the paper's seven",
+        help="comma-separated object specs (box:WxT, cyl:D, sheet:LxT in mm, optionally @material) or "
+        "sets ('paper', 'prototype': the prototype's experiments, with the paper's outcome beside the "
+        "simulated one); default the paper's seven",
     )
     p.add_argument("--trials", type=int, default=4, help="trials per object (default 4)")
     add_workers_argument(p)
@@ -51,10 +53,11 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         check_output_file(args.out, "--out")  # before minutes of simulation, not after
     design = named_design(args.design)
-    objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
+    from planar_sim.objects import PAPER_OBJECTS, check_fits, prototype_experiment, scenario_objects
+
+    objects = None if args.objects is None else scenario_objects(args.objects)
     if objects is not None and not objects:
         raise ArgumentError("--objects", args.objects, "must name at least one object")
-    from planar_sim.objects import PAPER_OBJECTS, check_fits
 
     for o in objects if objects is not None else PAPER_OBJECTS:
         check_fits(design, o)  # before any simulation: parsed, and no wider than the open hand
@@ -80,11 +83,23 @@ def run(args: argparse.Namespace) -> int:
         f"wall time: {s.wall_time:.2f} s"
     )
     w = max(len(o.object) for o in s.objects)
-    print(f"{'object':<{w}}  {'mean h (mm)':>11}  outcomes")
-    for o in s.objects:
-        h = o.mean_lift_height
-        hs = f"{1e3 * h:11.1f}" if math.isfinite(h) else f"{'invalid':>11}"
-        print(f"{o.object:<{w}}  {hs}  {', '.join(o.outcomes)}")
+    experiments = [prototype_experiment(o.object) for o in s.objects]
+    if any(experiments):  # the prototype's experiments: the hardware's outcome beside the simulated ones
+        e_w = max(len(e.name) for e in experiments if e)
+        print(
+            f"{'experiment':<{e_w}}  {'object':<{w}}  {'paper':<6}  {'mean h (mm)':>11}  simulated outcomes"
+        )
+        for o, e in zip(s.objects, experiments, strict=True):
+            h = o.mean_lift_height
+            hs = f"{1e3 * h:11.1f}" if math.isfinite(h) else f"{'invalid':>11}"
+            name, paper = (e.name, e.paper_outcome) if e else ("-", "-")
+            print(f"{name:<{e_w}}  {o.object:<{w}}  {paper:<6}  {hs}  {', '.join(o.outcomes)}")
+    else:
+        print(f"{'object':<{w}}  {'mean h (mm)':>11}  outcomes")
+        for o in s.objects:
+            h = o.mean_lift_height
+            hs = f"{1e3 * h:11.1f}" if math.isfinite(h) else f"{'invalid':>11}"
+            print(f"{o.object:<{w}}  {hs}  {', '.join(o.outcomes)}")
     if s.valid:
         print(
             f"score (eq. 11, prod(1 + h)): {s.score:.4f}   mean: {1e3 * s.mean:.1f} mm   "
