@@ -12,6 +12,7 @@ Modules: :mod:`.closing` (free closing), :mod:`.grasp` (parallel grasp),
 :mod:`.modes` (slider modes), :mod:`.contacts` (enveloping contact forces,
 ejection map), :mod:`.crawler` (draw-in band), :mod:`.reach` (draw-in needed to
 reach a PP), :mod:`.metrics` (one row per design), :mod:`.solvers` (active-set equilibrium, three backends),
+:mod:`.thin` (the thin-object limit),
 :mod:`.smooth` (the parallel-grasp balance as one smooth CasADi Function, for gradients).
 """
 
@@ -21,11 +22,19 @@ from .closing import FreeClosingResult, ParallelPath, free_closing, parallel_pat
 from .contacts import GRASP_STATES, Contact, ContactForces, GraspStateMap, contact_forces, grasp_state_map
 from .crawler import CrawlerBand, balanced_force, crawler_band
 from .grasp import ParallelGraspResult, parallel_grasp
-from .metrics import METRIC_WIDTHS, METRICS, STOPPER_CONTACT_FRACTION, DesignMetrics, design_metrics
+from .metrics import (
+    METRIC_WIDTHS,
+    METRICS,
+    OPTIONAL_METRICS,
+    STOPPER_CONTACT_FRACTION,
+    DesignMetrics,
+    design_metrics,
+)
 from .modes import ModeCurve, free_switch_tensions, mode_curve
 from .reach import PAPER_BOXES, BoxReach, box_reach
 from .smooth import SMOOTH_OUTPUTS, casadi_statics
 from .solvers import CONSTRAINTS, CRAWLER_MODES, SOLVERS, Equilibrium
+from .thin import ThinPlateLimit, thin_plate_limit, wedge_capacity
 
 __all__ = [
     "CONSTRAINTS",
@@ -33,6 +42,7 @@ __all__ = [
     "GRASP_STATES",
     "METRICS",
     "METRIC_WIDTHS",
+    "OPTIONAL_METRICS",
     "PAPER_BOXES",
     "SMOOTH_OUTPUTS",
     "SOLVERS",
@@ -49,6 +59,7 @@ __all__ = [
     "ParallelGraspResult",
     "ParallelPath",
     "balanced_force",
+    "ThinPlateLimit",
     "box_reach",
     "casadi_statics",
     "contact_forces",
@@ -58,6 +69,8 @@ __all__ = [
     "free_switch_tensions",
     "grasp_state_map",
     "mode_curve",
+    "thin_plate_limit",
+    "wedge_capacity",
     "parallel_grasp",
     "parallel_path",
 ]

@@ -21,7 +21,14 @@ import numpy as np
 
 from ..errors import CrawlergripError, UnknownKeyError
 
-__all__ = ["METRICS", "METRIC_WIDTHS", "STOPPER_CONTACT_FRACTION", "DesignMetrics", "design_metrics"]
+__all__ = [
+    "METRICS",
+    "OPTIONAL_METRICS",
+    "METRIC_WIDTHS",
+    "STOPPER_CONTACT_FRACTION",
+    "DesignMetrics",
+    "design_metrics",
+]
 
 #: Grasp widths of the paper's seven objects, m: cylinder diameters 8, 20, 80 mm and
 #: box widths 50, 150 mm (boxes lie flat, so a parallel grasp spans their width).
@@ -85,6 +92,16 @@ METRICS: dict[str, tuple[str, str]] = {
     "converged": ("bool", "every solve behind this row met its residual tolerance"),
 }
 
+#: Columns :func:`design_metrics` adds on request (``plate=``), name -> (SI unit, description).
+OPTIONAL_METRICS: dict[str, tuple[str, str]] = {
+    "thin_plate_min": (
+        "m",
+        "thinnest plate of the requested material (150 mm long, 100 mm deep) the design lifts off a flat "
+        "surface, quasi-static (tendon_model.statics.thin.thin_plate_limit: tip radius, tip clearance "
+        "1 mm, finger and belt friction, grasp force); inf: none",
+    ),
+}
+
 
 class DesignMetrics:
     """One row of :data:`METRICS` per design.
@@ -111,7 +128,7 @@ class DesignMetrics:
     @property
     def units(self) -> dict[str, str]:
         """Unit of each metric."""
-        return {k: METRICS[k][0] for k in self.columns}
+        return {k: {**METRICS, **OPTIONAL_METRICS}[k][0] for k in self.columns}
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -155,6 +172,7 @@ def design_metrics(
     mu_t=None,
     F_sl=None,
     tau_f=None,
+    plate: str | None = None,
 ) -> DesignMetrics:
     """Evaluate every metric of :data:`METRICS` for each design (vectorized, no simulation).
 
@@ -172,6 +190,11 @@ def design_metrics(
         Loading path of the transmission-friction terms (default closing).
     mu_t, F_sl, tau_f : float or array_like, optional
         Transmission-friction constants replacing the designs' (docs/model.md).
+    plate : str, optional
+        A material name (:data:`tendon_model.materials.MATERIALS`): add the column
+        ``thin_plate_min`` (:data:`OPTIONAL_METRICS`), the thinnest plate of that
+        material each design lifts off a flat surface. Off by default, so the
+        default table (screening, sensitivity) keeps its columns.
 
     Returns
     -------
@@ -237,4 +260,8 @@ def design_metrics(
             }
         )
     cols = {k: np.concatenate([p[k] for p in parts]) for k in METRICS}
+    if plate is not None:
+        from .thin import thin_plate_limit
+
+        cols["thin_plate_min"] = thin_plate_limit(db, plate).thickness
     return DesignMetrics(cols, tuple(w), db.T_max.copy())
