@@ -37,6 +37,7 @@ OUT = _ROOT / "bench" / "results" / "thin_limit.md"
 LENGTH = 0.100
 STEP = 1e-3
 THICKNESSES = tuple(k * STEP for k in range(1, 21))
+_CODE = {"pinch": "p", "power": "w", "dropped": "d", "ejected": "e", "invalid": "i"}
 
 
 def designs() -> list[tuple[str, GripperDesign]]:
@@ -115,7 +116,7 @@ def main() -> None:
             n_main += 1
             hits += ok
         cells = " ".join(
-            f"{t * 1e3:.0f}:{o[0]}{h * 1e3:.0f}"
+            f"{t * 1e3:.0f}:{_CODE[o]}{h * 1e3:.0f}"
             for t, o, h in zip(sweep.thicknesses, sweep.outcomes, sweep.lifts, strict=True)
             if t <= 0.012
         )
