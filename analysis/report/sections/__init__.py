@@ -21,6 +21,7 @@ from ..friction import build_friction
 from ._context import ReportContext
 from .grasp import build_ejection, build_sensitivity
 from .model import build_closing, build_grasp_force, build_modes, build_parameters, build_transmission
+from .prototype import build_prototype
 from .study import build_conclusions, build_study, build_summary
 from .trials import build_trials
 
@@ -35,6 +36,7 @@ __all__ = [
     "build_grasp_force",
     "build_modes",
     "build_parameters",
+    "build_prototype",
     "build_sections",
     "build_sensitivity",
     "build_study",
@@ -55,6 +57,7 @@ SECTIONS: tuple[tuple[str, str, Callable[[ReportContext, Section], None]], ...] 
     ("ejection", "Grasp states, ejection and crawler draw-in", build_ejection),
     ("sensitivity", "Sensitivity of the statics metrics", build_sensitivity),
     ("trials", "Simulated grasp trials and score", build_trials),
+    ("prototype", "The prototype's experiments", build_prototype),
     ("study", "Optimization study", build_study),
 )
 
