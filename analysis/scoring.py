@@ -58,6 +58,7 @@ __all__ = [
     "DesignScore",
     "ScoreFunction",
     "score_design",
+    "score_design_staged",
     "trial_seeds",
     "combine_scores",
     "SCORE_KINDS",
@@ -567,3 +568,106 @@ class ScoreFunction:
             c = s.score_valid_trials
             hs = [o.mean_valid_lift_height for o in s.objects]
         return np.array([c["score"], c["mean"], c["minimum"], s.n_invalid, *hs], dtype=float)
+
+
+def score_design_staged(
+    design: GripperDesign,
+    objects: Sequence[Any] | None = None,
+    trials: int = 4,
+    seed: int = 0,
+    protocol: Any = None,
+    randomize: Randomization | None = None,
+    trial_fn: Callable[..., Any] | None = None,
+    order: Sequence[int] | None = None,
+    on_step: Callable[[int, float, list[dict[str, Any]]], None] | None = None,
+) -> DesignScore:
+    """:func:`score_design` in two stages, for a pruner to stop a bad design early.
+
+    Stage 1 runs trial 0 of each object, in ``order``; after the k-th object
+    ``on_step(k, value, done)`` is called with ``k`` from 1, the partial eq. 11
+    ``value = prod (1 + h_i0)`` over the objects done so far (dimensionless) and
+    their rows (``object``, ``lift_height`` m, ``outcome``); it may raise (e.g.
+    ``optuna.TrialPruned``) to stop. Stage 2 runs trials 1 .. ``trials - 1`` of
+    every object. Each trial has the seeds it has in :func:`score_design`
+    (``trial_seeds(seed, i, j)`` with ``i`` the object's position in ``objects``),
+    and branched lifts equal unbranched trials bit for bit, so the returned score
+    equals ``score_design(design, objects, trials, seed, protocol, randomize=...)``.
+
+    Parameters
+    ----------
+    design, objects, trials, seed, protocol, randomize, trial_fn
+        As :func:`score_design` (runs in this process).
+    order : sequence of int, optional
+        Object indices in the order stage 1 runs them (default the list order).
+    on_step : callable, optional
+        Called after each object of stage 1, see above.
+
+    Returns
+    -------
+    DesignScore
+    """
+    if not isinstance(design, GripperDesign):
+        raise TypeError(f"design must be a GripperDesign, got {type(design).__name__}")
+    check_int("trials", trials, 1)
+    check_int("seed", seed, 0)
+    objs = _resolve_objects(objects)
+    order = list(range(len(objs))) if order is None else [int(i) for i in order]
+    if sorted(order) != list(range(len(objs))):
+        raise ArgumentError("order", order, f"must list each object index 0..{len(objs) - 1} once")
+    if protocol is None and (trial_fn is None or randomize is not None):
+        from planar_sim.protocol import TrialProtocol
+
+        protocol = TrialProtocol()
+    from planar_sim.trial import run_trial
+
+    plain = (
+        trial_fn is None and _default_trial_fn() is run_trial and (randomize is None or not randomize.active)
+    )
+    t0 = time.perf_counter()
+    seeds = {(i, j): trial_seeds(seed, i, j) for i in range(len(objs)) for j in range(trials)}
+
+    def run(i: int, js: list[int]) -> list[dict[str, Any]]:
+        if plain and len(js) > 1:
+            return _run_object(design, objs[i], protocol, [seeds[i, j][0] for j in js])
+        return [
+            _run_one(trial_fn, design, objs[i], protocol, seeds[i, j][0], randomize, seeds[i, j][1])
+            for j in js
+        ]
+
+    res: dict[tuple[int, int], dict[str, Any]] = {}
+    done: list[dict[str, Any]] = []
+    value = 1.0
+    for k, i in enumerate(order, start=1):
+        (r,) = run(i, [0])
+        res[i, 0] = r
+        value *= 1.0 + r["lift_height"]
+        done.append(
+            {"object": _object_name(objs[i]), "lift_height": r["lift_height"], "outcome": r["outcome"]}
+        )
+        if on_step is not None:
+            on_step(k, value, list(done))
+    if trials > 1:
+        for i in order:
+            for j, r in zip(range(1, trials), run(i, list(range(1, trials))), strict=True):
+                res[i, j] = r
+    per_obj = [
+        ObjectScore(
+            object=_object_name(o),
+            lift_heights=[res[i, j]["lift_height"] for j in range(trials)],
+            outcomes=[res[i, j]["outcome"] for j in range(trials)],
+            invalid_reasons=[res[i, j]["invalid_reason"] for j in range(trials)],
+            seeds=[seeds[i, j][0] for j in range(trials)],
+            randomized=[res[i, j]["drawn"] for j in range(trials)],
+        )
+        for i, o in enumerate(objs)
+    ]
+    return DesignScore(
+        design=design,
+        objects=per_obj,
+        trials=int(trials),
+        seed=int(seed),
+        protocol=_protocol_dict(protocol),
+        randomization=randomize.to_dict() if randomize is not None else None,
+        versions=versions(),
+        wall_time=time.perf_counter() - t0,
+    )

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from tendon_model.design import DESIGN_SPACE, DesignSpace, GripperDesign
-from tendon_model.errors import ArgumentError, UnknownKeyError
+from tendon_model.errors import ArgumentError, DesignError, UnknownKeyError
 
 from .._util import check_float, check_int, json_safe, versions
 from ..scoring import combine_scores
@@ -63,6 +63,12 @@ __all__ = [
     "check_protocol",
     "check_randomization",
     "default_rules",
+    "OBJECT_COST_ORDER",
+    "PRUNERS",
+    "stage_order",
+    "pruner_config",
+    "make_pruner",
+    "trial_value",
 ]
 
 #: The study user attribute that holds its configuration.
@@ -458,6 +464,93 @@ def _score_fields(res: Any) -> dict[str, Any]:
     return json_safe(out)
 
 
+#: Stage-1 order of the paper's objects for the pruned objective, cheapest first: mean wall
+#: time of one trial over 5 feasible designs sampled from Table I (seed 5), on the 2-core
+#: machine of bench/results/study.md: cyl:8 0.089 s, cyl:20 0.105, cyl:80 0.131, box:50x10
+#: 0.131, box:150x10 0.138, box:150x30 0.149, box:50x30 0.164 (``bench/bench_study.py``
+#: measures it again). Objects not listed keep their order, after these.
+OBJECT_COST_ORDER: tuple[str, ...] = (
+    "cyl:8",
+    "cyl:20",
+    "cyl:80",
+    "box:50x10",
+    "box:150x10",
+    "box:150x30",
+    "box:50x30",
+)
+#: Pruners of the staged objective by name.
+PRUNERS: tuple[str, ...] = ("none", "sha", "hyperband")
+
+
+def trial_value(trial: Any, config: Mapping[str, Any] | None) -> float | None:
+    """A trial's value for ranking: its value, or in a multi-objective study its ``score`` goal
+    (the first goal when ``score`` is not one); None when it has none.
+
+    Parameters
+    ----------
+    trial : optuna.trial.FrozenTrial
+    config : mapping, optional
+        The study's :data:`CONFIG_ATTR` (its ``objectives``).
+    """
+    vals = trial.values
+    if not vals:
+        return None
+    objs = list((config or {}).get("objectives") or ["score"])
+    i = objs.index("score") if "score" in objs else 0
+    return float(vals[i]) if i < len(vals) else None
+
+
+def stage_order(objects: Sequence[str] | None) -> list[int]:
+    """Indices of the study's objects in the order stage 1 runs them (:data:`OBJECT_COST_ORDER` first)."""
+    from planar_sim.objects import PAPER_OBJECTS
+
+    names = list(objects) if objects is not None else list(PAPER_OBJECTS)
+    rank = {n: k for k, n in enumerate(OBJECT_COST_ORDER)}
+    return sorted(range(len(names)), key=lambda i: (rank.get(names[i], len(rank)), i))
+
+
+def pruner_config(pruner: Any, n_steps: int) -> dict[str, Any] | None:
+    """The recorded pruner of a staged study (None: no pruner), from a name or a dict.
+
+    ``"sha"``: Optuna's ``SuccessiveHalvingPruner(min_resource=2, reduction_factor=3)``;
+    ``"hyperband"``: ``HyperbandPruner(min_resource=1, max_resource=n_steps, reduction_factor=3)``;
+    a dict ``{"name": ..., "min_resource": ..., "reduction_factor": ...}`` sets the numbers. A
+    resource is one object's first trial (stage 1 has ``n_steps`` = the number of objects).
+    """
+    if pruner is None or pruner == "none" or pruner is False:
+        return None
+    if isinstance(pruner, str):
+        pruner = {"name": pruner}
+    if not isinstance(pruner, Mapping) or pruner.get("name") not in PRUNERS[1:]:
+        name = pruner.get("name") if isinstance(pruner, Mapping) else pruner
+        raise UnknownKeyError("pruner", name, PRUNERS)
+    extra = [k for k in pruner if k not in ("name", "min_resource", "reduction_factor")]
+    if extra:
+        raise UnknownKeyError("pruner setting", extra[0], ["name", "min_resource", "reduction_factor"])
+    name = pruner["name"]
+    mr = check_int("pruner min_resource", pruner.get("min_resource", 2 if name == "sha" else 1), 1, n_steps)
+    rf = check_int("pruner reduction_factor", pruner.get("reduction_factor", 3), 2)
+    out = {"name": name, "min_resource": mr, "reduction_factor": rf, "n_steps": int(n_steps)}
+    return out
+
+
+def make_pruner(config: Mapping[str, Any] | None) -> Any:
+    """The Optuna pruner of a recorded :func:`pruner_config` (``NopPruner`` for None)."""
+    import optuna
+
+    if config is None:
+        return optuna.pruners.NopPruner()
+    if config["name"] == "sha":
+        return optuna.pruners.SuccessiveHalvingPruner(
+            min_resource=config["min_resource"], reduction_factor=config["reduction_factor"]
+        )
+    return optuna.pruners.HyperbandPruner(
+        min_resource=config["min_resource"],
+        max_resource=config["n_steps"],
+        reduction_factor=config["reduction_factor"],
+    )
+
+
 @dataclass
 class TrialObjective:
     """The function each worker hands to ``study.optimize``: budget guard, pruning, evaluation, record.
@@ -465,6 +558,12 @@ class TrialObjective:
     Picklable. ``evaluate`` is ``design -> DesignScore``-like, ``rules`` is
     ``design -> list of failed rule names`` (None: no pruning), ``n_trials``
     the study's budget, ``constants`` the non-optimized fields (SI).
+    ``search`` (a :class:`~analysis.study.SearchSpace`) and ``base`` (the base
+    design) replace ``space`` and ``constants`` when given; ``objectives`` are
+    the goals (:mod:`analysis.study._metrics`; two or more: a tuple of values);
+    ``pruner`` a recorded :func:`pruner_config` (the simulated score is then made
+    in stages, :func:`analysis.scoring.score_design_staged`, objects in
+    ``order``, and reported to Optuna after each object of stage 1).
     """
 
     evaluate: Callable[[GripperDesign], Any]
@@ -475,6 +574,11 @@ class TrialObjective:
     host: str = field(default_factory=socket.gethostname)
     #: ``{"dt": s, "hash": ...}`` of the simulation protocol, recorded on every scored trial.
     protocol_info: dict[str, Any] | None = None
+    search: Any = None
+    base: GripperDesign | None = None
+    objectives: tuple[str, ...] = ("score",)
+    pruner: dict[str, Any] | None = None
+    order: tuple[int, ...] | None = None
 
     def __call__(self, trial: Any) -> float:
         import optuna
@@ -503,11 +607,23 @@ class TrialObjective:
             trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
             raise
 
-    def _evaluate(self, trial: Any, t0: float) -> float:
+    def _evaluate(self, trial: Any, t0: float) -> float | tuple[float, ...]:
         import optuna
 
-        design = suggest_design(trial, self.space, self.constants)
-        trial.set_user_attr("design_mm", design_mm(design))
+        from ._metrics import needs_simulation, statics_value
+
+        if self.search is not None:
+            try:
+                design = self.search.suggest(trial, self.base)
+            except DesignError as e:
+                trial.set_user_attr("pruned_reason", "constraint")
+                trial.set_user_attr("constraint", str(e))
+                trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
+                raise optuna.TrialPruned(f"breaks a design rule: {e}") from None
+            trial.set_user_attr("design_mm", self.search.design_mm(design))
+        else:
+            design = suggest_design(trial, self.space, self.constants)
+            trial.set_user_attr("design_mm", design_mm(design))
         if self.rules is not None:
             failed = list(self.rules(design))
             if failed:
@@ -515,16 +631,71 @@ class TrialObjective:
                 trial.set_user_attr("failed_rules", [str(r) for r in failed])
                 trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
                 raise optuna.TrialPruned(f"fails quasi-static rules: {', '.join(map(str, failed))}")
-        res = self.evaluate(design)
-        fields_ = _score_fields(res)
-        for k, v in fields_.items():
-            trial.set_user_attr(k, v)
-        trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
-        trial.set_user_attr("versions", versions("optuna", "SQLAlchemy"))
-        if self.protocol_info is not None:
-            trial.set_user_attr("protocol", dict(self.protocol_info))
-        value = fields_["score"]
-        if not fields_["valid"] or value is None:
-            trial.set_user_attr("pruned_reason", "invalid_simulation")
-            raise optuna.TrialPruned("the simulation became unphysical in at least one trial")
-        return float(value)
+        values: dict[str, float] = {}
+        if needs_simulation(self.objectives):
+            res = self._staged(trial, design, t0) if self.pruner is not None else self.evaluate(design)
+            fields_ = _score_fields(res)
+            for k, v in fields_.items():
+                trial.set_user_attr(k, v)
+            trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
+            trial.set_user_attr("versions", versions("optuna", "SQLAlchemy"))
+            if self.protocol_info is not None:
+                trial.set_user_attr("protocol", dict(self.protocol_info))
+            if not fields_["valid"] or fields_["score"] is None:
+                trial.set_user_attr("pruned_reason", "invalid_simulation")
+                raise optuna.TrialPruned("the simulation became unphysical in at least one trial")
+            values.update(
+                {k: float(fields_[k]) for k in ("score", "mean", "minimum") if k in self.objectives}
+            )
+        for o in self.objectives:
+            if o not in values:
+                values[o] = statics_value(o, design)
+        if self.objectives != ("score",):
+            trial.set_user_attr("objective_values", {o: values[o] for o in self.objectives})
+            trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
+        if len(self.objectives) == 1:
+            return float(values[self.objectives[0]])
+        return tuple(float(values[o]) for o in self.objectives)
+
+    def _staged(self, trial: Any, design: GripperDesign, t0: float) -> Any:
+        """The simulated score in stages, reported to Optuna after each object of stage 1."""
+        import optuna
+
+        from ..scoring import score_design_staged
+
+        ev = self.evaluate
+        if not isinstance(ev, SimulationObjective):
+            raise ArgumentError("pruner", self.pruner["name"], "needs the simulation objective")
+
+        def on_step(k: int, value: float, done: list[dict[str, Any]]) -> None:
+            bad = [r for r in done if r["outcome"] == "invalid"]
+            if bad:
+                trial.set_user_attr("pruned_reason", "invalid_simulation")
+                trial.set_user_attr("pruned_at_step", k)
+                trial.set_user_attr("stage1", json_safe(done))
+                trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
+                raise optuna.TrialPruned(f"the simulation of {bad[0]['object']} became unphysical")
+            trial.report(value, k)
+            if trial.should_prune():
+                trial.set_user_attr("pruned_reason", "pruner")
+                trial.set_user_attr("pruner", self.pruner["name"])
+                trial.set_user_attr("pruned_at_step", k)
+                trial.set_user_attr("pruned_value", value)
+                trial.set_user_attr("stage1", json_safe(done))
+                trial.set_user_attr("wall_time_s", time.perf_counter() - t0)
+                raise optuna.TrialPruned(
+                    f"{self.pruner['name']} pruner at step {k} (after {done[-1]['object']}): partial "
+                    f"eq. 11 {value:.4g} is below the trials kept at that step"
+                )
+
+        return score_design_staged(
+            design,
+            objects=ev.objects,
+            trials=ev.trials,
+            seed=ev.seed,
+            protocol=ev.protocol,
+            randomize=ev.randomize,
+            trial_fn=ev.trial_fn,
+            order=self.order,
+            on_step=on_step,
+        )

@@ -68,7 +68,7 @@ __all__ = [
 ]
 
 #: Samplers by name.
-SAMPLERS: tuple[str, ...] = ("tpe", "cmaes", "random")
+SAMPLERS: tuple[str, ...] = ("tpe", "cmaes", "random", "nsga2")
 #: The user attribute of a trial failed by an error of its design (such a trial is budgeted).
 BUDGET_FAIL_ATTR = "error"
 
@@ -78,12 +78,13 @@ def make_sampler(name: str = "tpe", seed: int | None = 0, n_startup_trials: int 
 
     Parameters
     ----------
-    name : {"tpe", "cmaes", "random"}
+    name : {"tpe", "cmaes", "random", "nsga2"}
         ``tpe``: Optuna's default TPE (the paper's choice) with
         ``constant_liar=True`` so that parallel workers avoid each other's
-        running points; ``cmaes``: CMA-ES (needs the ``cmaes`` package),
-        started from the box centre; ``random``: uniform (the unbiased record
-        for parameter-effect statistics).
+        running points (single- and multi-objective); ``cmaes``: CMA-ES (needs
+        the ``cmaes`` package), started from the box centre; ``random``: uniform
+        (the unbiased record for parameter-effect statistics); ``nsga2``:
+        Optuna's ``NSGAIISampler`` (multi-objective, generations of 50).
     seed : int, optional
         Sampler seed.
     n_startup_trials : int
@@ -103,6 +104,8 @@ def make_sampler(name: str = "tpe", seed: int | None = 0, n_startup_trials: int 
         )
     if name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
+    if name == "nsga2":
+        return optuna.samplers.NSGAIISampler(seed=seed)
     raise UnknownKeyError("sampler", name, SAMPLERS)
 
 
@@ -389,6 +392,8 @@ class WorkerJob:
     grace_period: int | None
     quiet: bool = True
     max_consecutive_errors: int = 3
+    #: Start the compiled trial loop (:func:`planar_sim.jit.enable`) in this worker.
+    jit: bool = False
 
 
 def _worker_seed(seed: int, worker_index: int, n_existing: int) -> int:
@@ -402,7 +407,6 @@ def run_worker(job: WorkerJob, storage_obj: Any = None, on_trial: Callable[[], N
     ``on_trial()`` is called after each trial (in-process runs only: progress display).
     """
     import optuna
-    from optuna.trial import TrialState
 
     if job.quiet:
         optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -420,7 +424,50 @@ def run_worker(job: WorkerJob, storage_obj: Any = None, on_trial: Callable[[], N
     probe = optuna.load_study(study_name=job.study_name, storage=st)
     n_existing = len(probe.get_trials(deepcopy=False))
     sampler = make_sampler(job.sampler, _worker_seed(job.seed, job.worker_index, n_existing))
-    study = optuna.load_study(study_name=job.study_name, storage=st, sampler=sampler)
+    from ._objective import make_pruner
+
+    pruner = make_pruner(getattr(job.objective, "pruner", None))
+    study = optuna.load_study(study_name=job.study_name, storage=st, sampler=sampler, pruner=pruner)
+    with _compiled_loop(job.jit):
+        return _optimize_loop(job, study, on_trial)
+
+
+class _compiled_loop:
+    """Context: the compiled trial loop on while a worker runs (the previous setting restored)."""
+
+    def __init__(self, on: bool):
+        self.on = on
+        self.saved: tuple[bool, str | None] | None = None
+
+    def __enter__(self) -> None:
+        if not self.on:
+            return
+        from planar_sim import jit
+
+        if jit.available():
+            return
+        self.saved = (jit.enabled(), os.environ.get("CRAWLERGRIP_JIT"))
+        if not self.saved[0]:
+            jit.enable()
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.saved is None:
+            return
+        from planar_sim import jit
+
+        was_on, env = self.saved
+        if not was_on:
+            jit.enable(False)
+        if env is None:
+            os.environ.pop("CRAWLERGRIP_JIT", None)
+        else:
+            os.environ["CRAWLERGRIP_JIT"] = env
+
+
+def _optimize_loop(job: WorkerJob, study: Any, on_trial: Callable[[], None] | None) -> int:
+    """The trial loop of :func:`run_worker` on a loaded study; returns trials run."""
+    from optuna.trial import TrialState
+
     ran = 0
     consecutive_errors = 0
     last_error = ""

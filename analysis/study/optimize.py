@@ -31,10 +31,11 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from typing import Any
 
-from tendon_model.design import DESIGN_SPACE, DesignSpace, GripperDesign
+from tendon_model.design import OPTIMIZED, GripperDesign
 from tendon_model.errors import ArgumentError, UnknownKeyError
 
 from .._util import check_float, check_int, json_safe, redact_url, versions
+from ._metrics import needs_simulation, parse_objectives
 from ._objective import (
     CONFIG_ATTR,
     TrialObjective,
@@ -44,10 +45,13 @@ from ._objective import (
     objective_kind,
     protocol_config,
     protocol_hash,
+    pruner_config,
     resolve_objective,
     resolve_randomize,
+    stage_order,
 )
-from ._space import PARAM_UNITS, constants_mm, design_params, enqueue, load_warm_start, widest_hand
+from ._searchspace import SearchSpace, default_space, resolve_base_design, resolve_space
+from ._space import constants_mm, load_warm_start
 from ._storage import StudyError, default_storage, names_storage, resolve_storage
 from ._workers import SAMPLERS, WorkerJob, budget_count, fail_stale_trials, make_sampler, run_workers
 from .record import StudyRecord
@@ -83,10 +87,14 @@ def optimize(
     heartbeat_interval: int | None = 30,
     grace_period: int | None = None,
     stale_after: float | None = None,
-    space: DesignSpace = DESIGN_SPACE,
+    space: Any = None,
     protocol: Any = None,
     randomize: Any = None,
     progress: bool | None = False,
+    base_design: Any = None,
+    objectives: Any = None,
+    pruner: Any = None,
+    jit: bool | None = None,
 ) -> StudySummary:
     """Create or join a study and run trials until it holds ``n_trials`` budgeted trials.
 
@@ -138,8 +146,13 @@ def optimize(
         Heartbeat of RDB storages, s (see :func:`analysis.study.resolve_storage`).
     stale_after : float, optional
         Fail RUNNING trials older than this on start, s (see :func:`analysis.study.fail_stale_trials`).
-    space : DesignSpace
-        Search box; default Table I.
+    space : SearchSpace, str, Path, mapping or DesignSpace, optional
+        What the study searches (:class:`~analysis.study.SearchSpace`: any design field
+        with bounds and a linear or log scale, or fixed; a space file, see
+        docs/study.md). ``None``: the space a joined study recorded, else Table I's
+        eight parameters (``analysis/study/spaces/table1.toml``). Recorded in the
+        study (``search_space``); joining a study that recorded another space raises
+        :class:`StudyError` naming the difference.
     protocol : planar_sim.protocol.TrialProtocol, optional
         How the simulation objective runs a trial (default ``TrialProtocol()``).
         Recorded in the study's configuration; joining a study that recorded
@@ -156,6 +169,28 @@ def optimize(
         A bar on stderr of the study's budgeted trials (whoever runs them), updated after
         every local trial and polled once a second while workers run: True always, False
         never, None only when stderr is a terminal (:mod:`analysis.progress`).
+    base_design : GripperDesign, "paper" or path, optional
+        The design every field the space does not set comes from (the designer's motor
+        ``T_max``, stroke, tip, ...), with ``constants`` laid over it. ``None``: the one a
+        joined study recorded, else the paper's Table I optimum. Recorded
+        (``base_design_mm``); joining with another base (in a field the space does not
+        search) raises :class:`StudyError` naming the field.
+    objectives : str or sequence of str, optional
+        The goals, all maximized (:mod:`analysis.study._metrics`: ``score``, ``mean``,
+        ``minimum``, ``precision_band``, ``precision_band@W``, statics metrics); two or more
+        make a multi-objective study (Pareto front; sampler ``tpe`` or ``nsga2``).
+        ``None``: the joined study's, else ``("score",)``.
+    pruner : {"none", "sha", "hyperband"} or dict, optional
+        Multi-fidelity: score each design in stages (trial 0 of each object, cheapest
+        first, :data:`~analysis.study._objective.OBJECT_COST_ORDER`; then the other
+        trials), report the partial eq. 11 after each object and prune with Optuna's
+        successive-halving or Hyperband pruner (:func:`~analysis.study._objective.pruner_config`).
+        Complete trials have the same scores as without. Single simulated goal only.
+        ``None``: the joined study's, else none. Recorded (``pruner``).
+    jit : bool, optional
+        Start the compiled trial loop (:func:`planar_sim.jit.enable`) in every worker; the
+        results are the same bit for bit. ``None``: on when numba can run here and the
+        study simulates.
 
     Returns
     -------
@@ -178,10 +213,25 @@ def optimize(
     make_sampler(sampler, seed)  # fails early when the sampler cannot be built
     eval_seed = seed if eval_seed is None else check_int("eval_seed", eval_seed, 0)
     kind = objective_kind(objective)
+    if space is not None:
+        space = resolve_space(space)
+    if base_design is not None:
+        base_design = resolve_base_design(base_design)
+    objectives = None if objectives is None else parse_objectives(objectives)
+    if pruner is not None:
+        pruner_config(
+            pruner, 1 if objects is None else max(1, len(objects))
+        )  # name and numbers checked early
     randomize = resolve_randomize(randomize, kind)
     randomization_cfg = None if randomize is None else json_safe(randomize.to_dict())
     constants = dict(constants or {})
-    # Everything is checked before the storage is opened: a bad run leaves no study behind.
+    GripperDesign.paper_optimum(**constants)  # constants that make no design are refused here
+    # Everything is checked before the storage is opened: a bad run leaves no study behind;
+    # a space, base or goals left to the study are checked again once it is read.
+    pre_space = space if space is not None else default_space()
+    pre_base = resolve_base_design(base_design, constants)
+    pre_space.check(pre_base)
+    _check_goals(objectives or ("score",), pruner, sampler, kind)
     warm_start = _check_before_storage(
         objects,
         kind,
@@ -190,14 +240,31 @@ def optimize(
         heartbeat_interval,
         grace_period,
         stale_after,
-        constants,
-        space,
+        pre_base,
+        pre_space,
     )
     st = resolve_storage(
         storage, study_name, heartbeat_interval=heartbeat_interval, grace_period=grace_period
     )
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(study_name=study_name, storage=st, direction="maximize", load_if_exists=True)
+    old = _existing_config(study_name, st)
+    space, base_design, objectives, pruner = _study_settings(
+        study_name, old, space, base_design, constants, objectives, pruner, objects
+    )
+    _check_goals(objectives, pruner, sampler, kind)
+    if len(objectives) == 1:
+        study = optuna.create_study(
+            study_name=study_name, storage=st, direction="maximize", load_if_exists=True
+        )
+    else:
+        study = optuna.create_study(
+            study_name=study_name, storage=st, directions=["maximize"] * len(objectives), load_if_exists=True
+        )
+    if len(study.directions) != len(objectives):
+        raise StudyError(
+            f"study {study_name!r} has {len(study.directions)} goal(s); this run asks {len(objectives)} "
+            f"({', '.join(objectives)})"
+        )
 
     protocol_cfg = protocol_config(kind, protocol)
     config = {
@@ -208,23 +275,27 @@ def optimize(
         "constants_mm": json_safe(constants_mm(constants)),
     }
     old = study.user_attrs.get(CONFIG_ATTR)
+    study_cfg = _space_config(space, base_design, objectives, pruner)
     if old is not None and old.get("eval_seed") != eval_seed:
         eval_seed = config["eval_seed"] = int(old["eval_seed"])
     evaluate, config["objective"] = resolve_objective(
         objective, objects, trials_per_object, eval_seed, protocol, randomize
     )
     if old is None:
-        new = _new_config(config, sampler, seed, space, protocol_cfg, randomization_cfg)
+        new = _new_config(
+            config, sampler, seed, space, protocol_cfg, randomization_cfg, study_cfg, base_design
+        )
         study.set_user_attr(CONFIG_ATTR, new)
     else:
         _check_join(study_name, old, config, protocol_cfg, randomization_cfg)
+        _check_space_join(study_name, old, space, base_design, objectives, pruner)
 
     stale = fail_stale_trials(study, stale_after)
     n_enq = 0
     if enqueue_paper:
-        n_enq += enqueue(study, [GripperDesign.paper_optimum(**constants)], "paper", space)
+        n_enq += _enqueue(study, [_paper_on(base_design, space)], "paper", space)
     if warm_start is not None:
-        n_enq += enqueue(study, warm_start, "warm_start", space)
+        n_enq += _enqueue(study, [_on_base(d, base_design, space) for d in warm_start], "warm_start", space)
 
     if rules is None and prune_infeasible:
         rules = default_rules()
@@ -236,11 +307,28 @@ def optimize(
         rules=rules if prune_infeasible else None,
         n_trials=n_trials,
         constants=constants,
-        space=space,
         protocol_info=protocol_info,
+        search=space,
+        base=base_design,
+        objectives=objectives,
+        pruner=pruner,
+        order=None if pruner is None else tuple(stage_order(objects)),
     )
+    if jit is None:
+        jit = kind == "simulation" and needs_simulation(objectives) and _jit_available()
     jobs = [
-        WorkerJob(study_name, storage, sampler, seed, i, obj, timeout, heartbeat_interval, grace_period)
+        WorkerJob(
+            study_name,
+            storage,
+            sampler,
+            seed,
+            i,
+            obj,
+            timeout,
+            heartbeat_interval,
+            grace_period,
+            jit=bool(jit),
+        )
         for i in range(workers)
     ]
     from ..progress import progress_bar
@@ -271,23 +359,27 @@ def _new_config(
     config: dict[str, Any],
     sampler: str,
     seed: int,
-    space: DesignSpace,
+    space: SearchSpace,
     protocol_cfg: dict[str, Any] | None,
     randomization_cfg: dict[str, Any] | None,
+    study_cfg: dict[str, Any],
+    base: GripperDesign,
 ) -> dict[str, Any]:
     """The configuration a new study records (user attribute :data:`CONFIG_ATTR`), JSON-safe."""
+    searched = [space.param(n) for n in space.searched]
     return json_safe(
         {
             **config,
             "sampler": sampler,
             "seed": seed,
-            "param_units": PARAM_UNITS,
+            "param_units": space.param_units(),
             "space": {
-                "names": list(space.names),
-                "lower": space.lower.tolist(),
-                "upper": space.upper.tolist(),
-                "delta": space.delta,
+                "names": [p.name for p in searched],
+                "lower": [p.low for p in searched],
+                "upper": [p.high for p in searched],
+                "delta": base.delta,
             },
+            **study_cfg,
             "created": datetime.now(UTC).isoformat(timespec="seconds"),
             "versions": versions("optuna", "SQLAlchemy"),
             "protocol": protocol_cfg,
@@ -322,8 +414,8 @@ def _check_before_storage(
     heartbeat_interval: Any,
     grace_period: Any,
     stale_after: Any,
-    constants: Mapping[str, Any],
-    space: DesignSpace,
+    base: GripperDesign,
+    space: SearchSpace,
 ) -> list[GripperDesign] | None:
     """Check the arguments of :func:`optimize` that the storage does not need; returns the warm-start designs.
 
@@ -332,13 +424,12 @@ def _check_before_storage(
     warm start must load and lie inside the box, and the heartbeat, grace
     period and stale age must be in range.
     """
-    GripperDesign.paper_optimum(**constants)  # constants that make no design are refused here
     if objects is not None:
         from planar_sim.objects import check_fits, parse_object
 
         if isinstance(objects, str) or not isinstance(objects, Sequence) or not objects:
             raise ArgumentError("objects", objects, "must be a non-empty list of object specs")
-        hand = widest_hand(space, constants) if kind == "simulation" else None
+        hand = _widest(space, base) if kind == "simulation" else None
         for o in objects:
             if hand is None:
                 parse_object(o)
@@ -351,10 +442,176 @@ def _check_before_storage(
     if warm_start is None:
         return None
     designs = load_warm_start(warm_start, warm_start_k)
-    designs = [d.replace(**constants) if constants else d for d in designs]
     for d in designs:
-        design_params(d, space)  # inside the search box, or one line naming the bound
+        space.params_of(_on_base(d, base, space))  # inside the search space, or one line naming the bound
     return designs
+
+
+def _widest(space: SearchSpace, base: GripperDesign) -> GripperDesign:
+    """The design of the space whose open hand is widest (largest ``l_M`` and ``l_P``), SI."""
+    v = {**base.to_dict(), **space.fixed_values}
+    for n in ("l_P", "l_M"):
+        if n in space.searched:
+            v[n] = space.param(n).high
+    return GripperDesign.from_dict(v)
+
+
+def _on_base(design: GripperDesign, base: GripperDesign, space: SearchSpace) -> GripperDesign:
+    """A warm-start design on the study's base: its searched fields, the base's and the space's others."""
+    v = {**base.to_dict(), **space.fixed_values}
+    v.update({n: getattr(design, n) for n in space.searched})
+    return GripperDesign.from_dict(v)
+
+
+def _paper_on(base: GripperDesign, space: SearchSpace) -> GripperDesign:
+    """Table I's optimum on the study's base (its eight parameters, the base's and the space's others)."""
+    paper = GripperDesign.paper_optimum()
+    v = {**base.to_dict(), **{n: getattr(paper, n) for n in OPTIMIZED}, **space.fixed_values}
+    return GripperDesign.from_dict(v)
+
+
+def _enqueue(study: Any, designs: Sequence[GripperDesign], origin: str, space: SearchSpace) -> int:
+    """Enqueue designs (skipping any already enqueued) with the attribute ``origin``; returns how many."""
+    for d in designs:
+        study.enqueue_trial(space.params_of(d), user_attrs={"origin": origin}, skip_if_exists=True)
+    return len(designs)
+
+
+def _jit_available() -> bool:
+    """Whether the compiled trial loop can run here (numba importable, a supported machine)."""
+    try:
+        from planar_sim import jit
+    except ImportError:
+        return False
+    return jit.available() == ""
+
+
+def _check_goals(objectives: Sequence[str], pruner: Any, sampler: str, kind: str) -> None:
+    """Refuse goals, pruner and sampler that do not go together (one line naming the option)."""
+    if len(objectives) > 1 and sampler == "cmaes":
+        raise ArgumentError("sampler", sampler, "a multi-objective study needs tpe, nsga2 or random")
+    if pruner is not None and pruner != "none":
+        if len(objectives) > 1:
+            raise ArgumentError(
+                "pruner", pruner, "needs a single goal (Optuna prunes single-objective studies only)"
+            )
+        if objectives[0] not in ("score", "mean", "minimum") or kind != "simulation":
+            raise ArgumentError(
+                "pruner", pruner, "needs the simulated score as the goal (the simulation objective)"
+            )
+
+
+def _existing_config(study_name: str, st: Any) -> dict[str, Any] | None:
+    """The configuration of an existing study of that name (None when there is none yet)."""
+    import optuna
+
+    try:
+        s = optuna.load_study(study_name=study_name, storage=st)
+    except KeyError:
+        return None
+    return s.user_attrs.get(CONFIG_ATTR)
+
+
+def _recorded_base(old: Mapping[str, Any]) -> GripperDesign:
+    """The base design a study recorded (studies before it: the paper's with the recorded constants)."""
+    if old.get(_BASE_KEY):
+        return GripperDesign.from_mm(**old[_BASE_KEY])
+    return GripperDesign.from_mm(
+        **{**GripperDesign.paper_optimum().to_mm(), **(old.get("constants_mm") or {})}
+    )
+
+
+def _recorded_space(old: Mapping[str, Any]) -> SearchSpace:
+    """The search space a study recorded (studies before it: Table I)."""
+    rec = old.get(_SPACE_KEY)
+    return default_space() if not rec else SearchSpace.from_dict(rec, source="the study")
+
+
+def _study_settings(
+    study_name: str,
+    old: Mapping[str, Any] | None,
+    space: SearchSpace | None,
+    base: GripperDesign | None,
+    constants: Mapping[str, Any],
+    objectives: tuple[str, ...] | None,
+    pruner: Any,
+    objects: Sequence[str] | None,
+) -> tuple[SearchSpace, GripperDesign, tuple[str, ...], dict[str, Any] | None]:
+    """Space, base, goals and pruner of this run: those given, else the study's, else the defaults."""
+    if old is not None:
+        space = space if space is not None else _recorded_space(old)
+        if base is None:
+            base = _recorded_base(old)
+        objectives = objectives if objectives is not None else tuple(old.get("objectives") or ("score",))
+        if pruner is None:
+            pruner = old.get("pruner")
+    space = space if space is not None else default_space()
+    base = resolve_base_design(base, constants)
+    space.check(base)
+    from planar_sim.objects import PAPER_OBJECTS
+
+    n_steps = len(objects) if objects is not None else len(PAPER_OBJECTS)
+    return space, base, objectives or ("score",), pruner_config(pruner, n_steps)
+
+
+#: Config keys of the search space, the base design, the goals and the pruner.
+_SPACE_KEY, _BASE_KEY = "search_space", "base_design_mm"
+
+
+def _space_config(
+    space: SearchSpace, base: GripperDesign, objectives: tuple[str, ...], pruner: dict[str, Any] | None
+) -> dict[str, Any]:
+    """What a new study records about its space, base, goals and pruner (goals and pruner only when set)."""
+    out: dict[str, Any] = {_SPACE_KEY: space.to_dict(), _BASE_KEY: base.to_mm()}
+    if objectives != ("score",):
+        out["objectives"] = list(objectives)
+    if pruner is not None:
+        out["pruner"] = dict(pruner)
+    return json_safe(out)
+
+
+def _check_space_join(
+    study_name: str,
+    old: Mapping[str, Any],
+    space: SearchSpace,
+    base: GripperDesign,
+    objectives: tuple[str, ...],
+    pruner: dict[str, Any] | None,
+) -> None:
+    """Refuse (:class:`StudyError`) a run with another space, base, goals or pruner than the study's."""
+    recorded = old.get(_SPACE_KEY) or default_space().to_dict()
+    diff = space.difference(recorded)
+    if diff:
+        raise StudyError(
+            f"study {study_name!r} was created with another search space: {'; '.join(diff[:4])}"
+            + (f" (+{len(diff) - 4} more)" if len(diff) > 4 else "")
+            + " (give the study's own space, or none, to resume it)"
+        )
+    old_base = _recorded_base(old).to_mm()
+    new_base = base.to_mm()
+    bdiff = [
+        f"{k} {old_base[k]!r} in the study, {new_base[k]!r} in this run"
+        for k in new_base
+        if k not in space.searched and k not in space.fixed_values and old_base.get(k) != new_base[k]
+    ]
+    if bdiff:
+        raise StudyError(
+            f"study {study_name!r} was created with another base design: {'; '.join(bdiff[:4])} "
+            "(mm convention; give the study's own base design, or none, to resume it)"
+        )
+    old_obj = tuple(old.get("objectives") or ("score",))
+    if old_obj != tuple(objectives):
+        raise StudyError(
+            f"study {study_name!r} was created with objectives {','.join(old_obj)}; this run asks "
+            f"{','.join(objectives)}"
+        )
+    old_pr = old.get("pruner")
+    if json_safe(pruner) != old_pr:
+        name = lambda p: "none" if not p else p.get("name")  # noqa: E731
+        raise StudyError(
+            f"study {study_name!r} was created with pruner {name(old_pr)} {old_pr or ''}; this run asks "
+            f"{name(pruner)} {pruner or ''}".rstrip()
+        )
 
 
 @dataclass
@@ -444,8 +701,11 @@ def _summary(
     trials = study.get_trials(deepcopy=False)
     count = lambda s: sum(t.state == s for t in trials)  # noqa: E731
     n_failed = sum(t.state == TrialState.FAIL and not t.user_attrs.get("surplus") for t in trials)
-    complete = [t for t in trials if t.state == TrialState.COMPLETE and t.value is not None]
-    best = max(complete, key=lambda t: t.value) if complete else None
+    from ._objective import trial_value
+
+    config = study.user_attrs.get(CONFIG_ATTR) or {}
+    complete = [t for t in trials if t.state == TrialState.COMPLETE and trial_value(t, config) is not None]
+    best = max(complete, key=lambda t: trial_value(t, config)) if complete else None
     spec = storage if storage is not None else default_storage(study.study_name)
     return StudySummary(
         study_name=study.study_name,
@@ -457,7 +717,7 @@ def _summary(
         n_running=count(TrialState.RUNNING),
         n_enqueued=n_enq,
         n_stale_failed=n_stale,
-        best_value=None if best is None else float(best.value),
+        best_value=None if best is None else float(trial_value(best, config)),
         best_trial=None if best is None else best.number,
         best_params_mm=dict(best.user_attrs.get("design_mm", {})) if best else {},
         wall_time_s=wall,

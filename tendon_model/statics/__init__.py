@@ -10,7 +10,7 @@ SI units throughout. See ``docs/statics.md``.
 
 Modules: :mod:`.closing` (free closing), :mod:`.grasp` (parallel grasp),
 :mod:`.modes` (slider modes), :mod:`.contacts` (enveloping contact forces,
-ejection map), :mod:`.crawler` (draw-in band), :mod:`.reach` (draw-in needed to
+ejection map), :mod:`.crawler` (draw-in band), :mod:`.precision` (precision-grasp band), :mod:`.reach` (draw-in needed to
 reach a PP), :mod:`.metrics` (one row per design), :mod:`.solvers` (active-set equilibrium, three backends),
 :mod:`.smooth` (the parallel-grasp balance as one smooth CasADi Function, for gradients).
 """
@@ -23,6 +23,7 @@ from .crawler import CrawlerBand, balanced_force, crawler_band
 from .grasp import ParallelGraspResult, parallel_grasp
 from .metrics import METRIC_WIDTHS, METRICS, STOPPER_CONTACT_FRACTION, DesignMetrics, design_metrics
 from .modes import ModeCurve, free_switch_tensions, mode_curve
+from .precision import PRECISION_WIDTH, PrecisionBand, precision_band
 from .reach import PAPER_BOXES, BoxReach, box_reach
 from .smooth import SMOOTH_OUTPUTS, casadi_statics
 from .solvers import CONSTRAINTS, CRAWLER_MODES, SOLVERS, Equilibrium
@@ -34,6 +35,7 @@ __all__ = [
     "METRICS",
     "METRIC_WIDTHS",
     "PAPER_BOXES",
+    "PRECISION_WIDTH",
     "SMOOTH_OUTPUTS",
     "SOLVERS",
     "STOPPER_CONTACT_FRACTION",
@@ -48,6 +50,7 @@ __all__ = [
     "ModeCurve",
     "ParallelGraspResult",
     "ParallelPath",
+    "PrecisionBand",
     "balanced_force",
     "box_reach",
     "casadi_statics",
@@ -60,4 +63,5 @@ __all__ = [
     "mode_curve",
     "parallel_grasp",
     "parallel_path",
+    "precision_band",
 ]
