@@ -21,7 +21,7 @@ import time
 
 from analysis.cli import choices_metavar, describe
 from analysis.progress import add_quiet_argument, finished, progress_flag
-from analysis.study import ROBUST_BY_DEFAULT, SAMPLERS
+from analysis.study import PRUNERS, ROBUST_BY_DEFAULT, SAMPLERS
 
 __all__ = ["register", "run"]
 
@@ -108,6 +108,40 @@ def register(sub: argparse._SubParsersAction) -> None:
         + ("on" if ROBUST_BY_DEFAULT else "off")
         + "; a study must be resumed with the setting it was created with",
     )
+    p.add_argument(
+        "--space",
+        default=None,
+        metavar="FILE",
+        help="search-space file (.toml/.json, mm): any design field with bounds and a linear or log "
+        "scale, or fixed; default Table I's eight (analysis/study/spaces/table1.toml) or the study's own",
+    )
+    p.add_argument(
+        "--base-design",
+        default=None,
+        metavar="D",
+        help="'paper' or a design file: the fields the space does not set (T_max, x_max, tip_radius, ...); "
+        "default the paper's design or the study's own",
+    )
+    p.add_argument(
+        "--objectives",
+        default=None,
+        metavar="A[,B]",
+        help="goals to maximize: score (default), mean, minimum, precision_band[@W mm], a statics metric; "
+        "two or more: a multi-objective study (Pareto front; --sampler tpe or nsga2)",
+    )
+    p.add_argument(
+        "--pruner",
+        default=None,
+        metavar=choices_metavar(PRUNERS),
+        help="multi-fidelity: score in stages (1 trial per object, cheapest first, then the rest) and prune "
+        "with successive halving (sha) or Hyperband; default none, or the study's own",
+    )
+    p.add_argument(
+        "--jit",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="start the compiled trial loop in every worker (same results; default on when numba can run)",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     add_quiet_argument(p)
     p.set_defaults(func=run)
@@ -135,6 +169,8 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.robust is not None:
         kw["randomize"] = args.robust
+    if args.pruner is not None and args.pruner not in PRUNERS:
+        raise UnknownKeyError("pruner", args.pruner, PRUNERS)
     s = optimize(
         args.study,
         storage=args.storage,
@@ -152,6 +188,11 @@ def run(args: argparse.Namespace) -> int:
         heartbeat_interval=args.heartbeat if args.heartbeat > 0 else None,
         stale_after=args.stale_after,
         progress=progress_flag(args),
+        space=args.space,
+        base_design=args.base_design,
+        objectives=args.objectives,
+        pruner=args.pruner,
+        jit=args.jit,
         **kw,
     )
     done = (
@@ -162,18 +203,29 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(s.to_dict(), indent=2))
         finished("optimize", done, time.perf_counter() - t0)
         return 0
-    robust = bool(s.study.user_attrs.get("crawlergrip_config", {}).get("randomization"))
+    cfg = s.study.user_attrs.get("crawlergrip_config", {})
+    robust = bool(cfg.get("randomization"))
+    searched = ", ".join((cfg.get("search_space") or {}).get("search", {})) or "Table I"
+    goals = ",".join(cfg.get("objectives") or ["score"])
+    pr = (cfg.get("pruner") or {}).get("name", "none")
     print(
         f"study {s.study_name} ({s.storage}), objective {args.objective}"
         + (" (robust: randomized trials)" if robust else "")
         + f", sampler {s.sampler}, {s.workers} worker(s), {s.wall_time_s:.1f} s"
     )
+    print(f"goals {goals}; pruner {pr}; searching {searched}")
     print(
         f"trials: {s.n_complete} complete, {s.n_pruned} pruned, {s.n_failed} failed, "
         f"{s.n_running} running (budget {s.n_trials}); enqueued now {s.n_enqueued}; "
         f"lost trials failed on start {s.n_stale_failed}"
     )
-    if s.best_value is not None:
+    if len(s.study.directions) > 1:
+        front = sorted(t.number for t in s.study.best_trials)
+        print(
+            f"Pareto front: {len(front)} trial(s): {', '.join(map(str, front[:20]))} "
+            "(crawlergrip study show draws it)"
+        )
+    elif s.best_value is not None:
         p = s.best_params_mm
         print(f"best: trial {s.best_trial}, score {s.best_value:.4g}")
         print("  " + "  ".join(f"{k}={p[k]:.4g}" for k in p) + "   (mm; k_s N/mm; T_pt N)")

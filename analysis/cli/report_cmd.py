@@ -28,9 +28,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--design",
         required=True,
-        metavar="paper|best|FILE",
-        help="a named design ('paper'), 'best' (the best design of --study) or a design file "
-        "(.toml/.json, mm convention)",
+        metavar="paper|best|trial:N|FILE",
+        help="a named design ('paper'), 'best' (the best design of --study), 'trial:N' (trial N of "
+        "--study, e.g. one of its Pareto front) or a design file (.toml/.json, mm convention)",
     )
     p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory")
     p.add_argument("--study", metavar="NAME", help="Optuna study to include (needs --storage)")
@@ -78,6 +78,23 @@ def run(args: argparse.Namespace) -> int:
         if design is None:
             raise CrawlergripError(f"--design best: study {args.study!r} has no complete trial yet")
         label = f"best of study {args.study}"
+    elif args.design.startswith("trial:"):
+        from analysis.study import StudyRecord
+        from tendon_model.errors import ArgumentError
+
+        if not args.study:
+            raise CrawlergripError(
+                f"--design {args.design} needs the study the trial belongs to: give --study NAME "
+                "(and --storage URL)"
+            )
+        try:
+            number = int(args.design.split(":", 1)[1])
+        except ValueError:
+            raise ArgumentError("--design", args.design, "trial:N needs a trial number N >= 0") from None
+        if number < 0:
+            raise ArgumentError("--design", args.design, "trial:N needs a trial number N >= 0")
+        design = StudyRecord.load(args.study, args.storage, importance="none", n_boot=1).design_of(number)
+        label = f"trial {number} of study {args.study}"
     else:
         design = named_design(args.design)
         label = args.design if args.design == "paper" else Path(args.design).name

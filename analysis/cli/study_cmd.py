@@ -7,7 +7,10 @@ parameter importances and the rank correlations of the score with each
 parameter and ratio (with bootstrap intervals); ``--plot DIR`` writes the
 history, importance and effect figures; ``--json`` prints the record as JSON
 (keys ``n_complete``, ``n_pruned``, ``n_failed``, ``best_value``,
-``best_params`` in mm, ...).
+``best_params`` in mm, ...; a multi-objective study adds ``objectives`` and
+``pareto_front``: its trials with their goals and designs, and ``--plot``
+draws ``pareto.png``). The study's own search space, base design and goals
+are printed first.
 
 The study's 10 best designs are re-scored at reference settings (the
 recorded protocol's ``reference()``: dt/4, 5x the solver iterations; 16
@@ -93,6 +96,47 @@ def _rescore_table(res) -> list[str]:
     return lines
 
 
+def _space_lines(config: dict) -> list[str]:
+    """The study's search space, base design and goals, as printed lines (mm convention)."""
+    from analysis.study._searchspace import field_unit
+
+    sp = config.get("search_space")
+    out = []
+    if not sp:
+        out.append("search space: Table I (the study predates recorded spaces)")
+    else:
+        items = []
+        for k, e in (sp.get("search") or {}).items():
+            scale = " log" if e.get("scale") == "log" else ""
+            items.append(f"{k} [{_f(e['low'])}, {_f(e['high'])}]{scale} {field_unit(k)}")
+        out.append("search space: " + "; ".join(items))
+        fixed = sp.get("fixed") or {}
+        if fixed:
+            out.append("  fixed: " + "; ".join(f"{k} = {_f(v)} {field_unit(k)}" for k, v in fixed.items()))
+    base = config.get("base_design_mm") or {}
+    from tendon_model.design import GripperDesign
+
+    paper = GripperDesign.paper_optimum().to_mm()
+    changed = {k: v for k, v in base.items() if paper.get(k) != v and k not in (sp or {}).get("search", {})}
+    if changed:
+        out.append(
+            "  base design (differs from the paper's): "
+            + "; ".join(f"{k} = {_f(v)}" for k, v in changed.items())
+        )
+    goals = config.get("objectives") or ["score"]
+    pr = config.get("pruner")
+    out.append(
+        f"goals: {', '.join(goals)}; pruner: "
+        + (
+            "none"
+            if not pr
+            else f"{pr['name']} (min_resource {pr['min_resource']}, "
+            f"reduction_factor {pr['reduction_factor']})"
+        )
+    )
+    return out
+
+
 def _outcomes(per_object: dict) -> str:
     return "; ".join(
         f"{o} " + " ".join(f"{k} {n}" for k, n in c.items() if n) for o, c in (per_object or {}).items()
@@ -130,12 +174,31 @@ def run_show(args: argparse.Namespace) -> int:
         print(json.dumps(d, indent=2))
         return 0
     why = f" {d['pruned_reasons']}" if d["pruned_reasons"] else ""
+
     print(
         f"study {rec.study_name}: {d['n_trials']} trials: {d['n_complete']} complete, "
         f"{d['n_pruned']} pruned{why}, {d['n_failed']} failed, {d['n_running']} running, "
         f"{d['n_waiting']} waiting"
         + (" (robust objective: randomized trials)" if d["config"].get("randomization") else "")
     )
+    for line in _space_lines(d["config"]):
+        print(line)
+    if d.get("pareto_front") is not None:
+        goals = d["objectives"]
+        print(
+            f"Pareto front ({', '.join(goals)}; all maximized): {len(d['pareto_front'])} trial(s); "
+            "report one with crawlergrip report --design trial:N"
+        )
+        print(
+            "  "
+            + f"{'trial':>6}  "
+            + "  ".join(f"{g:>16}" for g in goals)
+            + "  design (mm; k_s N/mm; T_pt N)"
+        )
+        for p in sorted(d["pareto_front"], key=lambda p: -(p["values"].get(goals[0]) or -math.inf)):
+            vals = "  ".join(f"{_f(p['values'].get(g)):>16}" for g in goals)
+            des = " ".join(f"{k}={_f(v)}" for k, v in p["design_mm"].items())
+            print(f"  {p['trial']:>6}  {vals}  {des}")
     if d["best_value_default_settings"] is not None:
         print(
             f"best at the study's settings: trial {d['best_trial_default_settings']}, "

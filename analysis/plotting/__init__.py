@@ -38,7 +38,7 @@ from .statics import (
     moment_arms_figure,
     statics_overview,
 )
-from .study import effects_figure, history_figure, importance_figure
+from .study import effects_figure, history_figure, importance_figure, pareto_figure
 
 __all__ = [
     "COLORS",
@@ -61,6 +61,7 @@ __all__ = [
     "history_figure",
     "house_style",
     "importance_figure",
+    "pareto_figure",
     "lift_heights_figure",
     "mode_curve_figure",
     "moment_arms_figure",

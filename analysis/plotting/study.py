@@ -124,3 +124,57 @@ def importance_figure(importances: Mapping[str, float], title: str = "parameter 
         ax.set_title(title)
         fig.tight_layout()
     return fig
+
+
+def pareto_figure(
+    points: np.ndarray,
+    front: np.ndarray,
+    numbers: Sequence[int],
+    labels: Sequence[str],
+    title: str = "Pareto front",
+):
+    """Two goals of every complete trial, the Pareto front joined and labelled with its trial numbers.
+
+    Parameters
+    ----------
+    points : array, shape (N, 2)
+        The two goals (both maximized) of the complete trials, in the units of ``labels``.
+    front : array, shape (K, 2)
+        The goals of the Pareto-front trials.
+    numbers : sequence of int
+        Trial number of each front point (for ``crawlergrip report --design trial:N``).
+    labels : sequence of 2 str
+        Axis labels with units.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    fr = np.asarray(front, dtype=float).reshape(-1, 2)
+    order = np.argsort(fr[:, 0]) if len(fr) else np.array([], dtype=int)
+    with house_style():
+        fig, ax = bare_subplots(figsize=(6.4, 4.4))
+        ax.scatter(pts[:, 0], pts[:, 1], s=12, color="0.65", label="complete trials", zorder=1)
+        if len(fr):
+            ax.plot(
+                fr[order, 0],
+                fr[order, 1],
+                "-o",
+                color=COLORS["finger1"],
+                ms=5,
+                label="Pareto front",
+                zorder=2,
+            )
+            for k in order:
+                ax.annotate(
+                    str(numbers[k]), fr[k], textcoords="offset points", xytext=(4, 4), fontsize=7, zorder=3
+                )
+        ax.set_xlabel(labels[0])
+        ax.set_ylabel(labels[1])
+        ax.set_title(title)
+        ax.legend(loc="best", fontsize=8)
+        fig.tight_layout()
+    return fig

@@ -5,9 +5,13 @@ paper's eq. 11 from :func:`analysis.scoring.score_design`) over the eight
 parameters of the paper's Table I. The pieces are kept apart as in Optuna,
 each in a private module whose public names are re-exported here:
 
-- the search space (``_space``): :func:`suggest_design` (define-by-run,
-  always feasible; parameters SI, ``r_I`` as the fraction ``r_I_frac``),
-  warm-start designs (:func:`load_warm_start`);
+- the search space (``_searchspace``, ``_space``): :class:`SearchSpace` (any
+  design field searched, linear or log, or fixed; space files; Table I by
+  default), :func:`suggest_design` (Table I, define-by-run, always feasible;
+  parameters SI, ``r_I`` as the fraction ``r_I_frac``), warm-start designs
+  (:func:`load_warm_start`);
+- the goals (``_metrics``): the simulated score, the precision-grasp band and
+  the statics metrics by name, one or several (multi-objective);
 - the storage (``_storage``): :func:`resolve_storage` (SQLite file, journal
   file, any database URL), :func:`open_study`, checked storage files;
 - the objective (``_objective``): the simulator or :class:`AnalyticObjective`,
@@ -29,13 +33,30 @@ records and summaries use the mm convention (lengths mm, ``k_s`` N/mm,
 
 from __future__ import annotations
 
+from ._metrics import SIMULATED_OBJECTIVES, objective_unit, parse_objectives, statics_value
 from ._objective import (
     MAX_ANALYTIC_DELAY,
+    OBJECT_COST_ORDER,
+    PRUNERS,
     ROBUST_BY_DEFAULT,
     AnalyticObjective,
     AnalyticScore,
     SimulationObjective,
+    make_pruner,
     protocol_hash,
+    pruner_config,
+    stage_order,
+    trial_value,
+)
+from ._searchspace import (
+    DEFAULT_SPACE_FILE,
+    EXTENDED_SPACE_FILE,
+    SearchSpace,
+    SpaceParam,
+    default_space,
+    load_space,
+    resolve_base_design,
+    resolve_space,
 )
 from ._space import (
     PARAM_UNITS,
@@ -73,6 +94,24 @@ from .rescore import (
 )
 
 __all__ = [
+    "DEFAULT_SPACE_FILE",
+    "EXTENDED_SPACE_FILE",
+    "OBJECT_COST_ORDER",
+    "PRUNERS",
+    "SIMULATED_OBJECTIVES",
+    "SearchSpace",
+    "SpaceParam",
+    "default_space",
+    "load_space",
+    "make_pruner",
+    "objective_unit",
+    "parse_objectives",
+    "pruner_config",
+    "resolve_base_design",
+    "resolve_space",
+    "stage_order",
+    "statics_value",
+    "trial_value",
     "EFFECT_FEATURES",
     "IMPORTANCE_METHODS",
     "MAX_ANALYTIC_DELAY",

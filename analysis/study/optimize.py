@@ -218,10 +218,8 @@ def optimize(
     if base_design is not None:
         base_design = resolve_base_design(base_design)
     objectives = None if objectives is None else parse_objectives(objectives)
-    if pruner is not None:
-        pruner_config(
-            pruner, 1 if objects is None else max(1, len(objects))
-        )  # name and numbers checked early
+    if pruner is not None:  # name and numbers checked early
+        pruner_config(pruner, _n_objects(objects))
     randomize = resolve_randomize(randomize, kind)
     randomization_cfg = None if randomize is None else json_safe(randomize.to_dict())
     constants = dict(constants or {})
@@ -548,10 +546,16 @@ def _study_settings(
     space = space if space is not None else default_space()
     base = resolve_base_design(base, constants)
     space.check(base)
+    return space, base, objectives or ("score",), pruner_config(pruner, _n_objects(objects))
+
+
+def _n_objects(objects: Sequence[Any] | None) -> int:
+    """How many objects the study scores (the paper's seven by default): the staged objective's steps."""
+    if objects is not None and not isinstance(objects, str):
+        return max(1, len(objects))
     from planar_sim.objects import PAPER_OBJECTS
 
-    n_steps = len(objects) if objects is not None else len(PAPER_OBJECTS)
-    return space, base, objectives or ("score",), pruner_config(pruner, n_steps)
+    return len(PAPER_OBJECTS)
 
 
 #: Config keys of the search space, the base design, the goals and the pruner.

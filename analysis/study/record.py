@@ -75,14 +75,35 @@ EFFECT_FEATURES: dict[str, str] = {
 }
 
 
-def _features(si: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+def param_column(name: str) -> str:
+    """The trial-table column of a design field, with its unit (mm convention): ``l_D_mm``,
+    ``k_s_N_per_mm``, ``T_pt_N``, ``x_max_mm``, ``theta_ofs_rad``, ``mu_t`` (dimensionless)."""
+    if name in PARAM_COLUMNS:
+        return PARAM_COLUMNS[name]
+    from ._searchspace import field_unit
+
+    u = field_unit(name)
+    return name if u == "1" else f"{name}_{u.replace('/', '_per_').replace(' ', '')}"
+
+
+def _searched(config: Mapping[str, Any]) -> list[str]:
+    """The fields a study searched, in field order (studies before search spaces: the eight)."""
+    rec = (config or {}).get("search_space")
+    if not rec:
+        return list(OPTIMIZED)
+    return list((rec.get("search") or {}).keys())
+
+
+def _features(si: Mapping[str, np.ndarray], searched: Sequence[str] = OPTIMIZED) -> dict[str, np.ndarray]:
     f = {k: np.asarray(si[k], dtype=float) for k in OPTIMIZED}
     f["R_I/r_I"] = f["R_I"] / f["r_I"]
     f["l_D/l_P"] = f["l_D"] / f["l_P"]
     f["R_M/R_I"] = f["R_M"] / f["R_I"]
     f["l_M/l_P"] = f["l_M"] / f["l_P"]
     f["R_I-r_I"] = 1e3 * (f["R_I"] - f["r_I"])  # mm, like every length shown (ranks do not change)
-    return f
+    params = {k: np.asarray(si[k], dtype=float) for k in searched}
+    ratios = {k: v for k, v in f.items() if k not in OPTIMIZED}
+    return {**params, **ratios}
 
 
 def _rank_rows(a: np.ndarray) -> np.ndarray:
@@ -164,13 +185,16 @@ def _num(v: Any) -> float:
     return f
 
 
-def _row(t: Any) -> dict[str, Any]:
+def _row(t: Any, config: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    from ._objective import trial_value
+
     ua = t.user_attrs
     w = ua.get("worker") or {}
+    v = trial_value(t, config)
     row: dict[str, Any] = {
         "number": t.number,
         "state": t.state.name,
-        "value": _num(t.value) if t.value is not None else math.nan,
+        "value": _num(v) if v is not None else math.nan,
         "origin": ua.get("origin"),
         "mean_m": _num(ua.get("mean")),
         "minimum_m": _num(ua.get("minimum")),
@@ -190,17 +214,35 @@ def _row(t: Any) -> dict[str, Any]:
     mm = ua.get("design_mm") or {}
     for k, col in PARAM_COLUMNS.items():
         row[col] = _num(mm.get(k))
+    for k in mm:
+        if k not in PARAM_COLUMNS:
+            row[param_column(k)] = _num(mm.get(k))
+    objs = (config or {}).get("objectives")
+    if objs and len(objs) > 1:
+        vals = t.values or [None] * len(objs)
+        for name, x in zip(objs, vals, strict=False):
+            row[f"goal_{name}"] = _num(x) if x is not None else math.nan
+    if ua.get("pruned_at_step") is not None:
+        row["pruned_at_step"] = ua.get("pruned_at_step")
     for o in ua.get("objects") or []:
         row[f"h_{o.get('object')}_m"] = _num(o.get("mean_lift_height"))
     return row
 
 
-def _si_from_rows(rows: Sequence[Mapping[str, Any]]) -> dict[str, np.ndarray]:
-    scale = {k: (1e-3 if k not in ("k_s", "T_pt") else (1e3 if k == "k_s" else 1.0)) for k in OPTIMIZED}
-    return {k: np.array([r[PARAM_COLUMNS[k]] for r in rows], dtype=float) * scale[k] for k in OPTIMIZED}
+def _si_from_rows(
+    rows: Sequence[Mapping[str, Any]], names: Sequence[str] = OPTIMIZED
+) -> dict[str, np.ndarray]:
+    from ._searchspace import _from_mm
+
+    names = list(dict.fromkeys([*OPTIMIZED, *names]))
+    return {
+        k: np.array([_from_mm(k, _num(r.get(param_column(k)))) for r in rows], dtype=float) for k in names
+    }
 
 
-def _importances(study: Any, method: str, seed: int) -> tuple[dict[str, float] | None, str | None]:
+def _importances(
+    study: Any, method: str, seed: int, config: Mapping[str, Any] | None = None
+) -> tuple[dict[str, float] | None, str | None]:
     import optuna
     from optuna.trial import TrialState
 
@@ -218,8 +260,16 @@ def _importances(study: Any, method: str, seed: int) -> tuple[dict[str, float] |
         ev = imp.MeanDecreaseImpurityImportanceEvaluator(seed=seed)
     else:
         ev = imp.PedAnovaImportanceEvaluator()
+    target = None
+    if len(study.directions) > 1:
+        from ._objective import trial_value
+
+        def target(t: Any) -> float:
+            return trial_value(t, config)
+
     try:
-        return {k: float(v) for k, v in imp.get_param_importances(study, evaluator=ev).items()}, None
+        got = imp.get_param_importances(study, evaluator=ev, target=target)
+        return {k: float(v) for k, v in got.items()}, None
     except ImportError as e:
         return None, f"{method} needs scikit-learn ({e.name or e})"
     except (ValueError, RuntimeError) as e:
@@ -269,6 +319,62 @@ class StudyRecord:
     effects: list[dict[str, Any]] = field(default_factory=list)
     seed: int = 0
     n_boot: int = 1000
+    pareto: list[int] = field(default_factory=list)
+
+    @property
+    def searched(self) -> list[str]:
+        """The design fields the study searched (its recorded space; older studies: Table I's eight)."""
+        return _searched(self.config)
+
+    @property
+    def objectives(self) -> list[str]:
+        """The study's goals (``["score"]`` unless it recorded others)."""
+        return list(self.config.get("objectives") or ["score"])
+
+    def base_design(self) -> GripperDesign:
+        """The study's base design (SI): recorded, or the paper's with the recorded constants."""
+        base = self.config.get("base_design_mm")
+        if base:
+            return GripperDesign.from_mm(**base)
+        return GripperDesign.from_mm(
+            **{**GripperDesign.paper_optimum().to_mm(), **(self.config.get("constants_mm") or {})}
+        )
+
+    def design_of(self, number: int) -> GripperDesign:
+        """The design of trial ``number`` (SI) on the study's base design.
+
+        Raises
+        ------
+        ArgumentError
+            No such trial, or it has no design (e.g. it failed before its design was drawn).
+        """
+        from tendon_model.errors import ArgumentError
+
+        row = next((r for r in self.rows if r["number"] == number), None)
+        if row is None:
+            raise ArgumentError(
+                "trial", number, f"must be a trial of study {self.study_name!r} (0..{len(self.rows) - 1})"
+            )
+        return self._design_from_row(row, number)
+
+    def _design_from_row(self, row: Mapping[str, Any], number: int) -> GripperDesign:
+        from tendon_model.errors import ArgumentError
+
+        names = list(dict.fromkeys([*OPTIMIZED, *self.searched]))
+        si = _si_from_rows([row], names)
+        vals = {k: float(v[0]) for k, v in si.items()}
+        if not all(math.isfinite(v) for v in vals.values()):
+            raise ArgumentError("trial", number, "has no recorded design (it ended before one was drawn)")
+        fixed = (self.config.get("search_space") or {}).get("fixed") or {}
+        base = self.base_design().to_mm()
+        from ._searchspace import _to_mm
+
+        return GripperDesign.from_mm(**{**base, **fixed, **{k: _to_mm(k, v) for k, v in vals.items()}})
+
+    def pareto_rows(self) -> list[dict[str, Any]]:
+        """Rows of the Pareto-front trials (multi-objective studies; empty otherwise), by number."""
+        on = set(self.pareto)
+        return [r for r in self.rows if r["number"] in on]
 
     @classmethod
     def from_study(
@@ -297,8 +403,10 @@ class StudyRecord:
         if importance not in IMPORTANCE_METHODS:
             raise UnknownKeyError("importance method", importance, IMPORTANCE_METHODS)
         trials = sorted(study.get_trials(deepcopy=False), key=lambda t: t.number)
-        rows = [_row(t) for t in trials]
-        imps, note = _importances(study, importance, seed)
+        config = dict(study.user_attrs.get(CONFIG_ATTR, {}))
+        rows = [_row(t, config) for t in trials]
+        imps, note = _importances(study, importance, seed, config)
+        pareto = sorted(t.number for t in study.best_trials) if len(study.directions) > 1 else []
         rec = cls(
             study_name=study.study_name,
             storage=redact_url(storage) if storage else None,
@@ -309,11 +417,14 @@ class StudyRecord:
             importance_note=note,
             seed=seed,
             n_boot=n_boot,
+            pareto=pareto,
         )
         done = rec.complete_rows()
         if done:
             y = np.array([r["value"] for r in done])
-            rec.effects = parameter_effects(_features(_si_from_rows(done)), y, n_boot=n_boot, seed=seed)
+            names = rec.searched
+            feats = _features(_si_from_rows(done, names), names)
+            rec.effects = parameter_effects(feats, y, n_boot=n_boot, seed=seed)
         return rec
 
     @classmethod
@@ -360,17 +471,21 @@ class StudyRecord:
         return max(done, key=lambda r: (r["value"], -r["number"])) if done else None
 
     def best_design(self) -> GripperDesign | None:
-        """The best design (SI), or None."""
+        """The best design (SI) on the study's base design, or None."""
         b = self.best
         if b is None:
             return None
-        si = _si_from_rows([b])
-        return GripperDesign.from_dict({k: float(v[0]) for k, v in si.items()})
+        return self._design_from_row(b, b["number"])
 
     def best_params_mm(self) -> dict[str, float] | None:
-        """The best design's 8 parameters, mm convention (lengths mm, k_s N/mm, T_pt N)."""
+        """The best design's 8 parameters and any other searched field, mm convention (lengths mm,
+        k_s N/mm, T_pt N)."""
         b = self.best
-        return None if b is None else {k: b[col] for k, col in PARAM_COLUMNS.items()}
+        if b is None:
+            return None
+        out = {k: b[col] for k, col in PARAM_COLUMNS.items()}
+        out.update({k: b.get(param_column(k)) for k in self.searched if k not in out})
+        return out
 
     def objects(self) -> list[str]:
         """Object names seen in the trials, in first-seen order."""
@@ -409,8 +524,20 @@ class StudyRecord:
         best_objects = None
         if b is not None:
             best_objects = {o: b.get(f"h_{o}_m") for o in self.objects() if f"h_{o}_m" in b}
+        extra: dict[str, Any] = {}
+        if len(self.objectives) > 1:
+            extra["objectives"] = self.objectives
+            extra["pareto_front"] = [
+                {
+                    "trial": r["number"],
+                    "values": {o: r.get(f"goal_{o}") for o in self.objectives},
+                    "design_mm": self._design_mm(r),
+                }
+                for r in self.pareto_rows()
+            ]
         return json_safe(
             {
+                **extra,
                 "study_name": self.study_name,
                 "storage": self.storage,
                 "n_trials": len(self.rows),
@@ -440,6 +567,25 @@ class StudyRecord:
             }
         )
 
+    def _design_mm(self, row: Mapping[str, Any]) -> dict[str, float]:
+        names = list(dict.fromkeys([*OPTIMIZED, *self.searched]))
+        return {k: row.get(param_column(k)) for k in names}
+
+    def pareto_figure(self) -> Any:
+        """The Pareto front of a two-goal study (:func:`analysis.plotting.study.pareto_figure`): every
+        complete trial by its two goals, the front joined and labelled with trial numbers."""
+        from ..plotting.study import pareto_figure
+        from ._metrics import objective_unit
+
+        objs = self.objectives[:2]
+        done = [r for r in self.rows if r["state"] == "COMPLETE"]
+        xy = np.array([[r.get(f"goal_{o}", math.nan) for o in objs] for r in done]).reshape(-1, 2)
+        front = [r for r in self.pareto_rows() if r["state"] == "COMPLETE"]
+        fxy = np.array([[r.get(f"goal_{o}", math.nan) for o in objs] for r in front]).reshape(-1, 2)
+        labels = [f"{o} ({objective_unit(o)})" for o in objs]
+        title = f"study {self.study_name}: Pareto front, {len(front)} of {len(done)} complete trials"
+        return pareto_figure(xy, fxy, [r["number"] for r in front], labels, title)
+
     def history_figure(self) -> Any:
         """The history figure (:func:`analysis.plotting.history_figure`): per-object mean lift
         height (m) of every complete trial and the best score so far against the trial number."""
@@ -455,6 +601,8 @@ class StudyRecord:
         from ..plotting.study import effects_figure, importance_figure
 
         out = {"history": self.history_figure()}
+        if len(self.objectives) > 1:
+            out["pareto"] = self.pareto_figure()
         if self.importances:
             title = f"parameter importances ({self.importance_method}, normalized)"
             out["importances"] = importance_figure(self.importances, title)

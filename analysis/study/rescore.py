@@ -54,7 +54,7 @@ from tendon_model.design import GripperDesign
 from tendon_model.errors import CrawlergripError
 
 from .._util import check_int, json_safe
-from ._objective import CONFIG_ATTR, SimulationObjective, protocol_hash
+from ._objective import CONFIG_ATTR, SimulationObjective, protocol_hash, trial_value
 
 __all__ = [
     "RESCORE_TOP",
@@ -390,12 +390,13 @@ def _qualname(fn: Callable[..., Any]) -> str:
 def _top_trials(study: Any, top: int) -> list[Any]:
     from optuna.trial import TrialState
 
+    config = _config(study)
     done = [
         t
         for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
-        if _finite(t.value) is not None and t.user_attrs.get("design_mm")
+        if _finite(trial_value(t, config)) is not None and t.user_attrs.get("design_mm")
     ]
-    return sorted(done, key=lambda t: (-float(t.value), t.number))[:top]
+    return sorted(done, key=lambda t: (-float(trial_value(t, config)), t.number))[:top]
 
 
 def _reference_dict(score: Any) -> dict[str, Any]:
@@ -496,8 +497,13 @@ def rescore_study(
     bar = progress_bar(len(todo), "re-scoring at reference settings", show and bool(todo), initial=0)
     finished = False
     try:
+        # A study's base design and fixed fields (recorded since issue 25) under its searched values.
+        base = {
+            **(config.get("base_design_mm") or {}),
+            **((config.get("search_space") or {}).get("fixed") or {}),
+        }
         for t in todo:
-            design = GripperDesign.from_mm(**{**settings.constants_mm, **t.user_attrs["design_mm"]})
+            design = GripperDesign.from_mm(**{**base, **settings.constants_mm, **t.user_attrs["design_mm"]})
             s = score(design, executor=executor if executor is not None else pool)
             cache[str(t.number)] = {
                 "design_mm": dict(t.user_attrs["design_mm"]),
@@ -516,7 +522,7 @@ def rescore_study(
         RescoredDesign(
             rank=k + 1,
             number=t.number,
-            value=float(t.value),
+            value=float(trial_value(t, config)),
             design_mm=dict(t.user_attrs["design_mm"]),
             reference=cache[str(t.number)]["reference"],
             cached=str(t.number) not in done_now,
