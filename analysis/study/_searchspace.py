@@ -461,7 +461,8 @@ class SearchSpace:
                 elif k not in a:
                     out.append(f"{k} {kind} in this run, not in the study")
                 elif a[k] != b[k]:
-                    out.append(f"{k} {_show(a[k])} in the study, {_show(b[k])} in this run")
+                    u = field_unit(k)
+                    out.append(f"{k} {_show(a[k])} {u} in the study, {_show(b[k])} {u} in this run")
         return out
 
 

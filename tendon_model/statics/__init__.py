@@ -10,7 +10,8 @@ SI units throughout. See ``docs/statics.md``.
 
 Modules: :mod:`.closing` (free closing), :mod:`.grasp` (parallel grasp),
 :mod:`.modes` (slider modes), :mod:`.contacts` (enveloping contact forces,
-ejection map), :mod:`.crawler` (draw-in band), :mod:`.precision` (precision-grasp band), :mod:`.reach` (draw-in needed to
+ejection map), :mod:`.crawler` (draw-in band),
+:mod:`.precision` (precision-grasp band), :mod:`.reach` (draw-in needed to
 reach a PP), :mod:`.metrics` (one row per design), :mod:`.solvers` (active-set equilibrium, three backends),
 :mod:`.smooth` (the parallel-grasp balance as one smooth CasADi Function, for gradients).
 """

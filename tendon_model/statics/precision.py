@@ -116,8 +116,7 @@ class PrecisionBand:
 
 def _edges(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Where ``alpha*T + beta >= 0``: (lower edge, upper edge) of T, N (-inf/inf where unbounded)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        root = -beta / alpha
+    root = -beta / alpha
     lo = np.where(
         alpha > 0, root, np.where((alpha == 0) & (beta >= 0), -np.inf, np.where(alpha == 0, np.inf, -np.inf))
     )
@@ -161,15 +160,19 @@ def precision_band(
             raise ArgumentError(name, v, f"{name} >= 0 (finite)")
     if not (np.isfinite(width) and width > 0):
         raise ArgumentError("width", width, "width > 0 m (finite)")
+    with np.errstate(invalid="ignore", divide="ignore"):  # out-of-range widths give NaN, masked below
+        return _precision_band(design, width, mu_b, mu_f, weight, min_force, s)
+
+
+def _precision_band(design, width, mu_b, mu_f, weight, min_force, s) -> PrecisionBand:
     db, single = as_paired(design, "closing")
     N = len(db)
     col = lambda n: db.column(n, 0).reshape(N)  # noqa: E731
     W = np.full(N, float(width))
     s_arr = col("l_D") / 2 if s is None else np.broadcast_to(np.asarray(s, dtype=float), (N,)).astype(float)
-    with np.errstate(invalid="ignore"):
-        th, ok = theta_M_for_face(db, W / 2)
-        q = parallel_posture(db, th, th)
-        (r0, p0), (r1, p1), (_, ps) = _parallel_forces(db, q, s_arr, [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)])
+    th, ok = theta_M_for_face(db, W / 2)
+    q = parallel_posture(db, th, th)
+    (r0, p0), (r1, p1), (_, ps) = _parallel_forces(db, q, s_arr, [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)])
     ok = ok & (W < kinematics.aperture_parallel(db, np.zeros(N)))
     # Finger 1 needs only T_m, finger 2 only T_s (and T_m through capstan friction):
     # g1 = a1*T_m + c1, g2 = a2*T_m + b2*T_s + c2 for the force and the stopper reaction.
@@ -204,11 +207,10 @@ def precision_band(
     # Slider leaves its rest with the object gripping the belt (T_s = T_pt):
     # a_m*T - a_s*T_pt = mu_f*F1(T) + W (drawn in) or = mu_b*F2(T, T_pt) (belt slips).
     a1, c1, a2, b2, c2 = coef["force"]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        den = a_m - mu_f * a1
-        T_draw = np.where(den > 0, (a_s * T_pt + weight + mu_f * c1) / den, np.inf)
-        den2 = a_m - mu_b * a2
-        T_slip = np.where(den2 > 0, (a_s * T_pt + mu_b * (b2 * T_pt + c2)) / den2, np.inf)
+    den = a_m - mu_f * a1
+    T_draw = np.where(den > 0, (a_s * T_pt + weight + mu_f * c1) / den, np.inf)
+    den2 = a_m - mu_b * a2
+    T_slip = np.where(den2 > 0, (a_s * T_pt + mu_b * (b2 * T_pt + c2)) / den2, np.inf)
     highs += [(T_max, "T_max"), (T_draw, "drawn_in"), (T_slip, "belt_slips")]
     lo_v = np.stack([v for v, _ in lows])
     hi_v = np.stack([v for v, _ in highs])
