@@ -524,7 +524,7 @@ def pruner_config(pruner: Any, n_steps: int) -> dict[str, Any] | None:
     if not isinstance(pruner, Mapping) or pruner.get("name") not in PRUNERS[1:]:
         name = pruner.get("name") if isinstance(pruner, Mapping) else pruner
         raise UnknownKeyError("pruner", name, PRUNERS)
-    extra = [k for k in pruner if k not in ("name", "min_resource", "reduction_factor")]
+    extra = [k for k in pruner if k not in ("name", "min_resource", "reduction_factor", "n_steps")]
     if extra:
         raise UnknownKeyError("pruner setting", extra[0], ["name", "min_resource", "reduction_factor"])
     name = pruner["name"]

@@ -250,6 +250,12 @@ def optimize(
         study_name, old, space, base_design, constants, objectives, pruner, objects
     )
     _check_goals(objectives, pruner, sampler, kind)
+    old_goals = tuple((old or {}).get("objectives") or ("score",))
+    if old is not None and old_goals != objectives:
+        raise StudyError(
+            f"study {study_name!r} was created with objectives {','.join(old_goals)}; this run asks "
+            f"{','.join(objectives)}"
+        )
     if len(objectives) == 1:
         study = optuna.create_study(
             study_name=study_name, storage=st, direction="maximize", load_if_exists=True

@@ -123,7 +123,9 @@ def test_resume_with_another_space_or_base_is_refused(space_file, tmp_path):
         StudyError, match=r"another search space: x_max \[5, 30\] mm in the study, \[5, 25\] mm in this run"
     ):
         optimize("r", storage, n_trials=4, space=other, **kw)
-    with pytest.raises(StudyError, match="another search space: .*x_max search in the study, not in this run"):
+    with pytest.raises(
+        StudyError, match="another search space: .*x_max search in the study, not in this run"
+    ):
         optimize("r", storage, n_trials=4, space=DEFAULT_SPACE_FILE, **kw)
     base = tmp_path / "motor.toml"
     GripperDesign.paper_optimum(link_thickness=0.012).save(base)
