@@ -52,8 +52,40 @@ def relative_storage(storage: str) -> str:
     return redact_url(storage)
 
 
-def _design(mm: dict | None, constants_mm: dict) -> GripperDesign | None:
-    return None if mm is None else GripperDesign.from_mm(**{**constants_mm, **mm})
+def _design(mm: dict | None, cfg: dict) -> GripperDesign | None:
+    """A design of the study (mm) on its base design and fixed fields (older studies: the paper's)."""
+    if mm is None:
+        return None
+    base = cfg.get("base_design_mm") or {}
+    fixed = (cfg.get("search_space") or {}).get("fixed") or {}
+    return GripperDesign.from_mm(**{**base, **fixed, **(cfg.get("constants_mm") or {}), **mm})
+
+
+def _space_line(cfg: dict) -> str:
+    """The study's search space in one line (mm convention)."""
+    from analysis.study._searchspace import field_unit
+
+    sp = cfg.get("search_space")
+    if not sp:
+        return "Search space: Table I (recorded before search spaces were files)."
+    items = [
+        f"{k} {e['low']:g}..{e['high']:g} {field_unit(k)}" + (" (log)" if e.get("scale") == "log" else "")
+        for k, e in sp["search"].items()
+    ]
+    fixed = [f"{k} = {v:g} {field_unit(k)}" for k, v in (sp.get("fixed") or {}).items()]
+    pr = cfg.get("pruner")
+    return (
+        "Search space: "
+        + ", ".join(items)
+        + (f"; fixed {', '.join(fixed)}" if fixed else "")
+        + f". Goals: {', '.join(cfg.get('objectives') or ['score'])}; pruner "
+        + (
+            f"{pr['name']} (min_resource {pr['min_resource']}, reduction_factor {pr['reduction_factor']})"
+            if pr
+            else "none"
+        )
+        + "."
+    )
 
 
 def _outcome_text(counts: dict) -> str:
@@ -140,12 +172,11 @@ def same_seed_scores(d: dict, workers: int | None = None) -> None:
 
     cfg = d["config"]
     protocol = TrialProtocol.from_dict(dict(cfg["protocol"]))
-    constants = cfg.get("constants_mm") or {}
     st = r["settings"]
     with ProcessPoolExecutor(workers or 2) as pool:
         for row in r["table"]:
             s = score_design(
-                _design(row["design_mm"], constants),
+                _design(row["design_mm"], cfg),
                 st["objects"],
                 trials=st["trials_per_object"],
                 seed=st["seed"],
@@ -194,8 +225,7 @@ def summarize(
     if rescore_designs:
         same_seed_scores(d, workers)
     d["storage"] = relative_storage(storage)
-    constants = d["config"].get("constants_mm") or {}
-    best = _design(d["best_params"], constants)
+    best = _design(d["best_params"], d["config"])
     d["paper_comparison"] = paper_comparison(best) if best is not None else None
     d["paper_comparison_of"] = "best_params" if best is not None else None
     first_best = None
@@ -235,6 +265,8 @@ def summarize(
         f"{d['best_trial_default_settings']} (paper: best at trial 976 of 2000; scores are not comparable "
         "across simulators).",
         "",
+        _space_line(cfg),
+        "",
         *_rescore_lines(d),
     ]
     if best is not None:
@@ -259,6 +291,29 @@ def summarize(
                 f"| {r['parameter']} | {vals} | {_f(r['paper'])} | "
                 f"{_f(r['lower'])} | {_f(r['upper'])} | {r['unit']} |"
             )
+        from analysis.study._searchspace import field_unit
+
+        paper_mm = GripperDesign.paper_optimum().to_mm()
+        for k, e in ((cfg.get("search_space") or {}).get("search") or {}).items():
+            if k in {r["parameter"] for r in pc["table"]}:
+                continue
+            vals = " | ".join(_f((mm or {}).get(k)) for _, mm in cols)
+            lines.append(
+                f"| {k} | {vals} | {_f(paper_mm[k])} (default) | {_f(e['low'])} | {_f(e['high'])} "
+                f"| {field_unit(k)} |"
+            )
+        from tendon_model.statics import precision_band
+
+        bands = []
+        for label, mm in [*cols, ("paper", GripperDesign.paper_optimum().to_mm())]:
+            dd = _design(mm, cfg) if label != "paper" else GripperDesign.paper_optimum()
+            if dd is not None:
+                bands.append(f"{label} {float(precision_band(dd, 0.020).band):.1f} N")
+        d["precision_band_20mm_N"] = bands
+        lines += [
+            "",
+            "Precision-grasp band at 20 mm (tendon_model.statics.precision_band): " + ", ".join(bands) + ".",
+        ]
         f = pc["findings"]
         arm = f["effective_IP_arm_mm"]
         lo_arm, hi_arm = arm["range_in_box_theta_0"]
@@ -309,7 +364,9 @@ def summarize(
         "study's cache):",
         "",
         f"    crawlergrip optimize --study {study} --storage {d['storage']} --trials {budget} --workers 2 "
-        "--enqueue-paper",
+        "--enqueue-paper"
+        + (" --space SPACE.toml" if cfg.get("search_space") and cfg["search_space"] != _table1() else "")
+        + (f" --pruner {cfg['pruner']['name']}" if cfg.get("pruner") else ""),
         f"    python studies/summarize.py --study {study} --storage {d['storage']}"
         + (f" --plot-dir {_relative(plot_dir)}" if plot_dir is not None else "")
         + " --workers 2",
@@ -319,6 +376,12 @@ def summarize(
     mp = out_dir / f"{study}_summary.md"
     mp.write_text("\n".join(lines) + "\n")
     return jp, mp
+
+
+def _table1() -> dict:
+    from analysis.study import default_space
+
+    return default_space().to_dict()
 
 
 def main() -> None:
