@@ -42,17 +42,45 @@ def build_study(ctx: ReportContext, sec: Section) -> None:
             ["trials per object", str(cfg.get("trials_per_object", "?"))],
             ["best score", _fmt(best["value"], 4) if best else "-"],
             ["best trial", str(best["number"]) if best else "-"],
+            ["goals", ", ".join(rec.objectives)],
+            ["pruner", (cfg.get("pruner") or {}).get("name", "none")],
+            ["searched fields", ", ".join(rec.searched)],
         ]
+        fixed = (cfg.get("search_space") or {}).get("fixed") or {}
+        if fixed:
+            rows.append(
+                ["fixed by the space (mm convention)", ", ".join(f"{k} = {v:g}" for k, v in fixed.items())]
+            )
         sec.add_table("study", "The study.", ["quantity", "value"], rows)
         bp = rec.best_params_mm()
         if bp:
             mm = ctx.design.to_mm()
-            prow = [[n, _fmt(float(bp[n]), 4), _fmt(float(mm[n]), 4)] for n in OPTIMIZED if n in bp]
+            bounds = (cfg.get("search_space") or {}).get("search") or {}
+
+            def bound(n: str, k: str) -> str:
+                return _fmt(float(bounds[n][k]), 4) if n in bounds else "-"
+
+            names = [*OPTIMIZED, *(n for n in rec.searched if n not in OPTIMIZED)]
+            prow = [
+                [n, _fmt(float(bp[n]), 4), _fmt(float(mm[n]), 4), bound(n, "low"), bound(n, "high")]
+                for n in names
+                if bp.get(n) is not None
+            ]
             sec.add_table(
                 "study-best",
-                "The study's best design against the reported design (mm, N/mm, N).",
-                ["parameter", "study best", "this report's design"],
+                "The study's best design against the reported design, with the study's own search bounds "
+                "(mm convention: mm, N/mm, N; '-' where the study does not search the field).",
+                ["parameter", "study best", "this report's design", "study lower", "study upper"],
                 prow,
+            )
+        if len(rec.objectives) > 1:
+            sec.add_figure(
+                "pareto",
+                "Pareto front",
+                f"Every complete trial by the study's goals ({', '.join(rec.objectives[:2])}, both "
+                "maximized); the front joined and labelled with trial numbers (report one with "
+                "--design trial:N).",
+                rec.pareto_figure(),
             )
         fig = F.history_figure(rec.history(), rec.objects(), f"study '{ctx.study}'")
         sec.add_figure(
