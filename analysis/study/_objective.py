@@ -641,6 +641,10 @@ class TrialObjective:
             trial.set_user_attr("versions", versions("optuna", "SQLAlchemy"))
             if self.protocol_info is not None:
                 trial.set_user_attr("protocol", dict(self.protocol_info))
+            if isinstance(self.evaluate, SimulationObjective):
+                from planar_sim import jit
+
+                trial.set_user_attr("jit", jit.enabled())
             if not fields_["valid"] or fields_["score"] is None:
                 trial.set_user_attr("pruned_reason", "invalid_simulation")
                 raise optuna.TrialPruned("the simulation became unphysical in at least one trial")

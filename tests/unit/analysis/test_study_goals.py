@@ -261,3 +261,29 @@ def test_multi_objective_refuses_cmaes_and_a_pruner():
         )
     with pytest.raises(ArgumentError, match="single goal"):
         optimize("x", ":memory:", n_trials=1, objectives="score,mean", pruner="sha")
+
+
+def test_compiled_loop_in_a_worker_is_on_while_it_runs_and_restored():
+    from analysis.study._workers import _compiled_loop
+    from planar_sim import jit
+
+    if jit.available():
+        pytest.skip(f"compiled loop unavailable: {jit.available()}")
+    import os
+
+    before, env = jit.enabled(), os.environ.get("CRAWLERGRIP_JIT")
+    with _compiled_loop(True):
+        assert jit.enabled()
+    assert jit.enabled() == before and os.environ.get("CRAWLERGRIP_JIT") == env
+    with _compiled_loop(False):
+        assert jit.enabled() == before
+
+
+def test_trials_record_whether_they_ran_compiled():
+    obj, cfg = _staged_objective(3)
+    study = optuna.create_study(direction="maximize", sampler=optuna.samplers.RandomSampler(seed=1))
+    study.optimize(obj, n_trials=3, catch=(Exception,))
+    from planar_sim import jit
+
+    scored = [t for t in study.trials if "score" in t.user_attrs]
+    assert scored and all(t.user_attrs["jit"] is jit.enabled() for t in scored)
