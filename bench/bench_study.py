@@ -54,56 +54,119 @@ def _load() -> str:
         return "n/a"
 
 
-def pruning(n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
-    """Measure the staged, pruned study against the plain one (see the module notes)."""
+def _one_study(label: str, name: str, kw: dict, n: int, tmp: Path, workers: int, seed: int) -> dict:
+    """Run one N-trial study and re-score its best at reference settings; its row's numbers."""
     import optuna
 
     from analysis.study import open_study, rescore_study
+
+    storage = f"journal:{tmp}/{name}.log"
+    load0 = _load()
+    t0 = time.perf_counter()
+    s = optimize(name, storage, n_trials=n, workers=workers, seed=seed, **kw)
+    wall = time.perf_counter() - t0
+    load1 = _load()
+    study = open_study(name, storage)
+    trials = study.get_trials(deepcopy=False)
+    reasons: dict[str, int] = {}
+    for t in trials:
+        if t.state == optuna.trial.TrialState.PRUNED:
+            r = t.user_attrs.get("pruned_reason", "?")
+            reasons[r] = reasons.get(r, 0) + 1
+    cpu = sum(float(t.user_attrs.get("wall_time_s") or 0.0) for t in trials)
+    t1 = time.perf_counter()
+    res = rescore_study(study, top=1, workers=workers, progress=False)
+    rescore_wall = time.perf_counter() - t1
+    best = res.designs[0] if res.designs else None
+    out = {
+        "wall": wall,
+        "cpu": cpu,
+        "complete": s.n_complete,
+        "pruned": s.n_pruned,
+        "reasons": reasons,
+        "best_value": s.best_value,
+        "best_trial": s.best_trial,
+        "reference": None if best is None else best.reference_score,
+        "design": None if best is None else best.design_mm,
+        "load": (load0, load1),
+        "rescore_wall": rescore_wall,
+    }
+    print(
+        f"{label}: {n} trials in {wall:.0f} s; best {s.best_value} (trial {s.best_trial}); reference "
+        f"{out['reference']}; load {load0} -> {load1}",
+        flush=True,
+    )
+    return out
+
+
+def _table_row(label: str, r: dict, n: int) -> str:
+    why = ", ".join(f"{k} {v}" for k, v in sorted(r["reasons"].items()))
+    ref = "-" if r["reference"] is None else f"{r['reference']:.2f}"
+    return (
+        f"| {label} | {r['wall']:.0f} | {r['cpu']:.0f} | {r['complete']} | {r['pruned']} ({why}) | "
+        f"{r['wall'] / n * PAPER_TRIALS / 60:.0f} | {r['best_value']:.2f} (trial {r['best_trial']}) "
+        f"| {ref} | {r['load'][0]} -> {r['load'][1]} |"
+    )
+
+
+_XBEGIN, _XEND = "<!-- pruning extra: begin -->", "<!-- pruning extra: end -->"
+
+
+def extra_pruner(name: str, n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
+    """One more staged study with pruner ``name`` (and the compiled loop), measured in a later run and
+    written below the main section, against its plain row (read from the file)."""
+    from tendon_model.io import atomic_write_text
+
+    tmp = Path(tempfile.mkdtemp(prefix="bench-study-prune-"))
+    label = f"staged + {name} + jit (later run)"
+    r = _one_study(label, name.replace(":", "_"), {"pruner": name, "jit": True}, n, tmp, workers, seed)
+    text = out.read_text()
+    plain = next(ln for ln in text.splitlines() if ln.startswith("| plain |"))
+    cells = [c.strip() for c in plain.strip("|").split("|")]
+    wall_a, ref_a = float(cells[1]), float(cells[7])
+    lines = [
+        _XBEGIN,
+        f"### A gentler pruner: `--pruner {name}` (`nice -n 5 python bench/bench_study.py --pruning {n} "
+        f"--extra-pruner {name}`, a later run)",
+        "",
+        "| study | wall (s) | trial time summed (CPU s) | complete | pruned (reasons) "
+        "| projected 2000 trials (min) | best (study settings) | best re-scored at reference "
+        "| load before -> after |",
+        "|---|---|---|---|---|---|---|---|---|",
+        plain,
+        _table_row(label, r, n),
+        "",
+        f"Against the plain row above (another run, so the load differs): {r['wall'] / wall_a:.2f} of its "
+        f"wall time; best re-scored at reference {r['reference'] / ref_a:.2f} of its ({r['reference']:.2f} "
+        "against "
+        f"{ref_a:.2f}). Best design: "
+        + ", ".join(f"{k} {v:.4g}" for k, v in (r["design"] or {}).items())
+        + ".",
+        "",
+        _XEND,
+        "",
+    ]
+    section = "\n".join(lines)
+    if _XBEGIN in text and _XEND in text:
+        text = text[: text.index(_XBEGIN)] + section + text[text.index(_XEND) + len(_XEND) + 1 :]
+    else:
+        text = text.rstrip("\n") + "\n\n" + section
+    atomic_write_text(out, text)
+    print(f"wrote {out}")
+
+
+def pruning(n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
+    """Measure the staged, pruned study against the plain one (see the module notes)."""
+
     from tendon_model.io import atomic_write_text
 
     tmp = Path(tempfile.mkdtemp(prefix="bench-study-prune-"))
     runs = {}
-    for label, kw in (
-        ("plain", {"pruner": "none", "jit": False}),
-        ("staged + sha + jit", {"pruner": "sha", "jit": True}),
+    for label, name, kw in (
+        ("plain", "plain", {"pruner": "none", "jit": False}),
+        ("staged + sha + jit", "sha", {"pruner": "sha", "jit": True}),
     ):
-        name = "plain" if label == "plain" else "sha"
-        storage = f"journal:{tmp}/{name}.log"
-        load0 = _load()
-        t0 = time.perf_counter()
-        s = optimize(name, storage, n_trials=n, workers=workers, seed=seed, **kw)
-        wall = time.perf_counter() - t0
-        load1 = _load()
-        study = open_study(name, storage)
-        trials = study.get_trials(deepcopy=False)
-        reasons: dict[str, int] = {}
-        for t in trials:
-            if t.state == optuna.trial.TrialState.PRUNED:
-                r = t.user_attrs.get("pruned_reason", "?")
-                reasons[r] = reasons.get(r, 0) + 1
-        cpu = sum(float(t.user_attrs.get("wall_time_s") or 0.0) for t in trials)
-        t1 = time.perf_counter()
-        res = rescore_study(study, top=1, workers=workers, progress=False)
-        rescore_wall = time.perf_counter() - t1
-        best = res.designs[0] if res.designs else None
-        runs[label] = {
-            "wall": wall,
-            "cpu": cpu,
-            "complete": s.n_complete,
-            "pruned": s.n_pruned,
-            "reasons": reasons,
-            "best_value": s.best_value,
-            "best_trial": s.best_trial,
-            "reference": None if best is None else best.reference_score,
-            "design": None if best is None else best.design_mm,
-            "load": (load0, load1),
-            "rescore_wall": rescore_wall,
-        }
-        print(
-            f"{label}: {n} trials in {wall:.0f} s; best {s.best_value} (trial {s.best_trial}); reference "
-            f"{runs[label]['reference']}; load {load0} -> {load1}",
-            flush=True,
-        )
+        runs[label] = _one_study(label, name, kw, n, tmp, workers, seed)
     a, b = runs["plain"], runs["staged + sha + jit"]
     lines = [
         _BEGIN,
@@ -177,7 +240,11 @@ def main() -> None:
     ap.add_argument(
         "--pruning", type=int, default=0, metavar="N", help="the multi-fidelity measurement, N trials"
     )
+    ap.add_argument("--extra-pruner", default=None, help="with --pruning: one more study with this pruner")
     a = ap.parse_args()
+    if a.pruning and a.extra_pruner:
+        extra_pruner(a.extra_pruner, a.pruning, Path(a.out))
+        return
     if a.pruning:
         pruning(a.pruning, Path(a.out))
         return

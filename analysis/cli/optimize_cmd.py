@@ -134,7 +134,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         metavar=choices_metavar(PRUNERS),
         help="multi-fidelity: score in stages (1 trial per object, cheapest first, then the rest) and prune "
-        "with successive halving (sha) or Hyperband; default none, or the study's own",
+        "with successive halving (sha) or Hyperband; NAME:MIN_RESOURCE:REDUCTION_FACTOR sets the numbers "
+        "(e.g. sha:3:2); default none, or the study's own",
     )
     p.add_argument(
         "--jit",
@@ -169,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.robust is not None:
         kw["randomize"] = args.robust
-    if args.pruner is not None and args.pruner not in PRUNERS:
+    if args.pruner is not None and args.pruner.split(":")[0] not in PRUNERS:
         raise UnknownKeyError("pruner", args.pruner, PRUNERS)
     s = optimize(
         args.study,

@@ -514,11 +514,21 @@ def pruner_config(pruner: Any, n_steps: int) -> dict[str, Any] | None:
 
     ``"sha"``: Optuna's ``SuccessiveHalvingPruner(min_resource=2, reduction_factor=3)``;
     ``"hyperband"``: ``HyperbandPruner(min_resource=1, max_resource=n_steps, reduction_factor=3)``;
-    a dict ``{"name": ..., "min_resource": ..., "reduction_factor": ...}`` sets the numbers. A
+    a dict ``{"name": ..., "min_resource": ..., "reduction_factor": ...}`` or the text
+    ``"sha:3:2"`` (name, min_resource, reduction_factor) sets the numbers. A
     resource is one object's first trial (stage 1 has ``n_steps`` = the number of objects).
     """
     if pruner is None or pruner == "none" or pruner is False:
         return None
+    if isinstance(pruner, str) and ":" in pruner:  # "sha:MIN_RESOURCE:REDUCTION_FACTOR"
+        parts = pruner.split(":")
+        try:
+            nums = [int(x) for x in parts[1:]]
+        except ValueError:
+            raise ArgumentError(
+                "pruner", pruner, "NAME:MIN_RESOURCE[:REDUCTION_FACTOR] with integers"
+            ) from None
+        pruner = dict(zip(("name", "min_resource", "reduction_factor"), [parts[0], *nums], strict=False))
     if isinstance(pruner, str):
         pruner = {"name": pruner}
     if not isinstance(pruner, Mapping) or pruner.get("name") not in PRUNERS[1:]:
