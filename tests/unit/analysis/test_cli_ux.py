@@ -43,7 +43,8 @@ def test_version(capsys):
     [
         (["sensitivity"], "--method", "{sobol,morris,local,friction}"),
         (["screen"], "--method", "{sobol,lhs}"),
-        (["optimize"], "--sampler", "{tpe,cmaes,random}"),
+        (["optimize"], "--sampler", "{tpe,cmaes,random,nsga2}"),
+        (["optimize"], "--pruner", "{none,sha,hyperband}"),
         (["study", "show"], "--importance", "{fanova,mdi,ped-anova,none}"),
     ],
 )

@@ -136,6 +136,14 @@ def test_pruner_is_recorded_and_a_resume_with_another_is_refused(tmp_path):
     assert isinstance(make_pruner(cfg), optuna.pruners.HyperbandPruner)
     with pytest.raises(ArgumentError, match=r"min_resource=9 violates .*\[1, 7\]"):
         pruner_config({"name": "sha", "min_resource": 9}, 7)
+    assert pruner_config("sha:3:2", 7) == {
+        "name": "sha",
+        "min_resource": 3,
+        "reduction_factor": 2,
+        "n_steps": 7,
+    }
+    with pytest.raises(ArgumentError, match="NAME:MIN_RESOURCE"):
+        pruner_config("sha:x", 7)
 
 
 @pytest.mark.slow
