@@ -10,7 +10,8 @@ SI units throughout. See ``docs/statics.md``.
 
 Modules: :mod:`.closing` (free closing), :mod:`.grasp` (parallel grasp),
 :mod:`.modes` (slider modes), :mod:`.contacts` (enveloping contact forces,
-ejection map), :mod:`.crawler` (draw-in band), :mod:`.reach` (draw-in needed to
+ejection map), :mod:`.crawler` (draw-in band),
+:mod:`.precision` (precision-grasp band), :mod:`.reach` (draw-in needed to
 reach a PP), :mod:`.metrics` (one row per design), :mod:`.solvers` (active-set equilibrium, three backends),
 :mod:`.thin` (the thin-object limit),
 :mod:`.smooth` (the parallel-grasp balance as one smooth CasADi Function, for gradients).
@@ -31,6 +32,7 @@ from .metrics import (
     design_metrics,
 )
 from .modes import ModeCurve, free_switch_tensions, mode_curve
+from .precision import PRECISION_WIDTH, PrecisionBand, precision_band
 from .reach import PAPER_BOXES, BoxReach, box_reach
 from .smooth import SMOOTH_OUTPUTS, casadi_statics
 from .solvers import CONSTRAINTS, CRAWLER_MODES, SOLVERS, Equilibrium
@@ -44,6 +46,7 @@ __all__ = [
     "METRIC_WIDTHS",
     "OPTIONAL_METRICS",
     "PAPER_BOXES",
+    "PRECISION_WIDTH",
     "SMOOTH_OUTPUTS",
     "SOLVERS",
     "STOPPER_CONTACT_FRACTION",
@@ -58,6 +61,7 @@ __all__ = [
     "ModeCurve",
     "ParallelGraspResult",
     "ParallelPath",
+    "PrecisionBand",
     "balanced_force",
     "ThinPlateLimit",
     "box_reach",
@@ -73,4 +77,5 @@ __all__ = [
     "wedge_capacity",
     "parallel_grasp",
     "parallel_path",
+    "precision_band",
 ]
