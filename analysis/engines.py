@@ -23,7 +23,15 @@ from tendon_model.design import GripperDesign
 
 from .scoring import DesignScore, score_design
 
-__all__ = ["EngineComparison", "engine_agreement", "spearman", "RANK_TARGET", "BOX_TARGET", "OUTCOME_TARGET"]
+__all__ = [
+    "EngineComparison",
+    "EnsembleScore",
+    "engine_agreement",
+    "spearman",
+    "RANK_TARGET",
+    "BOX_TARGET",
+    "OUTCOME_TARGET",
+]
 
 #: Targets: rank correlation of design scores, of every box's mean lifts, share of equal outcomes.
 RANK_TARGET = 0.85
@@ -198,3 +206,94 @@ def engine_agreement(
                 f"  {run}: {len(designs)} designs in {out.wall_time[run]:.0f} s", file=sys.stderr, flush=True
             )
     return out
+
+
+@dataclass
+class EnsembleScore:
+    """One design scored in several engines, and the value a two-engine study maximises.
+
+    The value is the smallest over the engines of the design's score divided by the reference
+    design's score in that engine (normally the paper's design at the same settings and seeds):
+    a design is as good as its worst verdict, and each engine is measured in its own units, so
+    that neither engine's scale dominates. ``score`` is that value (NaN when any trial of any
+    engine was invalid); ``mean`` and ``minimum`` are the smallest of the engines' (m).
+
+    Attributes
+    ----------
+    engines : tuple of str
+    runs : list of DesignScore
+        One per engine, in the order of ``engines``.
+    references : tuple of float
+        The reference score in each engine (eq. 11, dimensionless, > 0).
+    """
+
+    engines: tuple[str, ...]
+    runs: list[DesignScore]
+    references: tuple[float, ...]
+
+    @property
+    def valid(self) -> bool:
+        """False when any trial in any engine was invalid."""
+        return all(r.valid for r in self.runs)
+
+    @property
+    def n_invalid(self) -> int:
+        return sum(r.n_invalid for r in self.runs)
+
+    @property
+    def ratios(self) -> dict[str, float]:
+        """Each engine's score over its reference score (dimensionless; NaN when invalid)."""
+        return {e: r.score / ref for e, r, ref in zip(self.engines, self.runs, self.references, strict=True)}
+
+    @property
+    def score(self) -> float:
+        """The smallest ratio over the engines (see the class docstring)."""
+        vals = list(self.ratios.values())
+        return math.nan if any(v != v for v in vals) else min(vals)
+
+    @property
+    def mean(self) -> float:
+        return min(r.mean for r in self.runs)
+
+    @property
+    def minimum(self) -> float:
+        return min(r.minimum for r in self.runs)
+
+    @property
+    def engine_scores(self) -> dict[str, float]:
+        """Eq. 11 in each engine (dimensionless; NaN when invalid)."""
+        return {e: r.score for e, r in zip(self.engines, self.runs, strict=True)}
+
+    @property
+    def objects(self) -> list[Any]:
+        """Per object, the worse engine's trials (the lower mean lift), for records and plots."""
+        out = []
+        for per in zip(*(r.objects for r in self.runs), strict=True):
+            out.append(
+                min(per, key=lambda o: o.mean_lift_height if o.mean_lift_height == o.mean_lift_height else -1)
+            )
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able: the value, per-engine scores and ratios, the worse engine's objects."""
+        from ._util import json_safe
+
+        return json_safe(
+            {
+                "score": self.score,
+                "mean": self.mean,
+                "minimum": self.minimum,
+                "valid": self.valid,
+                "n_invalid": self.n_invalid,
+                "objects": [o.to_dict() for o in self.objects],
+                "engines": {
+                    e: {
+                        "score": r.score,
+                        "reference": ref,
+                        "ratio": r.score / ref,
+                        "engine_settings": r.engine_settings,
+                    }
+                    for e, r, ref in zip(self.engines, self.runs, self.references, strict=True)
+                },
+            }
+        )

@@ -139,6 +139,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "(e.g. sha:3:2); default none, or the study's own",
     )
     p.add_argument(
+        "--engines",
+        default=None,
+        metavar="LIST",
+        help="physics engines of the simulation objective, comma-separated: pymunk (default), mujoco, or "
+        "pymunk,mujoco (each design scored in both; the value is the smaller of its two scores over the "
+        "paper design's score in that engine)",
+    )
+    p.add_argument(
         "--jit",
         action=argparse.BooleanOptionalAction,
         default=None,
@@ -197,6 +205,7 @@ def run(args: argparse.Namespace) -> int:
         objectives=args.objectives,
         pruner=args.pruner,
         jit=args.jit,
+        engines=args.engines,
         **kw,
     )
     done = (

@@ -69,6 +69,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="do not re-score the best designs at reference settings (nor read the cache)",
     )
+    s.add_argument(
+        "--engines",
+        default=None,
+        metavar="LIST",
+        help="re-score in these engines, each at its own reference settings (e.g. pymunk,mujoco: the "
+        "paper design too; the best is the design with the best smallest ratio to the paper's score "
+        "over the engines); default the study's own engines",
+    )
     s.set_defaults(func=run_show)
 
 
@@ -163,7 +171,8 @@ def run_show(args: argparse.Namespace) -> int:
         res, note = None, "skipped (--no-rescore)"
     else:
         workers = resolve_workers(args.workers)
-        res, note = rescore_study(study, workers=workers, progress=progress_flag(args)), None
+        res = rescore_study(study, workers=workers, progress=progress_flag(args), engines=args.engines)
+        note = None
     rec = StudyRecord.from_study(
         study, storage=args.storage, importance=args.importance, n_boot=args.n_boot, seed=args.seed
     )
@@ -213,7 +222,10 @@ def run_show(args: argparse.Namespace) -> int:
             f"{st['trials_per_object']} trials/object, seed {st['seed']}"
             + (", randomized" if st["randomization"] else "")
             + f"): {r['n_designs']} designs, {r['n_cached']} from the cache, {r['wall_time_s']:.1f} s"
+            + (f"; in {', '.join(st['engines'])} (MuJoCo at its own reference)" if st.get("engines") else "")
         )
+        for line in _engine_lines(res):
+            print("  " + line)
         for line in _rescore_table(res):
             print("  " + line)
         if d["best_params_source"] == "reference":
@@ -250,3 +262,30 @@ def run_show(args: argparse.Namespace) -> int:
     for p in d.get("plots", []):
         print(f"wrote {p}")
     return 0
+
+
+def _engine_lines(res) -> list[str]:
+    """Per re-scored design its reference score in each engine and the ratio to the paper's."""
+    if res is None or not res.settings or not res.settings.engines:
+        return []
+    engines = res.settings.engines
+    head = f"{'trial':>6}  " + "  ".join(f"{e + ' (ratio)':>18}" for e in engines) + "  smallest ratio"
+    out = [head]
+    for d in res.designs:
+        per = (d.reference or {}).get("engines") or {}
+        cells = []
+        for e in engines:
+            x = per.get(e) or {}
+            cells.append(f"{_f(x.get('score'))} ({_f(x.get('ratio'))})".rjust(18))
+        out.append(f"{d.number:>6}  " + "  ".join(cells) + f"  {_f(d.reference_score)}")
+    paper = (
+        [
+            f"{e} {_f(((res.designs[0].reference or {}).get('engines') or {}).get(e, {}).get('paper'))}"
+            for e in engines
+        ]
+        if res.designs
+        else []
+    )
+    if paper:
+        out.append("paper design at the same settings: " + ", ".join(paper))
+    return out

@@ -215,6 +215,14 @@ class SimulationObjective:
         Domain randomization of each trial.
     trial_fn : callable, optional
         Replacement for :func:`planar_sim.run_trial` (tests).
+    engine : str or planar_sim.engine.EngineSettings, optional
+        The physics engine of a one-engine objective (default Pymunk).
+    engines : tuple
+        Two or more engines (names or settings): the design is scored in each and the value is
+        :class:`analysis.engines.EnsembleScore` (the smallest of score / reference score).
+    reference_scores : tuple of float
+        With ``engines``: the reference design's score in each (the paper design on the study's
+        base, at the study's settings and seeds), recorded when the study is created.
     """
 
     objects: tuple[str, ...] | None
@@ -223,9 +231,12 @@ class SimulationObjective:
     protocol: Any = None
     randomize: Any = None
     trial_fn: Callable[..., Any] | None = None
+    engine: Any = None
+    engines: tuple = ()
+    reference_scores: tuple = ()
 
-    def __call__(self, design: GripperDesign, executor: Any = None) -> Any:
-        """The design's :class:`~analysis.scoring.DesignScore`; trials on ``executor`` when given."""
+    def score_in(self, design: GripperDesign, engine: Any, executor: Any = None) -> Any:
+        """The design's :class:`~analysis.scoring.DesignScore` in one engine."""
         from ..scoring import score_design
 
         return score_design(
@@ -237,7 +248,22 @@ class SimulationObjective:
             executor=executor,
             randomize=self.randomize,
             trial_fn=self.trial_fn,
+            engine=engine,
         )
+
+    def __call__(self, design: GripperDesign, executor: Any = None) -> Any:
+        """The design's :class:`~analysis.scoring.DesignScore` (or, over several engines, an
+        :class:`~analysis.engines.EnsembleScore`); trials on ``executor`` when given."""
+        if len(self.engines) >= 2:
+            return self.ensemble([self.score_in(design, e, executor) for e in self.engines])
+        return self.score_in(design, self.engine, executor)
+
+    def ensemble(self, runs: list[Any]) -> Any:
+        """The :class:`~analysis.engines.EnsembleScore` of one design's runs in :attr:`engines`."""
+        from ..engines import EnsembleScore
+
+        names = tuple(r.engine for r in runs)
+        return EnsembleScore(names, list(runs), tuple(float(x) for x in self.reference_scores))
 
 
 def objective_kind(objective: Any) -> str:
@@ -266,6 +292,8 @@ def resolve_objective(
     seed: int,
     protocol: Any = None,
     randomize: Any = None,
+    engines: tuple = (),
+    reference_scores: tuple = (),
 ) -> tuple[Callable[[GripperDesign], Any], str]:
     """The evaluation ``design -> score`` of ``optimize(objective=...)`` and the name the study records.
 
@@ -281,6 +309,9 @@ def resolve_objective(
         Scoring seed.
     protocol, randomize
         The simulation objective's protocol and randomization.
+    engines, reference_scores
+        The simulation objective's engines (one: that engine; two or more: the ensemble value)
+        and, for two or more, the reference design's score in each.
 
     Returns
     -------
@@ -290,7 +321,19 @@ def resolve_objective(
     kind = objective_kind(objective)
     if kind == "simulation":
         objs = tuple(objects) if objects is not None else None
-        return SimulationObjective(objs, trials_per_object, seed, protocol, randomize), "simulation"
+        if len(engines) == 1:
+            return SimulationObjective(
+                objs, trials_per_object, seed, protocol, randomize, engine=engines[0]
+            ), ("simulation")
+        return SimulationObjective(
+            objs,
+            trials_per_object,
+            seed,
+            protocol,
+            randomize,
+            engines=tuple(engines),
+            reference_scores=tuple(reference_scores),
+        ), "simulation"
     if objective == "analytic":
         objs = tuple(objects) if objects else None
         return AnalyticObjective(trials=trials_per_object, seed=seed, objects=objs), "analytic"
@@ -461,6 +504,8 @@ def _score_fields(res: Any) -> dict[str, Any]:
     }
     if "score_valid_trials" in d:
         out["score_valid_trials"] = d["score_valid_trials"]
+    if "engines" in d:  # a study over several engines: each engine's score and ratio
+        out["engine_scores"] = d["engines"]
     return json_safe(out)
 
 
@@ -702,7 +747,16 @@ class TrialObjective:
                     f"eq. 11 {value:.4g} is below the trials kept at that step"
                 )
 
-        return score_design_staged(
+        multi = len(ev.engines) >= 2
+        first = ev.engines[0] if multi else ev.engine
+        scale = 1.0 / float(ev.reference_scores[0]) if multi else 1.0
+
+        def step(k: int, value: float, done: list[dict[str, Any]]) -> None:
+            # Over several engines the pruner sees the first engine's partial score over its
+            # reference (the same engine and scale for every trial, so the steps compare).
+            on_step(k, value * scale, done)
+
+        res = score_design_staged(
             design,
             objects=ev.objects,
             trials=ev.trials,
@@ -711,5 +765,9 @@ class TrialObjective:
             randomize=ev.randomize,
             trial_fn=ev.trial_fn,
             order=self.order,
-            on_step=on_step,
+            on_step=step,
+            engine=first,
         )
+        if not multi:
+            return res
+        return ev.ensemble([res, *(ev.score_in(design, e) for e in ev.engines[1:])])

@@ -59,7 +59,7 @@ from .record import StudyRecord
 __all__ = ["optimize", "StudySummary", "MAX_HEARTBEAT"]
 
 #: Config keys that must match for a run to join a study (``eval_seed``: the study's is kept).
-_COMPARED_CONFIG = ("objective", "objects", "trials_per_object", "constants_mm")
+_COMPARED_CONFIG = ("objective", "objects", "trials_per_object", "constants_mm", "engines")
 #: Longest heartbeat interval, s: a dead worker's trial is failed after 4 intervals at most.
 MAX_HEARTBEAT: int = 3600
 
@@ -95,6 +95,7 @@ def optimize(
     objectives: Any = None,
     pruner: Any = None,
     jit: bool | None = None,
+    engines: Sequence[Any] | None = None,
 ) -> StudySummary:
     """Create or join a study and run trials until it holds ``n_trials`` budgeted trials.
 
@@ -191,6 +192,13 @@ def optimize(
         Start the compiled trial loop (:func:`planar_sim.jit.enable`) in every worker; the
         results are the same bit for bit. ``None``: on when numba can run here and the
         study simulates.
+    engines : sequence of str or EngineSettings, optional
+        The physics engines of the simulation objective (default Pymunk alone). One engine: the
+        study scores in it. Two or more (``["pymunk", "mujoco"]``): every design is scored in
+        each, and its value is the smallest over the engines of its score over the paper
+        design's score in that engine (:class:`analysis.engines.EnsembleScore`); the paper
+        design's scores are computed once when the study is created and recorded with it. A
+        study is joined only with the engines it was created with.
 
     Returns
     -------
@@ -230,6 +238,7 @@ def optimize(
     pre_base = resolve_base_design(base_design, constants)
     pre_space.check(pre_base)
     _check_goals(objectives or ("score",), pruner, sampler, kind)
+    engines_cfg = _engines_config(engines, kind)
     warm_start = _check_before_storage(
         objects,
         kind,
@@ -277,13 +286,30 @@ def optimize(
         "trials_per_object": trials_per_object,
         "eval_seed": eval_seed,
         "constants_mm": json_safe(constants_mm(constants)),
+        "engines": engines_cfg,
     }
     old = study.user_attrs.get(CONFIG_ATTR)
     study_cfg = _space_config(space, base_design, objectives, pruner)
     if old is not None and old.get("eval_seed") != eval_seed:
         eval_seed = config["eval_seed"] = int(old["eval_seed"])
+    eng = tuple(e["engine"] if e["engine"] == "pymunk" else e for e in config["engines"] or ())
+    refs: tuple = ()
+    if len(eng) >= 2:
+        refs = tuple((old or {}).get("engine_reference_scores") or ())
+        if len(refs) != len(eng):
+            refs = _engine_reference_scores(
+                eng, objects, trials_per_object, eval_seed, protocol, randomize, base_design, space
+            )
+        config["engine_reference_scores"] = list(refs)
     evaluate, config["objective"] = resolve_objective(
-        objective, objects, trials_per_object, eval_seed, protocol, randomize
+        objective,
+        objects,
+        trials_per_object,
+        eval_seed,
+        protocol,
+        randomize,
+        engines=eng,
+        reference_scores=refs,
     )
     if old is None:
         new = _new_config(
@@ -390,6 +416,51 @@ def _new_config(
             "randomization": randomization_cfg,
         }
     )
+
+
+def _engines_config(engines: Sequence[Any] | None, kind: str) -> list[dict[str, Any]] | None:
+    """The engines a study records: None for Pymunk alone (as every study before there were two)."""
+    if engines is None:
+        return None
+    from planar_sim.engine import engine_settings
+
+    if isinstance(engines, str):
+        engines = [e for e in engines.split(",") if e.strip()]
+    got = [engine_settings(e) for e in engines]
+    if not got:
+        raise ArgumentError("engines", engines, "must name at least one engine")
+    names = [g.name for g in got]
+    if len(set(names)) != len(names):
+        raise ArgumentError("engines", ",".join(names), "each engine at most once")
+    if kind != "simulation":
+        raise ArgumentError("engines", ",".join(names), "goes with the simulation objective")
+    if names == ["pymunk"]:
+        return None
+    if "mujoco" in names:
+        from planar_sim.mujoco_world import import_mujoco
+
+        import_mujoco()
+    return [g.to_dict() for g in got]
+
+
+def _engine_reference_scores(
+    engines: tuple, objects: Any, trials: int, seed: int, protocol: Any, randomize: Any, base: Any, space: Any
+) -> tuple[float, ...]:
+    """The paper design's score (on the study's base) in each engine, at the study's settings and seeds."""
+    from ._objective import SimulationObjective
+
+    paper = _paper_on(base, space)
+    objs = tuple(objects) if objects is not None else None
+    out = []
+    for e in engines:
+        s = SimulationObjective(objs, trials, seed, protocol, randomize, engine=e)(paper)
+        name = e if isinstance(e, str) else e.get("engine")
+        if not s.valid or not s.score > 0:
+            raise StudyError(
+                f"the paper design has no valid score in engine {name!r} to normalise the study by"
+            )
+        out.append(float(s.score))
+    return tuple(out)
 
 
 def _check_join(

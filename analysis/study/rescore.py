@@ -111,6 +111,10 @@ class RescoreSettings:
         Qualified name of a replacement trial function (tests), else None.
     note : str or None
         How the protocol was found (e.g. not recorded, defaults assumed).
+    engines : list of str or None
+        Two or more engines: each design (and the paper design) is scored in every engine at
+        that engine's reference settings (:func:`engine_reference`), and its reference value is
+        the smallest of its score over the paper design's in that engine. None: Pymunk alone.
     """
 
     protocol: dict[str, Any]
@@ -121,10 +125,14 @@ class RescoreSettings:
     constants_mm: dict[str, Any] = field(default_factory=dict)
     trial_fn: str | None = None
     note: str | None = None
+    engines: list[str] | None = None
 
     def key_dict(self) -> dict[str, Any]:
-        """The settings that enter the cache digest."""
-        return {k: v for k, v in dataclasses.asdict(self).items() if k != "note"}
+        """The settings that enter the cache digest (``engines`` only when set, so old caches hold)."""
+        d = {k: v for k, v in dataclasses.asdict(self).items() if k != "note"}
+        if d.get("engines") is None:
+            d.pop("engines", None)
+        return d
 
     def digest(self) -> str:
         """SHA-256 (first 16 hex digits) of :meth:`key_dict` as canonical JSON."""
@@ -143,6 +151,7 @@ class RescoreSettings:
             "randomization": self.randomization,
             "digest": self.digest(),
             "note": self.note,
+            **({"engines": list(self.engines)} if self.engines else {}),
         }
 
 
@@ -226,6 +235,7 @@ class RescoredDesign:
                 {"object": k, "mean_lift_height_m": h, "outcomes": self.outcome_counts()[k]}
                 for k, h in self.mean_heights().items()
             ],
+            **({"engines": self.reference["engines"]} if "engines" in self.reference else {}),
         }
 
 
@@ -327,6 +337,7 @@ def rescore_settings(
     trials: int | None = None,
     seed: int | None = None,
     trial_fn: Callable[..., Any] | None = None,
+    engines: Any = None,
 ) -> tuple[RescoreSettings | None, str | None]:
     """The re-scoring settings of a study from its recorded configuration.
 
@@ -340,6 +351,9 @@ def rescore_settings(
         Base scoring seed; default the study's ``eval_seed + 1``.
     trial_fn : callable, optional
         Replacement for :func:`planar_sim.run_trial` (its name enters the cache digest).
+    engines : sequence of str, optional
+        Re-score in these engines (two or more; see :class:`RescoreSettings`); default the
+        study's own engines when it was run over two or more, else Pymunk alone.
 
     Returns
     -------
@@ -367,6 +381,9 @@ def rescore_settings(
     eval_seed = int(config.get("eval_seed") or 0)
     seed = check_int("seed", eval_seed + 1 if seed is None else seed, 0)
     objects = config.get("objects")
+    names = _engine_names(
+        engines if engines is not None else [e.get("engine") for e in config.get("engines") or ()]
+    )
     return (
         RescoreSettings(
             protocol=base.reference().to_dict(),
@@ -377,9 +394,38 @@ def rescore_settings(
             constants_mm=dict(config.get("constants_mm") or {}),
             trial_fn=None if trial_fn is None else _qualname(trial_fn),
             note=note,
+            engines=names,
         ),
         note,
     )
+
+
+def _engine_names(engines: Any) -> list[str] | None:
+    """Two or more engine names, checked; None for fewer (Pymunk alone)."""
+    from planar_sim.engine import engine_settings
+
+    if isinstance(engines, str):
+        engines = [e for e in engines.split(",") if e.strip()]
+    names = [engine_settings(e).name for e in engines or ()]
+    if len(set(names)) != len(names):
+        from tendon_model.errors import ArgumentError
+
+        raise ArgumentError("engines", ",".join(names), "each engine at most once")
+    return names if len(names) >= 2 else None
+
+
+def engine_reference(protocol: Any, engine: str) -> tuple[Any, Any]:
+    """The reference settings of one engine for a study protocol: ``(protocol, engine settings)``.
+
+    Pymunk's reference is the protocol's (:meth:`TrialProtocol.reference`: a quarter of the
+    step, five times the iterations); MuJoCo's is its own (:meth:`MujocoSettings.reference`)
+    under the study's protocol, whose time step is the trial loop's.
+    """
+    from planar_sim.engine import engine_settings
+
+    if engine == "pymunk":
+        return protocol.reference(), engine_settings("pymunk")
+    return protocol, engine_settings(engine).reference()
 
 
 def _qualname(fn: Callable[..., Any]) -> str:
@@ -433,6 +479,7 @@ def rescore_study(
     progress: bool | None = None,
     use_cache: bool = True,
     trial_fn: Callable[..., Any] | None = None,
+    engines: Any = None,
 ) -> RescoreResult:
     """Re-score a study's best complete trials at reference settings (see the module notes).
 
@@ -456,6 +503,10 @@ def rescore_study(
         Read and write the cache in the study's user attributes.
     trial_fn : callable, optional
         Replacement for :func:`planar_sim.run_trial` (tests); picklable for a pool.
+    engines : sequence of str, optional
+        Re-score in two or more engines (default the study's own; see :func:`rescore_settings`):
+        the paper design is re-scored too, and a design's reference value is the smallest over
+        the engines of its score over the paper design's score in that engine.
 
     Returns
     -------
@@ -468,7 +519,7 @@ def rescore_study(
     top = check_int("top", RESCORE_TOP if top is None else top, 1, what="designs to re-score")
     workers = check_int("workers", RESCORE_WORKERS if workers is None else workers, 1)
     config = _config(study)
-    settings, note = rescore_settings(config, trials, seed, trial_fn)
+    settings, note = rescore_settings(config, trials, seed, trial_fn, engines)
     if settings is None:
         return RescoreResult(study.study_name, None, [], note=note)
     chosen = _top_trials(study, top)
@@ -477,18 +528,28 @@ def rescore_study(
     attr = _CACHE_PREFIX + settings.digest()
     cache = dict((study.user_attrs.get(attr) or {}).get("designs", {})) if use_cache else {}
     todo = [t for t in chosen if str(t.number) not in cache]
+    multi = settings.engines is not None
+    if multi and "paper" not in cache:
+        todo = ["paper", *todo]
     score = None
     if todo:
         from planar_sim.protocol import TrialProtocol
 
+        study_protocol = TrialProtocol.from_dict(settings.protocol)
         score = SimulationObjective(
             None if settings.objects is None else tuple(settings.objects),
             settings.trials,
             settings.seed,
-            TrialProtocol.from_dict(settings.protocol),
+            study_protocol,
             Randomization.from_dict(settings.randomization) if settings.randomization else None,
             trial_fn,
         )
+        if multi:
+            # settings.protocol is the Pymunk reference; each engine gets its own reference.
+            study_protocol = (
+                TrialProtocol.from_dict(config["protocol"]) if config.get("protocol") else TrialProtocol()
+            )
+            per_engine = {e: engine_reference(study_protocol, e) for e in settings.engines}
     show = sys.stderr.isatty() if progress is None else bool(progress)
     t0 = time.perf_counter()
     pool = None
@@ -503,12 +564,24 @@ def rescore_study(
             **((config.get("search_space") or {}).get("fixed") or {}),
         }
         for t in todo:
-            design = GripperDesign.from_mm(**{**base, **settings.constants_mm, **t.user_attrs["design_mm"]})
-            s = score(design, executor=executor if executor is not None else pool)
-            cache[str(t.number)] = {
-                "design_mm": dict(t.user_attrs["design_mm"]),
-                "reference": _reference_dict(s),
-            }
+            ex = executor if executor is not None else pool
+            if t == "paper":
+                design = _paper_design(base, settings.constants_mm)
+                design_mm = design.to_mm()
+            else:
+                design_mm = dict(t.user_attrs["design_mm"])
+                design = GripperDesign.from_mm(**{**base, **settings.constants_mm, **design_mm})
+            if multi:
+                runs = {
+                    e: _reference_dict(
+                        dataclasses.replace(score, protocol=pe[0], engine=pe[1]).score_in(design, pe[1], ex)
+                    )
+                    for e, pe in per_engine.items()
+                }
+                entry = {"design_mm": design_mm, "engines": runs}
+            else:
+                entry = {"design_mm": design_mm, "reference": _reference_dict(score(design, executor=ex))}
+            cache["paper" if t == "paper" else str(t.number)] = entry
             if use_cache:
                 _write_cache(study, attr, settings, cache)
             bar.update(1)
@@ -517,7 +590,11 @@ def rescore_study(
         bar.close()
         if pool is not None:  # an interrupted run does not wait for the trials still running
             pool.shutdown(wait=finished, cancel_futures=True)
-    done_now = {str(t.number) for t in todo}
+    done_now = {"paper" if t == "paper" else str(t.number) for t in todo}
+    if multi:
+        for t in chosen:
+            c = cache[str(t.number)]
+            c["reference"] = _ensemble_reference(c["engines"], cache["paper"]["engines"], settings.engines)
     designs = [
         RescoredDesign(
             rank=k + 1,
@@ -531,6 +608,51 @@ def rescore_study(
     ]
     return RescoreResult(
         study.study_name, settings, designs, note=note, wall_time_s=time.perf_counter() - t0 if todo else 0.0
+    )
+
+
+def _paper_design(base_mm: Mapping[str, Any], constants_mm: Mapping[str, Any]) -> GripperDesign:
+    """Table I's optimum on the study's base design and constants (the paper design the ratios use)."""
+    from tendon_model.design import OPTIMIZED
+
+    paper = GripperDesign.paper_optimum().to_mm()
+    return GripperDesign.from_mm(**{**base_mm, **constants_mm, **{k: paper[k] for k in OPTIMIZED}})
+
+
+def _ensemble_reference(
+    runs: Mapping[str, Any], paper: Mapping[str, Any], engines: list[str]
+) -> dict[str, Any]:
+    """A design's reference entry over several engines: the smallest ratio to the paper's score.
+
+    ``score`` is that smallest ratio (None when any engine's score is undefined), ``mean`` and
+    ``minimum`` the smallest of the engines' (m), ``objects`` the worse engine's per object, and
+    ``engines`` each engine's reference score, the paper's and their ratio.
+    """
+    ratios = {}
+    for e in engines:
+        a, p = _finite(runs[e].get("score")), _finite(paper[e].get("score"))
+        ratios[e] = None if a is None or p is None or p <= 0 else a / p
+    vals = list(ratios.values())
+    score = None if any(v is None for v in vals) else min(vals)
+    objs = []
+    for per in zip(*(runs[e]["objects"] for e in engines), strict=True):
+        objs.append(min(per, key=lambda o: _finite(o.get("mean_lift_height")) or 0.0))
+    mins = [_finite(runs[e].get("minimum")) for e in engines]
+    means = [_finite(runs[e].get("mean")) for e in engines]
+    return json_safe(
+        {
+            "score": score,
+            "mean": None if None in means else min(means),
+            "minimum": None if None in mins else min(mins),
+            "valid": all(runs[e].get("valid") for e in engines),
+            "n_invalid": sum(int(runs[e].get("n_invalid") or 0) for e in engines),
+            "objects": objs,
+            "wall_time_s": sum(float(runs[e].get("wall_time_s") or 0.0) for e in engines),
+            "engines": {
+                e: {"score": runs[e].get("score"), "paper": paper[e].get("score"), "ratio": ratios[e]}
+                for e in engines
+            },
+        }
     )
 
 
