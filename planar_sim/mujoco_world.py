@@ -66,6 +66,9 @@ __all__ = ["mjcf", "MujocoEngine", "import_mujoco", "object_moment"]
 _FIELDS = ("angle", "x", "y", "vx", "vy", "w")
 _LOADS = ("fx", "fy", "torque")
 _BIG = 10.0  # rad: an effectively open side of a joint range
+#: Mass of the belt's tip disc, kg (its moment of inertia that of a uniform disc of the arc's radius:
+#: 2% of the 5 g belt's mass on the slide, so the belt's inertia is the belt body's).
+_TIP_MASS = 1e-4
 
 
 def import_mujoco() -> Any:
@@ -182,6 +185,8 @@ def mjcf(
     s0 = c_tip / 2
     proud = BELT_PROUD
     r_face = min(2.0e-3, t / 4)
+    r_arc = rho + proud
+    i_tip = _TIP_MASS * r_arc * r_arc / 2
     s_g = guard_start(design)
 
     parts: dict[str, list[str]] = {}
@@ -214,9 +219,23 @@ def mjcf(
                 f'<geom name="belt_face" type="capsule" fromto="{_v(-s0, 0, z_face, c_tip - s0, 0, z_face)}" '
                 f'size="{_f(r_face)}"/>'
             )
-            add(f'<geom name="belt_arc" type="sphere" pos="{_v(c_tip - s0, 0, 0)}" size="{_f(rho + proud)}"/>')
-            parts["belt"] = ["belt_face", "belt_arc"]
+            if P.crawler_blocked:
+                add(f'<geom name="belt_arc" type="sphere" pos="{_v(c_tip - s0, 0, 0)}" size="{_f(r_arc)}"/>')
             add("</body>")
+            if not P.crawler_blocked:
+                # The belt round the tip: a disc turning about the tip-arc centre, its angle tied to
+                # the belt's slide (equality below), so that its surface moves along the arc at the
+                # belt's speed. A normal force passes through the centre and drives nothing; only
+                # the friction along the arc drives the belt.
+                add(f'<body name="belt_tip" pos="{_v(c_tip, 0, 0)}">')
+                add('<joint name="belt_tip" type="hinge" axis="0 1 0"/>')
+                add(
+                    f'<inertial pos="0 0 0" mass="{_f(_TIP_MASS)}" '
+                    f'diaginertia="{_v(i_tip / 2, i_tip, i_tip / 2)}"/>'
+                )
+                add(f'<geom name="belt_arc" type="sphere" size="{_f(r_arc)}"/>')
+                add("</body>")
+            parts["belt"] = ["belt_face", "belt_arc"]
         add("</body>")
         add("</body>")
 
@@ -298,6 +317,15 @@ def mjcf(
         tail.append(f'<joint joint="MP{i}" coef="1"/><joint joint="IP{i}" coef="1"/>')
         tail.append("</fixed>")
     tail.append("</tendon>")
+    if not P.crawler_blocked:
+        # Belt surface speed on the arc = its slide speed: angle = slide / r_arc (turning about the
+        # DP's +y, the surface on the inner face moves towards the IP as the slide decreases).
+        tail.append("<equality>")
+        tail.append(
+            f'<joint name="belt_round_tip" joint1="belt_tip" joint2="belt" polycoef="{_v(0, 1 / r_arc, 0, 0, 0)}" '
+            f'solref="{solref_lim}" solimp="{solimp}"/>'
+        )
+        tail.append("</equality>")
     tail.append("<contact>")
     for g1, g2, mu in pairs:
         tail.append(
@@ -370,6 +398,9 @@ class MujocoEngine(Engine):
         self.load = [0.0] * (3 * len(BODY_NAMES))
         jid = {mj.mj_id2name(m, mj.mjtObj.mjOBJ_JOINT, i): i for i in range(m.njnt)}
         self._q_belt = int(m.jnt_qposadr[jid["belt"]]) if "belt" in jid else -1
+        self._q_tip = int(m.jnt_qposadr[jid["belt_tip"]]) if "belt_tip" in jid else -1
+        # Hinges and slides have one coordinate and one rate each, so qpos and qvel share indices.
+        self._q_obj = int(m.jnt_qposadr[jid["obj_x"]]) if "obj_x" in jid else -1
         self._body_id = [mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, n) for n in BODY_NAMES]
         gid = {mj.mj_id2name(m, mj.mjtObj.mjOBJ_GEOM, i): i for i in range(m.ngeom)}
         self._object_geom = gid["object"]
@@ -431,10 +462,9 @@ class MujocoEngine(Engine):
         vz, vM1, vI1, vM2, vI2 = qv[0] * MM, qv[1], qv[2], qv[3], qv[4]
         if self._q_belt >= 0:
             s, ds = qp[5] * MM, qv[5] * MM
-            k = 6
         else:
             s = ds = 0.0
-            k = 5
+        k = self._q_obj
         half, lP, lD = self._half, self._lP, self._lD
         aP1 = self._c1 - qM1
         aD1 = aP1 - qI1
@@ -474,6 +504,7 @@ class MujocoEngine(Engine):
         # The nominal place is the slide's zero; the trial has added the slide to theta_c.
         if self._q_belt >= 0:
             self.data.qpos[self._q_belt] = 0.0
+            self.data.qpos[self._q_tip] = 0.0
 
     def set_palm_velocity(self, vy: float) -> None:
         self._palm_v = vy
