@@ -261,7 +261,10 @@ class MujocoSettings(EngineSettings):
     impratio : float
         Ratio of frictional to normal impedance (elliptic cones), dimensionless, >= 1.
     noslip_iterations : int
-        Iterations of MuJoCo's no-slip post-solve (0: off).
+        Iterations of MuJoCo's no-slip post-solve (0: off). On by default: without it MuJoCo's
+        soft friction lets a held object creep (a pinch holding 0.8 of its Coulomb limit crept
+        2.7 mm/s, and one at 0.9 of it fell), which Coulomb friction does not allow;
+        docs/simulation.md ("Two engines: MuJoCo's settings").
     palm_mass : float
         Mass of the palm body, kg: the palm is driven at the commanded speed, so it only needs to
         be heavy enough that the hand's reactions within one step do not move it (its velocity and
@@ -279,7 +282,7 @@ class MujocoSettings(EngineSettings):
     solimp: tuple[float, float, float] = (0.95, 0.99, 0.0005)
     cone: str = "elliptic"
     impratio: float = 1.0
-    noslip_iterations: int = 0
+    noslip_iterations: int = 10
     palm_mass: float = 100.0
 
     def __post_init__(self) -> None:
@@ -297,10 +300,11 @@ class MujocoSettings(EngineSettings):
         _check("solimp", ok, "three numbers (d0, dwidth, width)", s)
         _check("solimp", 0 < s[0] <= s[1] < 1 and s[2] > 0, "0 < d0 <= dwidth < 1 and width > 0", s)
         _check("cone", self.cone in ("elliptic", "pyramidal"), "'elliptic' or 'pyramidal'", self.cone)
-        _check("impratio", isinstance(self.impratio, (int, float)) and self.impratio >= 1, ">= 1", self.impratio)
+        ok = isinstance(self.impratio, (int, float)) and self.impratio >= 1
+        _check("impratio", ok, ">= 1", self.impratio)
 
     def reference(self) -> MujocoSettings:
-        """A quarter of the step and five times the iterations, the same constraint time constants.
+        """A quarter of the step, five times the iterations (main and no-slip), the same time constants.
 
         Like Pymunk's reference (:meth:`TrialProtocol.reference`), the rates at which the soft
         constraints remove a violation are kept, not stiffened: a different time constant is a
@@ -311,6 +315,7 @@ class MujocoSettings(EngineSettings):
             substeps=4 * self.substeps,
             iterations=min(5 * self.iterations, 1000),
             ls_iterations=min(2 * self.ls_iterations, 1000),
+            noslip_iterations=min(5 * self.noslip_iterations, 1000),
         )
 
     def build(self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol) -> Engine:

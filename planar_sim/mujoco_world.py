@@ -128,7 +128,8 @@ def _link_geoms(name: str, length: float, distal: bool, t: float, rho: float) ->
             f'<geom name="{name}_tip" type="sphere" pos="{_v(c, 0, 0)}" size="{_f(rho)}"/>',
         ], [name, f"{name}_tip"]
     c = length - rho if distal else length
-    return [f'<geom name="{name}" type="capsule" fromto="{_v(0, 0, 0, c, 0, 0)}" size="{_f(t / 2)}"/>'], [name]
+    geom = f'<geom name="{name}" type="capsule" fromto="{_v(0, 0, 0, c, 0, 0)}" size="{_f(t / 2)}"/>'
+    return [geom], [name]
 
 
 def mjcf(
@@ -201,7 +202,8 @@ def mjcf(
         lines.extend(g)
         parts[f"PP{i}"] = names
         if math.isfinite(s_g):
-            add(f'<geom name="guard{i}" type="capsule" fromto="{_v(s_g, 0, 0, l_P, 0, 0)}" size="{_f(t / 2)}"/>')
+            ends = _v(s_g, 0, 0, l_P, 0, 0)
+            add(f'<geom name="guard{i}" type="capsule" fromto="{ends}" size="{_f(t / 2)}"/>')
         add(f'<body name="dp{i}" pos="{_v(l_P, 0, 0)}" axisangle="0 -1 0 {_f(a_d - a_p)}">')
         add(f'<joint name="IP{i}" type="hinge" axis="{axis}" ref="{_f(th)}" range="{_v(-_BIG, ip_max)}"/>')
         add(_inertial(link_mass(l_D, True), l_D / 2, l_D, depth, t))
@@ -260,7 +262,8 @@ def mjcf(
             # The planar moment is about y; the other two only need to make a valid inertia.
             add(f'<inertial pos="0 0 0" mass="{_f(m)}" diaginertia="{_v(i_y, i_y, i_y)}"/>')
         if obj.kind == "box":
-            add(f'<geom name="object" type="box" size="{_v(obj.width / 2, obj.depth / 2, obj.thickness / 2)}"/>')
+            half = _v(obj.width / 2, obj.depth / 2, obj.thickness / 2)
+            add(f'<geom name="object" type="box" size="{half}"/>')
         elif obj.kind == "cyl":
             add(f'<geom name="object" type="sphere" size="{_f(obj.width / 2)}"/>')
         else:
@@ -296,7 +299,7 @@ def mjcf(
         f'<option timestep="{_f(ts)}" gravity="{_v(0, 0, g)}" iterations="{S.iterations}" '
         f'ls_iterations="{S.ls_iterations}" tolerance="{_f(S.tolerance)}" cone="{S.cone}" '
         f'impratio="{_f(S.impratio)}" noslip_iterations="{S.noslip_iterations}" integrator="Euler"/>',
-        "<size memory=\"4M\"/>",
+        '<size memory="4M"/>',
         "<default>",
         f'<geom contype="0" conaffinity="0" condim="3" solref="{solref}" solimp="{solimp}"/>',
         f'<joint solreflimit="{solref_lim}" solimplimit="{solimp}"/>',
@@ -322,14 +325,14 @@ def mjcf(
         # DP's +y, the surface on the inner face moves towards the IP as the slide decreases).
         tail.append("<equality>")
         tail.append(
-            f'<joint name="belt_round_tip" joint1="belt_tip" joint2="belt" polycoef="{_v(0, 1 / r_arc, 0, 0, 0)}" '
-            f'solref="{solref_lim}" solimp="{solimp}"/>'
+            f'<joint name="belt_round_tip" joint1="belt_tip" joint2="belt" '
+            f'polycoef="{_v(0, 1 / r_arc, 0, 0, 0)}" solref="{solref_lim}" solimp="{solimp}"/>'
         )
         tail.append("</equality>")
     tail.append("<contact>")
     for g1, g2, mu in pairs:
         tail.append(
-            f"<pair geom1={quoteattr(g1)} geom2={quoteattr(g2)} condim=\"3\" "
+            f'<pair geom1={quoteattr(g1)} geom2={quoteattr(g2)} condim="3" '
             f'friction="{_v(mu, mu, 0.005, 0.0001, 0.0001)}" solref="{solref}" solimp="{solimp}"/>'
         )
     tail.append("</contact>")
@@ -495,7 +498,8 @@ class MujocoEngine(Engine):
         )
         if self._movable:
             x0, y0 = self._o0
-            st[36:42] = (qp[k + 2], x0 + qp[k] * MM, y0 + qp[k + 1] * MM, qv[k] * MM, qv[k + 1] * MM, qv[k + 2])
+            ox, oy = x0 + qp[k] * MM, y0 + qp[k + 1] * MM
+            st[36:42] = (qp[k + 2], ox, oy, qv[k] * MM, qv[k + 1] * MM, qv[k + 2])
         else:
             o = self.data.xpos[self._body_id[6]]
             st[36:42] = (0.0, o[0] * MM, o[2] * MM, 0.0, 0.0, 0.0)
@@ -545,7 +549,7 @@ class MujocoEngine(Engine):
 
     def object_bottom(self) -> float:
         st = self.state
-        a, ox, oy = st[36], st[37], st[38]
+        a, oy = st[36], st[38]
         obj = self._obj
         if obj.kind == "cyl":
             return oy - obj.width / 2 * MM

@@ -1,10 +1,13 @@
-"""The Pymunk simulator against the quasi-static model (:mod:`tendon_model.statics`).
+"""Both simulators' engines against the quasi-static model (:mod:`tendon_model.statics`).
 
 Every reference number comes from the statics (an equilibrium of the same
 compiled torques with the stops as exact constraints, solved independently of
-Pymunk). Tolerances say what separates the two: the simulator's finite solver
-iterations and joint slack, the belt's 5 g regularising mass, and a settling
-that is exponential but cut after a finite hold.
+either engine). Tolerances say what separates the two: the simulator's finite
+solver iterations and joint slack, the belt's 5 g regularising mass, and a
+settling that is exponential but cut after a finite hold. They were set for
+Pymunk and are the same for MuJoCo (``engine="mujoco"``, its default
+:class:`~planar_sim.engine.MujocoSettings`): every test runs once per engine,
+and the MuJoCo cases skip where the ``mujoco`` package is not installed.
 """
 
 from __future__ import annotations
@@ -30,12 +33,27 @@ PAPER = GripperDesign.paper_optimum()
 BARE = TrialProtocol(lift=False, gravity=False, ground=False, palm_feedback=False, static_object=True)
 
 
+ENGINES = ("pymunk", "mujoco")
+
+
+def _need(engine: str) -> str:
+    if engine == "mujoco":
+        pytest.importorskip("mujoco")
+    return engine
+
+
+@pytest.fixture(params=ENGINES)
+def engine(request) -> str:
+    """Each engine in turn (MuJoCo skipped without the mujoco package)."""
+    return _need(request.param)
+
+
 def _last(r, name: str) -> float:
     return float(r.traces[name][-1])
 
 
 @pytest.mark.parametrize("T_m", [2.0, 4.0, 5.0])
-def test_free_closing_joint_angles_match_statics(T_m):
+def test_free_closing_joint_angles_match_statics(T_m, engine):
     """Fixed tension, nothing touched: the settled joint angles are the statics equilibrium.
 
     The tensions lie on the statics' parallel path (the stopper holds, the fingers have not met:
@@ -44,7 +62,7 @@ def test_free_closing_joint_angles_match_statics(T_m):
     K'' = 0.002 N m s/rad), 0.5 degree on the DP's deviation from parallel (stopper joint slack).
     """
     P = BARE.replace(fixed_tension=T_m, ramp_time=1.5, hold_max=1.0, settle_speed=0.005, settle_time=0.1)
-    r = run_trial(PAPER, "cyl:8", P, trace=True)
+    r = run_trial(PAPER, "cyl:8", P, trace=True, engine=engine)
     ref = statics.free_closing(PAPER, T_m)
     assert r.valid and r.contacts == []
     assert bool(ref.converged[0]) and ref.phase[0] in ("parallel", "stops")
@@ -56,7 +74,7 @@ def test_free_closing_joint_angles_match_statics(T_m):
 
 
 @pytest.mark.parametrize("T_m", [8.0, 12.0])
-def test_pinch_of_a_fixed_block_matches_the_parallel_grasp_force(T_m):
+def test_pinch_of_a_fixed_block_matches_the_parallel_grasp_force(T_m, engine):
     """A fixed 150 mm block, fixed tension in mode (a): each finger's normal force is the statics'
     centred parallel-grasp force (the block cannot slide, so no balanced pair). Finger 2 touches the
     block with its DP and its belt (summed). Contacts are frictionless: the statics' force is the normal
@@ -71,7 +89,7 @@ def test_pinch_of_a_fixed_block_matches_the_parallel_grasp_force(T_m):
         friction_finger=0.0,
         friction_belt=0.0,
     )
-    r = run_trial(PAPER, "box:150x30", P, trace=True)
+    r = run_trial(PAPER, "box:150x30", P, trace=True, engine=engine)
     ref = statics.parallel_grasp(PAPER, 0.150, T_m, crawler="free")
     assert r.valid and bool(ref.feasible) and bool(ref.stopper_holds)
     f = r.contact_forces
@@ -79,6 +97,32 @@ def test_pinch_of_a_fixed_block_matches_the_parallel_grasp_force(T_m):
     f2 = f.get("DP2", 0.0) + f.get("belt", 0.0)
     assert f1 == pytest.approx(float(ref.force_finger1), rel=0.02)
     assert f2 == pytest.approx(float(ref.force_finger2), rel=0.02)
+    for m, i in (("theta_M1", "theta_I1"), ("theta_M2", "theta_I2")):
+        assert abs(math.degrees(_last(r, m) + _last(r, i) - PAPER.theta_ofs)) < 0.5
+
+
+@pytest.mark.parametrize("width_mm", [20, 50, 100, 150])
+def test_pinch_force_at_full_tension_matches_the_parallel_grasp_over_widths(width_mm, engine):
+    """The same frictionless pinch of a fixed block at T_max = 100 N (mode c, the slider on its end
+    stop) over the paper's width range, 20-150 mm: each finger's normal force is the statics'
+    centred parallel-grasp force (47.5, 46.5, 47.4, 52.2 N for the paper design) within the same 2%
+    as above (measured 0.01-0.15% in both engines), the DPs parallel within 0.5 degree."""
+    T_m = PAPER.T_max
+    P = BARE.replace(
+        fixed_tension=T_m,
+        ramp_time=1.0,
+        hold_max=1.0,
+        palm_feedback=True,
+        friction_finger=0.0,
+        friction_belt=0.0,
+    )
+    r = run_trial(PAPER, f"box:{width_mm}x30", P, trace=True, engine=engine)
+    ref = statics.parallel_grasp(PAPER, width_mm * 1e-3, T_m, crawler="free")
+    assert r.valid and bool(ref.feasible) and bool(ref.stopper_holds)
+    assert "c" in r.mode_times
+    f = r.contact_forces
+    assert f.get("DP1", 0.0) == pytest.approx(float(ref.force_finger1), rel=0.02)
+    assert f.get("DP2", 0.0) + f.get("belt", 0.0) == pytest.approx(float(ref.force_finger2), rel=0.02)
     for m, i in (("theta_M1", "theta_I1"), ("theta_M2", "theta_I2")):
         assert abs(math.degrees(_last(r, m) + _last(r, i) - PAPER.theta_ofs)) < 0.5
 
@@ -94,15 +138,19 @@ def _statics_switch(curve, mode: str) -> float:
     return float(curve.T_m[idx[0]]) if idx.size else math.inf
 
 
-def test_free_crawler_slider_follows_statics():
+def test_free_crawler_slider_follows_statics(engine):
     """Closing in the air on the tension ramp with an unloaded belt (frictionless, so whatever it
     touches once the fingers meet cannot hold it): the slider position follows the statics'
     free-crawler mode curve, which leaves its rest at T_pt and reaches its end at T_pt + k_s*x_max.
     Tolerances: 0.3 mm over mode (b) away from the switches, 1.5 N on the b -> c switch (15 ms of
     the 100 N/s ramp, the lag of the 5 g belt) and 1 mm everywhere: when the DPs meet (about 13 N)
-    the impact briefly pulls the tendon end (the 5 g belt lags), a transient the statics has not."""
+    the impact briefly pulls the tendon end (the 5 g belt lags), a transient the statics has not.
+    The tips close on the fixed 8 mm cylinder below their arc centres, so this also checks that a
+    normal force on the belt's tip arc does not drive the belt (in MuJoCo it did, by its component
+    along the DP, while the arc moved with the belt along the DP: 6.8 mm off the curve, the switch
+    at 67 N; docs/simulation.md, "Two engines: MuJoCo's settings")."""
     P = BARE.replace(palm_feedback=True, friction_belt=0.0)
-    r = run_trial(PAPER, "cyl:8", P, trace=True)
+    r = run_trial(PAPER, "cyl:8", P, trace=True, engine=engine)
     assert r.valid
     tr = r.traces
     T = tr["T_m"]
@@ -119,12 +167,12 @@ def test_free_crawler_slider_follows_statics():
     assert r.slider_travel == pytest.approx(PAPER.x_max, rel=1e-6)
 
 
-def test_blocked_crawler_switches_where_statics_says():
+def test_blocked_crawler_switches_where_statics_says(engine):
     """Belt locked to its finger: the slider follows finger 2's posture. The statics' blocked-crawler
     mode curve says where (if anywhere within T_max) it leaves its rest and reaches its end; the
     simulator agrees within 2 N on the same ramp, or both never switch."""
     P = BARE.replace(palm_feedback=True, crawler_blocked=True)
-    r = run_trial(PAPER, "cyl:8", P)
+    r = run_trial(PAPER, "cyl:8", P, engine=engine)
     assert r.valid and r.crawler_travel == 0.0
     T = np.linspace(0.0, PAPER.T_max, 401)
     curve = statics.mode_curve(PAPER, T, crawler="blocked", theta_c=0.0)
@@ -136,7 +184,7 @@ def test_blocked_crawler_switches_where_statics_says():
             assert sim == pytest.approx(ref, abs=2.0)
 
 
-def test_block_is_drawn_towards_the_palm_in_mode_b():
+def test_block_is_drawn_towards_the_palm_in_mode_b(engine):
     """A loose 150x30 block pinched in mode (a); in mode (b) the belt draws its side along finger 2
     towards the palm (the block turns clockwise, sliding on finger 1). The rise of the block's left
     side relative to finger 2's fingertip over mode (b) equals the slider's advance (= the belt's
@@ -144,7 +192,7 @@ def test_block_is_drawn_towards_the_palm_in_mode_b():
     along the DP axis only (docs/simulation.md). Gravity off: under gravity at the default frictions
     the belt slips on this block (docs/simulation.md, "Draw-in")."""
     P = TrialProtocol(lift=False, gravity=False)
-    r = run_trial(PAPER, "box:150x30", P, trace=True)
+    r = run_trial(PAPER, "box:150x30", P, trace=True, engine=engine)
     assert r.valid
     tr = r.traces
     idx = np.flatnonzero(tr["mode"] == "b")
@@ -175,7 +223,7 @@ _REACH_VARIANTS = {
 
 
 @pytest.mark.parametrize("name", list(_REACH_VARIANTS))
-def test_power_grasp_of_the_wide_box_needs_the_statics_reach(name):
+def test_power_grasp_of_the_wide_box_needs_the_statics_reach(name, engine):
     """Reference: statics.box_reach (the draw-in the crawler gives against what a PP needs).
 
     It is a necessary condition, not a sufficient one, so the check is one way: no simulated power
@@ -185,16 +233,17 @@ def test_power_grasp_of_the_wide_box_needs_the_statics_reach(name):
     """
     design = dataclasses.replace(PAPER, **_REACH_VARIANTS[name])
     reach = statics.box_reach(design, boxes=[(0.15, 0.03)])
-    outcomes = [run_trial(design, "box:150x30", seed=s).outcome for s in (0, 1)]
+    outcomes = [run_trial(design, "box:150x30", seed=s, engine=engine).outcome for s in (0, 1)]
     assert "invalid" not in outcomes
     if not reach.reachable[0]:
         assert "power" not in outcomes, (reach.rise_needed[0], reach.travel[0], outcomes)
 
 
 @pytest.mark.parametrize(
-    "name",
+    ("engine_name", "name"),
     [
         pytest.param(
+            "pymunk",
             "l_D40",
             marks=pytest.mark.xfail(
                 strict=True,
@@ -204,13 +253,18 @@ def test_power_grasp_of_the_wide_box_needs_the_statics_reach(name):
                 "still no power grasp at 0.3's 20 iterations",
             ),
         ),
-        "k_s1_x75",
+        ("pymunk", "k_s1_x75"),
+        ("mujoco", "l_D40"),
+        ("mujoco", "k_s1_x75"),
     ],
 )
-def test_reachable_variants_do_reach_a_power_grasp(name):
+def test_reachable_variants_do_reach_a_power_grasp(engine_name, name):
     """The other direction where it holds: both variants the statics calls reachable by a margin
     (l_D 40 mm: needs 9 mm of 15; k_s 1 N/mm, x_max 75 mm: needs 43 of 48) end in a power grasp
-    (measured in seeds 0-3; checked here on seeds 0-1)."""
+    (measured in seeds 0-3; checked here on seeds 0-1). Pymunk's l_D 40 mm case is a known
+    knife-edge (xfail); MuJoCo's is not marked, it ends against PP2 in both seeds."""
+    engine = _need(engine_name)
     design = dataclasses.replace(PAPER, **_REACH_VARIANTS[name])
     assert statics.box_reach(design, boxes=[(0.15, 0.03)]).reachable[0]
-    assert [run_trial(design, "box:150x30", seed=s).outcome for s in (0, 1)] == ["power", "power"]
+    outcomes = [run_trial(design, "box:150x30", seed=s, engine=engine).outcome for s in (0, 1)]
+    assert outcomes == ["power", "power"]
