@@ -47,6 +47,7 @@ Masses and inertias are those of :mod:`planar_sim.hand`: links of
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any
 from xml.sax.saxutils import quoteattr
@@ -71,8 +72,22 @@ _BIG = 10.0  # rad: an effectively open side of a joint range
 _TIP_MASS = 1e-4
 
 
+_log = logging.getLogger("planar_sim.mujoco")
+
+
+def _warning_to_log(message: str) -> None:
+    _log.debug("MuJoCo: %s", message)
+
+
 def import_mujoco() -> Any:
-    """The ``mujoco`` module, or a :class:`CrawlergripError` saying how to install it."""
+    """The ``mujoco`` module, or a :class:`CrawlergripError` saying how to install it.
+
+    Unless the process already set one, it installs a MuJoCo warning handler that sends
+    MuJoCo's warnings to the ``planar_sim.mujoco`` logger (debug level). MuJoCo's own handler
+    prints them to stderr and appends them to ``MUJOCO_LOG.TXT`` in the working directory; a
+    trial reads the same warnings from its data (:meth:`MujocoEngine.health`) and reports the
+    run invalid, so nothing is lost.
+    """
     try:
         import mujoco
     except ImportError as e:  # pragma: no cover - depends on the environment
@@ -80,6 +95,8 @@ def import_mujoco() -> Any:
             "engine 'mujoco' needs the mujoco package: pip install 'crawlergrip[mujoco]' "
             f"(import failed: {e})"
         ) from None
+    if mujoco.get_mju_user_warning() is None:
+        mujoco.set_mju_user_warning(_warning_to_log)
     return mujoco
 
 
