@@ -23,8 +23,15 @@ about -y turns counter-clockwise as seen in every figure of the project):
   of the DP). Its slide speed is the belt's surface speed, so the object's
   friction on the belt enters MuJoCo's solve; the trial puts it back at its
   nominal place after every step and adds the slide to ``theta_c``, as with
-  Pymunk's belt body. The belt surface translates with the slide: round the tip
-  it moves along the DP axis, not along the arc (the same as Pymunk's default);
+  Pymunk's belt body. Round the tip the belt runs along the arc: the arc is a
+  disc turning about the tip-arc centre (body ``belt_tip``), its angle tied to
+  the slide by an equality constraint (angle = slide / arc radius), so its
+  surface moves at the belt's speed along the arc and a normal force on the arc,
+  which passes through the centre, drives nothing. (Pymunk's default moves the
+  arc with the belt body along the DP axis, so there a normal force on the arc
+  pushes the belt by its component along the DP; Pymunk's opt-in
+  ``belt_tip_tangential`` is its approximation of what this disc does. MuJoCo
+  always runs the belt round the tip, and takes that option as already met.)
 - the object: a body on two slide joints and a hinge (it moves in the plane
   only), a box, a sphere for a cylinder (its section in the plane is the disc)
   or a convex prism for a polygon; its mass and moment of inertia are the
@@ -386,11 +393,6 @@ class MujocoEngine(Engine):
         self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol, settings: MujocoSettings
     ) -> None:
         mj = import_mujoco()
-        if protocol.belt_tip_tangential:
-            raise CrawlergripError(
-                "belt_tip_tangential=True cannot be simulated with engine 'mujoco': MuJoCo has no moving "
-                "contact surfaces (the belt moves as a body on a slide joint); use engine 'pymunk'"
-            )
         self._mj = mj
         self.xml = mjcf(design, obj, protocol, settings)
         self.model = m = mj.MjModel.from_xml_string(self.xml)
@@ -531,7 +533,7 @@ class MujocoEngine(Engine):
         self._palm_v = vy
 
     def tangential_tip(self, cx: float, cy: float, cd: float, sd: float, v: float) -> None:
-        raise CrawlergripError("belt_tip_tangential is not available with engine 'mujoco'")
+        """Nothing to do: the belt's tip disc already runs the belt round the arc (module docstring)."""
 
     # -- the trial's questions ----------------------------------------------------------------
 

@@ -26,7 +26,7 @@ from planar_sim.objects import parse_object  # noqa: E402
 from planar_sim.protocol import TrialProtocol  # noqa: E402
 from planar_sim.trial import run_trial  # noqa: E402
 from tendon_model.design import GripperDesign  # noqa: E402
-from tendon_model.errors import ArgumentError, CrawlergripError, UnknownKeyError  # noqa: E402
+from tendon_model.errors import ArgumentError, UnknownKeyError  # noqa: E402
 from tendon_model.kinematics import finger_points  # noqa: E402
 
 PAPER = GripperDesign.paper_optimum()
@@ -170,9 +170,15 @@ def test_unphysical_run_is_invalid_and_never_scored(protocol, reason, tmp_path, 
     assert list(tmp_path.iterdir()) == []
 
 
-def test_belt_tip_tangential_is_refused_with_a_clear_error():
-    with pytest.raises(CrawlergripError, match="belt_tip_tangential"):
-        run_trial("paper", "box:50x10", TrialProtocol(belt_tip_tangential=True), engine="mujoco")
+def test_belt_tip_tangential_changes_nothing_in_mujoco():
+    """MuJoCo's belt always runs round the tip (its tip disc), so Pymunk's opt-in approximation of
+    that is already met: the same trial, step for step, with and without it."""
+    a = run_trial("paper", "box:50x10", TrialProtocol(belt_tip_tangential=True), trace=True, engine="mujoco")
+    b = run_trial("paper", "box:50x10", TrialProtocol(), trace=True, engine="mujoco")
+    assert a.protocol["belt_tip_tangential"] and not b.protocol["belt_tip_tangential"]
+    fa, fb = a.fingerprint(), b.fingerprint()
+    fa.pop("protocol"), fb.pop("protocol")
+    assert fa == fb
 
 
 @pytest.mark.parametrize(
@@ -208,3 +214,18 @@ def test_settings_round_trip_and_reference():
         s.limit_timeconst,
         s.solimp,
     )
+
+
+def test_branched_lifts_equal_whole_trials():
+    """run_trials shares the closing and forks the lifts (Linux); a fork copies MuJoCo's whole data,
+    warm start included, so each branched result is run_trial's with that seed, bit for bit."""
+    from planar_sim.trial import can_branch, run_trials
+
+    if not can_branch():
+        pytest.skip("branching needs os.fork")
+    branched = run_trials("paper", "box:150x30", seeds=[0, 5], trace=True, engine="mujoco")
+    for seed, b in zip((0, 5), branched, strict=True):
+        whole = run_trial("paper", "box:150x30", seed=seed, trace=True, engine="mujoco")
+        fb, fw = b.fingerprint(), whole.fingerprint()
+        assert fb == fw
+    assert branched[0].lift_height != branched[1].lift_height
