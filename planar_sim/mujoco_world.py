@@ -23,8 +23,15 @@ about -y turns counter-clockwise as seen in every figure of the project):
   of the DP). Its slide speed is the belt's surface speed, so the object's
   friction on the belt enters MuJoCo's solve; the trial puts it back at its
   nominal place after every step and adds the slide to ``theta_c``, as with
-  Pymunk's belt body. The belt surface translates with the slide: round the tip
-  it moves along the DP axis, not along the arc (the same as Pymunk's default);
+  Pymunk's belt body. Round the tip the belt runs along the arc: the arc is a
+  disc turning about the tip-arc centre (body ``belt_tip``), its angle tied to
+  the slide by an equality constraint (angle = slide / arc radius), so its
+  surface moves at the belt's speed along the arc and a normal force on the arc,
+  which passes through the centre, drives nothing. (Pymunk's default moves the
+  arc with the belt body along the DP axis, so there a normal force on the arc
+  pushes the belt by its component along the DP; Pymunk's opt-in
+  ``belt_tip_tangential`` is its approximation of what this disc does. MuJoCo
+  always runs the belt round the tip, and takes that option as already met.)
 - the object: a body on two slide joints and a hinge (it moves in the plane
   only), a box, a sphere for a cylinder (its section in the plane is the disc)
   or a convex prism for a polygon; its mass and moment of inertia are the
@@ -47,6 +54,7 @@ Masses and inertias are those of :mod:`planar_sim.hand`: links of
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any
 from xml.sax.saxutils import quoteattr
@@ -66,10 +74,27 @@ __all__ = ["mjcf", "MujocoEngine", "import_mujoco", "object_moment"]
 _FIELDS = ("angle", "x", "y", "vx", "vy", "w")
 _LOADS = ("fx", "fy", "torque")
 _BIG = 10.0  # rad: an effectively open side of a joint range
+#: Mass of the belt's tip disc, kg (its moment of inertia that of a uniform disc of the arc's radius:
+#: 2% of the 5 g belt's mass on the slide, so the belt's inertia is the belt body's).
+_TIP_MASS = 1e-4
+
+
+_log = logging.getLogger("planar_sim.mujoco")
+
+
+def _warning_to_log(message: str) -> None:
+    _log.debug("MuJoCo: %s", message)
 
 
 def import_mujoco() -> Any:
-    """The ``mujoco`` module, or a :class:`CrawlergripError` saying how to install it."""
+    """The ``mujoco`` module, or a :class:`CrawlergripError` saying how to install it.
+
+    Unless the process already set one, it installs a MuJoCo warning handler that sends
+    MuJoCo's warnings to the ``planar_sim.mujoco`` logger (debug level). MuJoCo's own handler
+    prints them to stderr and appends them to ``MUJOCO_LOG.TXT`` in the working directory; a
+    trial reads the same warnings from its data (:meth:`MujocoEngine.health`) and reports the
+    run invalid, so nothing is lost.
+    """
     try:
         import mujoco
     except ImportError as e:  # pragma: no cover - depends on the environment
@@ -77,6 +102,8 @@ def import_mujoco() -> Any:
             "engine 'mujoco' needs the mujoco package: pip install 'crawlergrip[mujoco]' "
             f"(import failed: {e})"
         ) from None
+    if mujoco.get_mju_user_warning() is None:
+        mujoco.set_mju_user_warning(_warning_to_log)
     return mujoco
 
 
@@ -125,9 +152,8 @@ def _link_geoms(name: str, length: float, distal: bool, t: float, rho: float) ->
             f'<geom name="{name}_tip" type="sphere" pos="{_v(c, 0, 0)}" size="{_f(rho)}"/>',
         ], [name, f"{name}_tip"]
     c = length - rho if distal else length
-    return [f'<geom name="{name}" type="capsule" fromto="{_v(0, 0, 0, c, 0, 0)}" size="{_f(t / 2)}"/>'], [
-        name
-    ]
+    geom = f'<geom name="{name}" type="capsule" fromto="{_v(0, 0, 0, c, 0, 0)}" size="{_f(t / 2)}"/>'
+    return [geom], [name]
 
 
 def mjcf(
@@ -184,6 +210,8 @@ def mjcf(
     s0 = c_tip / 2
     proud = BELT_PROUD
     r_face = min(2.0e-3, t / 4)
+    r_arc = rho + proud
+    i_tip = _TIP_MASS * r_arc * r_arc / 2
     s_g = guard_start(design)
 
     parts: dict[str, list[str]] = {}
@@ -198,9 +226,8 @@ def mjcf(
         lines.extend(g)
         parts[f"PP{i}"] = names
         if math.isfinite(s_g):
-            add(
-                f'<geom name="guard{i}" type="capsule" fromto="{_v(s_g, 0, 0, l_P, 0, 0)}" size="{_f(t / 2)}"/>'
-            )
+            ends = _v(s_g, 0, 0, l_P, 0, 0)
+            add(f'<geom name="guard{i}" type="capsule" fromto="{ends}" size="{_f(t / 2)}"/>')
         add(f'<body name="dp{i}" pos="{_v(l_P, 0, 0)}" axisangle="0 -1 0 {_f(a_d - a_p)}">')
         add(f'<joint name="IP{i}" type="hinge" axis="{axis}" ref="{_f(th)}" range="{_v(-_BIG, ip_max)}"/>')
         add(_inertial(link_mass(l_D, True), l_D / 2, l_D, depth, t))
@@ -218,11 +245,23 @@ def mjcf(
                 f'<geom name="belt_face" type="capsule" fromto="{_v(-s0, 0, z_face, c_tip - s0, 0, z_face)}" '
                 f'size="{_f(r_face)}"/>'
             )
-            add(
-                f'<geom name="belt_arc" type="sphere" pos="{_v(c_tip - s0, 0, 0)}" size="{_f(rho + proud)}"/>'
-            )
-            parts["belt"] = ["belt_face", "belt_arc"]
+            if P.crawler_blocked:
+                add(f'<geom name="belt_arc" type="sphere" pos="{_v(c_tip - s0, 0, 0)}" size="{_f(r_arc)}"/>')
             add("</body>")
+            if not P.crawler_blocked:
+                # The belt round the tip: a disc turning about the tip-arc centre, its angle tied to
+                # the belt's slide (equality below), so that its surface moves along the arc at the
+                # belt's speed. A normal force passes through the centre and drives nothing; only
+                # the friction along the arc drives the belt.
+                add(f'<body name="belt_tip" pos="{_v(c_tip, 0, 0)}">')
+                add('<joint name="belt_tip" type="hinge" axis="0 1 0"/>')
+                add(
+                    f'<inertial pos="0 0 0" mass="{_f(_TIP_MASS)}" '
+                    f'diaginertia="{_v(i_tip / 2, i_tip, i_tip / 2)}"/>'
+                )
+                add(f'<geom name="belt_arc" type="sphere" size="{_f(r_arc)}"/>')
+                add("</body>")
+            parts["belt"] = ["belt_face", "belt_arc"]
         add("</body>")
         add("</body>")
 
@@ -247,9 +286,8 @@ def mjcf(
             # The planar moment is about y; the other two only need to make a valid inertia.
             add(f'<inertial pos="0 0 0" mass="{_f(m)}" diaginertia="{_v(i_y, i_y, i_y)}"/>')
         if obj.kind == "box":
-            add(
-                f'<geom name="object" type="box" size="{_v(obj.width / 2, obj.depth / 2, obj.thickness / 2)}"/>'
-            )
+            half = _v(obj.width / 2, obj.depth / 2, obj.thickness / 2)
+            add(f'<geom name="object" type="box" size="{half}"/>')
         elif obj.kind == "cyl":
             add(f'<geom name="object" type="sphere" size="{_f(obj.width / 2)}"/>')
         else:
@@ -306,6 +344,15 @@ def mjcf(
         tail.append(f'<joint joint="MP{i}" coef="1"/><joint joint="IP{i}" coef="1"/>')
         tail.append("</fixed>")
     tail.append("</tendon>")
+    if not P.crawler_blocked:
+        # Belt surface speed on the arc = its slide speed: angle = slide / r_arc (turning about the
+        # DP's +y, the surface on the inner face moves towards the IP as the slide decreases).
+        tail.append("<equality>")
+        tail.append(
+            f'<joint name="belt_round_tip" joint1="belt_tip" joint2="belt" '
+            f'polycoef="{_v(0, 1 / r_arc, 0, 0, 0)}" solref="{solref_lim}" solimp="{solimp}"/>'
+        )
+        tail.append("</equality>")
     tail.append("<contact>")
     for g1, g2, mu in pairs:
         tail.append(
@@ -346,11 +393,6 @@ class MujocoEngine(Engine):
         self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol, settings: MujocoSettings
     ) -> None:
         mj = import_mujoco()
-        if protocol.belt_tip_tangential:
-            raise CrawlergripError(
-                "belt_tip_tangential=True cannot be simulated with engine 'mujoco': MuJoCo has no moving "
-                "contact surfaces (the belt moves as a body on a slide joint); use engine 'pymunk'"
-            )
         self._mj = mj
         self.xml = mjcf(design, obj, protocol, settings)
         self.model = m = mj.MjModel.from_xml_string(self.xml)
@@ -378,6 +420,9 @@ class MujocoEngine(Engine):
         self.load = [0.0] * (3 * len(BODY_NAMES))
         jid = {mj.mj_id2name(m, mj.mjtObj.mjOBJ_JOINT, i): i for i in range(m.njnt)}
         self._q_belt = int(m.jnt_qposadr[jid["belt"]]) if "belt" in jid else -1
+        self._q_tip = int(m.jnt_qposadr[jid["belt_tip"]]) if "belt_tip" in jid else -1
+        # Hinges and slides have one coordinate and one rate each, so qpos and qvel share indices.
+        self._q_obj = int(m.jnt_qposadr[jid["obj_x"]]) if "obj_x" in jid else -1
         self._body_id = [mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, n) for n in BODY_NAMES]
         gid = {mj.mj_id2name(m, mj.mjtObj.mjOBJ_GEOM, i): i for i in range(m.ngeom)}
         self._object_geom = gid["object"]
@@ -439,10 +484,9 @@ class MujocoEngine(Engine):
         vz, vM1, vI1, vM2, vI2 = qv[0] * MM, qv[1], qv[2], qv[3], qv[4]
         if self._q_belt >= 0:
             s, ds = qp[5] * MM, qv[5] * MM
-            k = 6
         else:
             s = ds = 0.0
-            k = 5
+        k = self._q_obj
         half, lP, lD = self._half, self._lP, self._lD
         aP1 = self._c1 - qM1
         aD1 = aP1 - qI1
@@ -473,14 +517,8 @@ class MujocoEngine(Engine):
         )
         if self._movable:
             x0, y0 = self._o0
-            st[36:42] = (
-                qp[k + 2],
-                x0 + qp[k] * MM,
-                y0 + qp[k + 1] * MM,
-                qv[k] * MM,
-                qv[k + 1] * MM,
-                qv[k + 2],
-            )
+            ox, oy = x0 + qp[k] * MM, y0 + qp[k + 1] * MM
+            st[36:42] = (qp[k + 2], ox, oy, qv[k] * MM, qv[k + 1] * MM, qv[k + 2])
         else:
             o = self.data.xpos[self._body_id[6]]
             st[36:42] = (0.0, o[0] * MM, o[2] * MM, 0.0, 0.0, 0.0)
@@ -489,12 +527,13 @@ class MujocoEngine(Engine):
         # The nominal place is the slide's zero; the trial has added the slide to theta_c.
         if self._q_belt >= 0:
             self.data.qpos[self._q_belt] = 0.0
+            self.data.qpos[self._q_tip] = 0.0
 
     def set_palm_velocity(self, vy: float) -> None:
         self._palm_v = vy
 
     def tangential_tip(self, cx: float, cy: float, cd: float, sd: float, v: float) -> None:
-        raise CrawlergripError("belt_tip_tangential is not available with engine 'mujoco'")
+        """Nothing to do: the belt's tip disc already runs the belt round the arc (module docstring)."""
 
     # -- the trial's questions ----------------------------------------------------------------
 
@@ -529,7 +568,7 @@ class MujocoEngine(Engine):
 
     def object_bottom(self) -> float:
         st = self.state
-        a, ox, oy = st[36], st[37], st[38]
+        a, oy = st[36], st[38]
         obj = self._obj
         if obj.kind == "cyl":
             return oy - obj.width / 2 * MM
