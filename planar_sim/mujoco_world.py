@@ -65,7 +65,7 @@ from tendon_model.errors import CrawlergripError
 from .crawler import BELT_PROUD
 from .engine import BODY_NAMES, Engine, MujocoSettings
 from .hand import guard_start
-from .objects import ObjectSpec
+from .objects import ObjectSpec, contact_frictions
 from .protocol import TrialProtocol
 from .world import MM, NEWTON, NEWTON_METRE, start_palm_height
 
@@ -186,6 +186,11 @@ def mjcf(
         tendons ``stopper1``/``stopper2`` are the parallel-link stoppers.
     """
     P = protocol if protocol is not None else TrialProtocol()
+    if obj is not None and obj.kind == "sheet":
+        raise CrawlergripError(
+            f"object {obj.spec()}: flexible sheets are simulated with engine 'pymunk' only (the MuJoCo "
+            "model of a sheet's segment chain is not built yet)"
+        )
     S = settings if settings is not None else MujocoSettings()
     th = design.theta_ofs
     l_M, l_P, l_D = design.l_M, design.l_P, design.l_D
@@ -298,10 +303,12 @@ def mjcf(
     mu_part = {name: (mu_b if name == "belt" else mu_f) for name in parts}
     pairs: list[tuple[str, str, float]] = []
     if obj is not None:
+        # The object's pairs as in Pymunk, its material included (objects.contact_frictions).
+        mu_obj = contact_frictions(obj, P)
         for name, geoms in parts.items():
-            pairs += [(g, "object", mu_part[name] * obj.friction) for g in geoms]
+            pairs += [(g, "object", mu_obj["belt" if name == "belt" else "finger"]) for g in geoms]
         if P.ground:
-            pairs.append(("object", "ground", mu_g * obj.friction))
+            pairs.append(("object", "ground", mu_obj["ground"]))
     if P.ground:
         for name, geoms in parts.items():
             pairs += [(g, "ground", mu_part[name] * mu_g) for g in geoms]
