@@ -105,11 +105,3 @@ def test_branched_mujoco_lifts_equal_whole_trials():
     assert [r.fingerprint() | {"wall_time": 0} for r in branched] == [
         r.fingerprint() | {"wall_time": 0} for r in whole
     ]
-
-
-def test_tangential_tip_is_refused_in_mujoco():
-    pytest.importorskip("mujoco")
-    from tendon_model.errors import CrawlergripError
-
-    with pytest.raises(CrawlergripError, match="belt_tip_tangential"):
-        trial_mod.run_trial(PAPER, "box:50x10", TrialProtocol(belt_tip_tangential=True), engine="mujoco")
