@@ -141,21 +141,21 @@ def _child(job: str, trials: int, calm: bool = False) -> None:
 def _engine_time(trial: Callable[[], Any]) -> dict:
     """Run one more crawlergrip trial with every Chipmunk step timed: how much of it is the engine.
 
-    The trial loop calls ``cpSpaceStep`` through ``planar_sim.trial``'s handle on Chipmunk's
-    library; for this one trial that handle is swapped for one that times each call with
+    The Pymunk engine calls ``cpSpaceStep`` through ``planar_sim.world``'s handle on Chipmunk's
+    library (taken when the engine is built); for this one trial that handle is swapped for one that times each call with
     ``perf_counter`` (every other name passes through). The time of an empty interval (two
     clock reads) is measured here and taken off per step. Returns the engine's seconds, the
     number of Pymunk steps and the trial's loop steps (checked to agree with the substeps).
     """
-    import planar_sim.trial as trial_mod
+    import planar_sim.world as trial_mod
     from planar_sim import jit
     from planar_sim.protocol import TrialProtocol
 
     was_compiled = jit.enabled()
     jit.enable(False)  # the Python loop's steps, each through the handle timed here
-    real = trial_mod._cp
+    real = trial_mod._space_step
     clock = time.perf_counter
-    step = real.cpSpaceStep
+    step = real
     acc = [0.0, 0]
 
     def timed_step(space: Any, h: float) -> None:
@@ -164,17 +164,11 @@ def _engine_time(trial: Callable[[], Any]) -> dict:
         acc[0] += clock() - t
         acc[1] += 1
 
-    class _Timed:  # Chipmunk's library with its step timed; every other name passes through
-        cpSpaceStep = staticmethod(timed_step)
-
-        def __getattr__(self, name: str) -> Any:
-            return getattr(real, name)
-
-    trial_mod._cp = _Timed()
+    trial_mod._space_step = timed_step
     try:
         r = trial()
     finally:
-        trial_mod._cp = real
+        trial_mod._space_step = real
         jit.enable(was_compiled)
     n_empty, total = 20000, 0.0
     for _ in range(n_empty):

@@ -610,7 +610,7 @@ class PymunkEngine(Engine):
         each, c_space = batch.each, batch.c_space
         g_fn, g_data, g_arr = batch.get_fn, batch.get_data, batch.get_arr
         s_fn, s_data, s_arr = batch.set_fn, batch.set_data, batch.set_arr
-        space_step = _cp.cpSpaceStep
+        space_step = _space_step  # the module's handle, read when the engine is built (a benchmark times it)
         h_sub = self._h
         more = range(self._n_sub - 1)
 
@@ -712,6 +712,8 @@ class PymunkEngine(Engine):
 
 
 _PIVOT_NAMES = ("MP1", "IP1", "MP2", "IP2")
+#: Chipmunk's step, as the Pymunk engine calls it (``bench/bench_peers.py`` swaps it to time it).
+_space_step = _cp.cpSpaceStep
 
 
 def tip_surface_velocity(
