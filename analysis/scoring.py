@@ -442,7 +442,9 @@ def score_design(
         from planar_sim.engine import engine_settings
 
         eng = engine_settings(engine)
-        if eng.name == "mujoco":
+        if eng.name == "pymunk":
+            eng = None  # the default: nothing to pass on (a trial_fn need not know engines)
+        elif eng.name == "mujoco":
             from planar_sim.mujoco_world import import_mujoco
 
             import_mujoco()  # refused here, in one line, rather than in every worker
@@ -662,6 +664,8 @@ def score_design_staged(
         from planar_sim.engine import engine_settings
 
         eng = engine_settings(engine)
+        if eng.name == "pymunk":
+            eng = None
     if protocol is None and (trial_fn is None or randomize is not None):
         from planar_sim.protocol import TrialProtocol
 
