@@ -413,14 +413,15 @@ def report(
             "The second engine's cost (issue 23, item 8): the same crawlergrip trial with "
             '`engine="mujoco"` against the default Pymunk trial, same run (goal: at most 1.5x):',
             "",
-            "| object | MuJoCo trial (s) | Pymunk trial (s) | ratio, medians | ratio, fastest runs | goal |",
-            "|---|---|---|---|---|---|",
+            "| object | MuJoCo trial (s) | Pymunk trial (s) | ratio, medians | ratio, fastest runs "
+            "| ratio, CPU | goal |",
+            "|---|---|---|---|---|---|---|",
         ]
         for o, m, pm in mj_rows:
             r = m["trial"] / pm["trial"]
             lines.append(
                 f"| {o} | {m['trial']:.3f} | {pm['trial']:.3f} | {r:.2f} | {m['best'] / pm['best']:.2f} "
-                f"| {'meets' if r <= 1.5 else '**misses**'} |"
+                f"| {m['cpu'] / pm['cpu']:.2f} | {'meets' if r <= 1.5 else '**misses**'} |"
             )
     lines += [
         "",
