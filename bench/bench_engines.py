@@ -79,10 +79,10 @@ def main() -> None:
         "",
         f"versions: {package_versions('pymunk')} mujoco {package_versions('mujoco').get('mujoco')}",
         "",
-        f"{len(designs)} designs (the paper's, {len(space)} from `DESIGN_SPACE.sample({4 * args.space}, seed=11)` "
-        f"that open around every paper object, {len(best)} best complete trials of study `{args.study}`) x 7 "
-        f"paper objects x {args.seeds} trials, base seed 0 in both engines (the same disturbance draws), each "
-        f"engine at its own defaults (Pymunk: the protocol's dt 0.5 ms, 2 substeps, 20 iterations; MuJoCo: "
+        f"{len(designs)} designs (the paper's, {len(space)} from "
+        f"`DESIGN_SPACE.sample({4 * args.space}, seed=11)` that open around every paper object, {len(best)} best complete trials of study `{args.study}`) x 7 "
+        f"paper objects x {args.seeds} trials, base seed 0 in both engines (the same disturbance draws), "
+        f"each engine at its own defaults (Pymunk: the protocol's dt 0.5 ms, 2 substeps, 20 iterations; MuJoCo: "
         f"`{MujocoSettings()}`), and each engine again at base seed 1 for its noise floor. {args.jobs} "
         f"processes, {wall:.0f} s ({', '.join(f'{k} {v:.0f} s' for k, v in cmp.wall_time.items())}).",
         "",
@@ -92,7 +92,8 @@ def main() -> None:
         f"| {_f(nz['pymunk']['rank'])} | {_f(nz['mujoco']['rank'])} | >= {s['targets']['rank']} "
         f"| {ok(s['met']['rank'])} |",
         f"| trials with the same outcome | {b['outcomes']:.0%} | {nz['pymunk']['outcomes']:.0%} "
-        f"| {nz['mujoco']['outcomes']:.0%} | >= {s['targets']['outcomes']:.0%} | {ok(s['met']['outcomes'])} |",
+        f"| {nz['mujoco']['outcomes']:.0%} | >= {s['targets']['outcomes']:.0%} "
+        f"| {ok(s['met']['outcomes'])} |",
         "",
         "Per object: rank correlation of the designs' mean lifts and share of equal outcomes (between the "
         "engines; each engine against itself in brackets), and the mean over designs of the mean lift (mm):",

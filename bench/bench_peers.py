@@ -142,8 +142,8 @@ def _engine_time(trial: Callable[[], Any]) -> dict:
     """Run one more crawlergrip trial with every Chipmunk step timed: how much of it is the engine.
 
     The Pymunk engine calls ``cpSpaceStep`` through ``planar_sim.world``'s handle on Chipmunk's
-    library (taken when the engine is built); for this one trial that handle is swapped for one that times each call with
-    ``perf_counter`` (every other name passes through). The time of an empty interval (two
+    library (taken when the engine is built); for this one trial that handle is swapped for one
+    that times each call with ``perf_counter`` (every other name passes through). The time of an empty interval (two
     clock reads) is measured here and taken off per step. Returns the engine's seconds, the
     number of Pymunk steps and the trial's loop steps (checked to agree with the substeps).
     """

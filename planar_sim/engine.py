@@ -140,7 +140,7 @@ class Engine:
         raise NotImplementedError
 
     def contacts(self) -> tuple[list[str], dict[str, float]]:
-        """Hand parts touching the object now (sorted names of :data:`PART_NAMES`) and their normal forces, N."""
+        """Hand parts touching the object now (sorted :data:`PART_NAMES`) and their normal forces, N."""
         raise NotImplementedError
 
     def object_bottom(self) -> float:

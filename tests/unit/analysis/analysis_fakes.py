@@ -101,3 +101,18 @@ def dt_objective(design):
     from analysis.scoring import score_design
 
     return score_design(design, ["box:50x10", "cyl:20"], trials=1, seed=0, trial_fn=dt_trial, protocol=None)
+
+
+def engine_trial(design, obj, protocol=None, seed=0, engine=None):
+    """A trial whose height depends on the engine: MuJoCo's is the Pymunk one times 0.5 + l_P (m).
+
+    So the two engines rank designs differently (a longer PP helps only in 'MuJoCo'), and a
+    design that is good in one engine alone is caught by the ensemble value.
+    """
+    from planar_sim.engine import engine_settings
+
+    name = engine_settings(engine).name
+    h = 0.2 + design.l_D * 2.0 + 0.01 * (seed % 3)
+    if name == "mujoco":
+        h = h * (0.5 + design.l_P)
+    return FakeTrial(h, "pinch")

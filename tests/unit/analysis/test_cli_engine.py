@@ -21,7 +21,9 @@ def _one_line_error(capsys, argv, *needles):
 
 
 def test_simulate_with_mujoco_records_the_engine(capsys):
-    assert main(["simulate", "--design", "paper", "--object", "box:150x30", "--engine", "mujoco", "--json"]) == 0
+    assert (
+        main(["simulate", "--design", "paper", "--object", "box:150x30", "--engine", "mujoco", "--json"]) == 0
+    )
     r = json.loads(capsys.readouterr().out)
     assert r["engine"] == "mujoco"
     assert r["engine_settings"]["engine"] == "mujoco" and r["engine_settings"]["substeps"] >= 1
@@ -49,7 +51,10 @@ def test_unknown_engine_is_one_line(capsys):
 
 def test_export_writes_mjcf_that_loads_and_simulates(tmp_path, capsys):
     out = tmp_path / "hand.xml"
-    assert main(["export", "--design", "paper", "--format", "mjcf", "--out", str(out), "--object", "cyl:80"]) == 0
+    assert (
+        main(["export", "--design", "paper", "--format", "mjcf", "--out", str(out), "--object", "cyl:80"])
+        == 0
+    )
     m = mujoco.MjModel.from_xml_path(str(out))
     d = mujoco.MjData(m)
     names = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(m.njnt)}

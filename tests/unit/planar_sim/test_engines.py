@@ -42,6 +42,7 @@ def test_reference_settings_are_finer():
 def _recorded_disturbances(monkeypatch, engine):
     """Run one trial and record the disturbance load at every lift step (N, N m, per metre of lift)."""
     seen = []
+
     def spy(seed, n):
         out = _DRAWS(seed, n)
         seen.append((seed, out))
