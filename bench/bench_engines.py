@@ -80,11 +80,13 @@ def main() -> None:
         f"versions: {package_versions('pymunk')} mujoco {package_versions('mujoco').get('mujoco')}",
         "",
         f"{len(designs)} designs (the paper's, {len(space)} from "
-        f"`DESIGN_SPACE.sample({4 * args.space}, seed=11)` that open around every paper object, {len(best)} best complete trials of study `{args.study}`) x 7 "
-        f"paper objects x {args.seeds} trials, base seed 0 in both engines (the same disturbance draws), "
-        f"each engine at its own defaults (Pymunk: the protocol's dt 0.5 ms, 2 substeps, 20 iterations; MuJoCo: "
-        f"`{MujocoSettings()}`), and each engine again at base seed 1 for its noise floor. {args.jobs} "
-        f"processes, {wall:.0f} s ({', '.join(f'{k} {v:.0f} s' for k, v in cmp.wall_time.items())}).",
+        f"`DESIGN_SPACE.sample({4 * args.space}, seed=11)` that open around every paper object, "
+        f"{len(best)} best complete trials of study `{args.study}`) x 7 paper objects x {args.seeds} "
+        "trials, base seed 0 in both engines (the same disturbance draws), each engine at its own "
+        "defaults (Pymunk: the protocol's dt 0.5 ms, 2 substeps, 20 iterations; MuJoCo: "
+        f"`{MujocoSettings()}`), and each engine again at base seed 1 for its noise floor. "
+        f"{args.jobs} processes, {wall:.0f} s "
+        f"({', '.join(f'{k} {v:.0f} s' for k, v in cmp.wall_time.items())}).",
         "",
         "| measure | Pymunk vs MuJoCo | Pymunk vs itself | MuJoCo vs itself | target | |",
         "|---|---|---|---|---|---|",

@@ -143,9 +143,9 @@ def _engine_time(trial: Callable[[], Any]) -> dict:
 
     The Pymunk engine calls ``cpSpaceStep`` through ``planar_sim.world``'s handle on Chipmunk's
     library (taken when the engine is built); for this one trial that handle is swapped for one
-    that times each call with ``perf_counter`` (every other name passes through). The time of an empty interval (two
-    clock reads) is measured here and taken off per step. Returns the engine's seconds, the
-    number of Pymunk steps and the trial's loop steps (checked to agree with the substeps).
+    that times each call with ``perf_counter``. The time of an empty interval (two clock
+    reads) is measured here and taken off per step. Returns the engine's seconds, the number
+    of Pymunk steps and the trial's loop steps (checked to agree with the substeps).
     """
     import planar_sim.world as trial_mod
     from planar_sim import jit

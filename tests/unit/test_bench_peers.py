@@ -175,11 +175,11 @@ def test_report_engine_share_and_bounds():
 
 
 def test_engine_time_counts_every_chipmunk_step_of_a_real_trial():
-    import planar_sim.trial as trial_mod
+    import planar_sim.world as world_mod
     from planar_sim.trial import run_trial
 
     bp = _bench_peers()
-    real = trial_mod._cp
+    real = world_mod._space_step
     results = []
 
     def trial():
@@ -188,7 +188,7 @@ def test_engine_time_counts_every_chipmunk_step_of_a_real_trial():
         return r
 
     e = bp._engine_time(trial)
-    assert trial_mod._cp is real  # the handle is put back
+    assert world_mod._space_step is real  # the handle is put back
     (r,) = results
     assert e["pymunk_steps"] == 2 * r.steps and e["steps"] == r.steps
     assert 0.0 < e["step_s"] < r.wall_time  # part of the trial, not all of it
