@@ -239,14 +239,17 @@ def main() -> None:
             c = compare(run, ref)
             ok = meets(c["rank"], RANK_MIN)
             rank = f"{_fmt(c['rank'])}{'' if ok else ' (below)'}"
-            cells = [rank, f"{c['lift']:.0%}", f"{c['outcome']:.0%}"]
+            lift_ok = "" if meets(c["lift"], LIFT_MIN) else " (below)"
+            outcome_ok = "" if meets(c["outcome"], OUTCOME_MIN) else " (below)"
+            cells = [rank, f"{c['lift']:.1%}{lift_ok}", f"{c['outcome']:.1%}{outcome_ok}"]
         inv = str(run.invalid)
         lines.append(f"| {label} | {' | '.join(cells)} | {inv} | {ms:.0f} | {ms / py_ms:.2f} |")
     noise = compare(runs["defaults, seeds 1"], base0)
     lines += [
         "",
         f"Noise floor (defaults on seeds 1 against seeds 0): rank {_fmt(noise['rank'])}, mean lifts "
-        f"{noise['lift']:.0%}, outcomes {noise['outcome']:.0%}.",
+        f'{noise["lift"]:.1%}, outcomes {noise["outcome"]:.1%}. (The row "defaults, seeds 1" above '
+        "is the same run against the reference on seeds 0.)",
         "",
         "## Per object: defaults against the reference",
         "",
