@@ -74,8 +74,8 @@ __all__ = ["mjcf", "MujocoEngine", "import_mujoco", "object_moment"]
 _FIELDS = ("angle", "x", "y", "vx", "vy", "w")
 _LOADS = ("fx", "fy", "torque")
 _BIG = 10.0  # rad: an effectively open side of a joint range
-#: Mass of the belt's tip disc, kg (its moment of inertia that of a uniform disc of the arc's radius:
-#: 2% of the 5 g belt's mass on the slide, so the belt's inertia is the belt body's).
+#: Mass of the belt's tip disc, kg. Its moment of inertia is a uniform disc's of the arc's radius,
+#: so along the belt's path it adds half its mass, 0.05 g, 1% of the 5 g belt; DP2 carries the 0.1 g.
 _TIP_MASS = 1e-4
 
 
