@@ -65,7 +65,7 @@ from tendon_model.errors import CrawlergripError
 from .crawler import BELT_PROUD
 from .engine import BODY_NAMES, Engine, MujocoSettings
 from .hand import guard_start
-from .objects import ObjectSpec, contact_frictions
+from .objects import ObjectSpec, contact_frictions, sheet_chain
 from .protocol import TrialProtocol
 from .world import MM, NEWTON, NEWTON_METRE, start_palm_height
 
@@ -156,6 +156,80 @@ def _link_geoms(name: str, length: float, distal: bool, t: float, rho: float) ->
     return [geom], [name]
 
 
+def _sheet_bodies(obj: ObjectSpec, P: TrialProtocol, add: Any, clamped: bool = False) -> list[str]:
+    """A sheet as a tree of segment bodies rooted at its middle one (``object``); returns its geoms.
+
+    The chain of :func:`planar_sim.objects.sheet_chain`: segments of ``segment_length`` x
+    thickness, neighbours joined on the mid-plane by a hinge with the chain's rotary spring
+    (``stiffness``, rest angle 0) and damper (``damping``, which MuJoCo's Euler integrator
+    treats implicitly). The middle segment carries the sheet's planar joints and is its pose,
+    as in Pymunk; segments do not touch each other.
+    """
+    ch = sheet_chain(obj)
+    n, ls = ch.segments, ch.segment_length
+    mid = n // 2
+    half = _v(ls / 2, obj.depth / 2, obj.thickness / 2)
+    ixx = ch.segment_mass * (obj.depth**2 + obj.thickness**2) / 12.0
+    izz = ch.segment_mass * (ls**2 + obj.depth**2) / 12.0
+    inertial = f'<inertial pos="0 0 0" mass="{_f(ch.segment_mass)}" diaginertia="{_v(ixx, ch.segment_moment, izz)}"/>'
+    hinge = (
+        f'type="hinge" axis="0 -1 0" stiffness="{_f(ch.joint_stiffness)}" damping="{_f(ch.joint_damping)}"'
+    )
+    static = P.static_object
+    names = []
+    add(f'<body name="object" pos="{_v(P.placement_offset, 0, obj.thickness / 2)}">')
+    if not static and not clamped:
+        add('<joint name="obj_x" type="slide" axis="1 0 0"/>')
+        add('<joint name="obj_z" type="slide" axis="0 0 1"/>')
+        add('<joint name="obj_rot" type="hinge" axis="0 -1 0"/>')
+        add(inertial)
+    add(f'<geom name="object" type="box" size="{half}"/>')
+    names.append("object")
+    for side, sign in (("r", 1.0), ("l", -1.0)):
+        count = n - 1 - mid if sign > 0 else mid
+        for k in range(1, count + 1):
+            # Each child sits one segment further out; its hinge is at the common end.
+            add(f'<body name="seg_{side}{k}" pos="{_v(sign * ls, 0, 0)}">')
+            if not static:
+                add(f'<joint name="sheet_{side}{k}" pos="{_v(-sign * ls / 2, 0, 0)}" {hinge}/>')
+                add(inertial)
+            add(f'<geom name="seg_{side}{k}" type="box" size="{half}"/>')
+            names.append(f"seg_{side}{k}")
+        add("</body>" * count)
+    add("</body>")
+    return names
+
+
+def clamped_sheet_mjcf(obj: ObjectSpec, gravity: float = 9.81, settings: MujocoSettings | None = None) -> str:
+    """A sheet alone, its middle segment clamped at its centre: two cantilevers of length ``L/2``.
+
+    For checking the MuJoCo chain against Euler-Bernoulli
+    (:func:`planar_sim.objects.cantilever_tip_deflection`); the segments are the trial's, and
+    the model has no ground and no hand. The outermost right segment is ``seg_r{n//2}``.
+
+    Parameters
+    ----------
+    obj : ObjectSpec
+        A sheet.
+    gravity : float
+        m/s^2 (downwards).
+    settings : MujocoSettings, optional
+        The step (``protocol.dt / substeps``) and solver.
+    """
+    S = settings if settings is not None else MujocoSettings()
+    P = TrialProtocol()
+    lines: list[str] = []
+    _sheet_bodies(obj, P, lines.append, clamped=True)
+    head = [
+        '<mujoco model="clamped sheet">',
+        '<compiler angle="radian" autolimits="true"/>',
+        f'<option timestep="{_f(P.dt / S.substeps)}" gravity="{_v(0, 0, -gravity)}" integrator="Euler"/>',
+        '<default><geom contype="0" conaffinity="0"/></default>',
+        "<worldbody>",
+    ]
+    return "\n".join([*head, *lines, "</worldbody>", "</mujoco>"]) + "\n"
+
+
 def mjcf(
     design: GripperDesign,
     obj: ObjectSpec | None,
@@ -186,11 +260,6 @@ def mjcf(
         tendons ``stopper1``/``stopper2`` are the parallel-link stoppers.
     """
     P = protocol if protocol is not None else TrialProtocol()
-    if obj is not None and obj.kind == "sheet":
-        raise CrawlergripError(
-            f"object {obj.spec()}: flexible sheets are simulated with engine 'pymunk' only (the MuJoCo "
-            "model of a sheet's segment chain is not built yet)"
-        )
     S = settings if settings is not None else MujocoSettings()
     th = design.theta_ofs
     l_M, l_P, l_D = design.l_M, design.l_P, design.l_D
@@ -279,7 +348,10 @@ def mjcf(
     finger(2, -l_M / 2, aP2, aD2, "0 -1 0")
     add("</body>")
 
-    if obj is not None:
+    obj_geoms = ["object"]
+    if obj is not None and obj.kind == "sheet":
+        obj_geoms = _sheet_bodies(obj, P, add)
+    elif obj is not None:
         x0 = P.placement_offset
         add(f'<body name="object" pos="{_v(x0, 0, obj.rest_height())}">')
         if not P.static_object:
@@ -305,10 +377,11 @@ def mjcf(
     if obj is not None:
         # The object's pairs as in Pymunk, its material included (objects.contact_frictions).
         mu_obj = contact_frictions(obj, P)
-        for name, geoms in parts.items():
-            pairs += [(g, "object", mu_obj["belt" if name == "belt" else "finger"]) for g in geoms]
-        if P.ground:
-            pairs.append(("object", "ground", mu_obj["ground"]))
+        for og in obj_geoms:
+            for name, geoms in parts.items():
+                pairs += [(g, og, mu_obj["belt" if name == "belt" else "finger"]) for g in geoms]
+            if P.ground:
+                pairs.append((og, "ground", mu_obj["ground"]))
     if P.ground:
         for name, geoms in parts.items():
             pairs += [(g, "ground", mu_part[name] * mu_g) for g in geoms]
@@ -412,7 +485,10 @@ class MujocoEngine(Engine):
         rho = design.tip_radius
         self.tip_centre = (design.l_D - rho) * MM
         self.belt_offset = self.tip_centre / 2
-        self.object_moment = object_moment(obj) * 1e9 if self._movable else 0.0  # g mm^2
+        # The disturbance's body: the object, or a sheet's middle segment (as in Pymunk).
+        self._segment = sheet_chain(obj).segment_length if obj.kind == "sheet" else None
+        moment = sheet_chain(obj).segment_moment if obj.kind == "sheet" else object_moment(obj)
+        self.object_moment = moment * 1e9 if self._movable else 0.0  # g mm^2
         self._n_sub = settings.substeps
         self._h = protocol.dt / settings.substeps
         self._palm_z = self.y_palm0
@@ -432,7 +508,7 @@ class MujocoEngine(Engine):
         self._q_obj = int(m.jnt_qposadr[jid["obj_x"]]) if "obj_x" in jid else -1
         self._body_id = [mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, n) for n in BODY_NAMES]
         gid = {mj.mj_id2name(m, mj.mjtObj.mjOBJ_GEOM, i): i for i in range(m.ngeom)}
-        self._object_geom = gid["object"]
+        self._object_geoms = frozenset(i for g, i in gid.items() if g == "object" or g.startswith("seg_"))
         self._ground_geom = gid.get("ground", -2)
         part_of = {}
         for g, i in gid.items():
@@ -546,15 +622,15 @@ class MujocoEngine(Engine):
 
     def _object_contacts(self) -> list[tuple[int, str]]:
         d = self.data
-        og = self._object_geom
+        og = self._object_geoms
         out = []
         for i in range(d.ncon):
             c = d.contact[i]
             if c.dist > 0.0:
                 continue
             g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 == og or g2 == og:
-                part = self._part_of.get(g2 if g1 == og else g1)
+            if g1 in og or g2 in og:
+                part = self._part_of.get(g2 if g1 in og else g1)
                 if part is not None:
                     out.append((i, part))
         return out
@@ -579,8 +655,9 @@ class MujocoEngine(Engine):
         obj = self._obj
         if obj.kind == "cyl":
             return oy - obj.width / 2 * MM
-        if obj.kind == "box":
-            return oy - (obj.width / 2 * abs(math.sin(a)) + obj.thickness / 2 * abs(math.cos(a))) * MM
+        if obj.kind in ("box", "sheet"):  # a sheet: its middle segment, as Pymunk's pose shape
+            w = obj.width if self._segment is None else self._segment
+            return oy - (w / 2 * abs(math.sin(a)) + obj.thickness / 2 * abs(math.cos(a))) * MM
         c, s = math.cos(a), math.sin(a)
         return oy + min(x * s + y * c for x, y in obj.outline()) * MM
 
