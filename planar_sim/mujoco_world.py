@@ -171,7 +171,8 @@ def _sheet_bodies(obj: ObjectSpec, P: TrialProtocol, add: Any, clamped: bool = F
     half = _v(ls / 2, obj.depth / 2, obj.thickness / 2)
     ixx = ch.segment_mass * (obj.depth**2 + obj.thickness**2) / 12.0
     izz = ch.segment_mass * (ls**2 + obj.depth**2) / 12.0
-    inertial = f'<inertial pos="0 0 0" mass="{_f(ch.segment_mass)}" diaginertia="{_v(ixx, ch.segment_moment, izz)}"/>'
+    diag = _v(ixx, ch.segment_moment, izz)
+    inertial = f'<inertial pos="0 0 0" mass="{_f(ch.segment_mass)}" diaginertia="{diag}"/>'
     hinge = (
         f'type="hinge" axis="0 -1 0" stiffness="{_f(ch.joint_stiffness)}" damping="{_f(ch.joint_damping)}"'
     )
