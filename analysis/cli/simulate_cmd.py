@@ -56,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
     design = named_design(args.design)
     obj = check_fits(design, args.obj)  # parsed; an object wider than the open hand is refused
     want_pictures = bool(args.filmstrip or args.gif)
-    result = run_trial(design, obj, seed=args.seed, trace=want_pictures or args.traces, engine=engine)
+    kw = {} if engine.name == "pymunk" else {"engine": engine}  # the default engine is not passed on
+    result = run_trial(design, obj, seed=args.seed, trace=want_pictures or args.traces, **kw)
     if args.out:
         result.to_json(args.out, traces=args.traces)
         print(f"result written to {args.out}", file=sys.stderr)

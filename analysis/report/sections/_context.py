@@ -43,7 +43,9 @@ class ReportContext:
         A measurement CSV of a prototype (:func:`analysis.calibrate.read_measurements`),
         shown against the model in the transmission-friction section.
     engine : planar_sim.engine.EngineSettings or None
-        The physics engine of the simulated trials (None: Pymunk).
+        The physics engine of the simulated trials; :func:`~analysis.report.build_report` always
+        sets it, and then the trials section also scores the design in the other engine. None:
+        Pymunk alone, without the two-engine table.
     """
 
     design: GripperDesign

@@ -134,7 +134,7 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
         for k, v in (score.versions or {}).items():
             if k in ("crawlergrip", "pymunk", "numpy", "mujoco"):
                 ctx.facts[f"{k} version"] = str(v)
-    if "score" in ctx.cache:
+    if "score" in ctx.cache and ctx.engine is not None:
         with sec.attempt("the two-engine table (analysis.scoring.score_design in both engines)"):
             _two_engine_table(ctx, sec, ctx.cache["score"])
     with sec.attempt("the filmstrips (planar_sim.run_trial(...).filmstrip)"):
@@ -142,6 +142,8 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
         from planar_sim.result import stop_reason
 
         objs = [o.object for o in score.objects] if "score" in ctx.cache else None
+        # The engine is passed on only when it is not the default (Pymunk).
+        eng = () if ctx.engine is None or ctx.engine.name == "pymunk" else (ctx.engine,)
         if objs is None:
             from planar_sim import PAPER_OBJECTS
 
@@ -149,12 +151,11 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
         seeds = [trial_seeds(ctx.seed, i, 0)[0] for i in range(len(objs))]
         if ctx.executor is not None:
             futs = [
-                ctx.executor.submit(_filmstrip_task, d, o, s, ctx.engine)
-                for o, s in zip(objs, seeds, strict=True)
+                ctx.executor.submit(_filmstrip_task, d, o, s, *eng) for o, s in zip(objs, seeds, strict=True)
             ]
             results = [f.result() for f in futs]
         else:
-            results = [_filmstrip_task(d, o, s, ctx.engine) for o, s in zip(objs, seeds, strict=True)]
+            results = [_filmstrip_task(d, o, s, *eng) for o, s in zip(objs, seeds, strict=True)]
         strips = {}
         for o, s, r in zip(objs, seeds, results, strict=True):
             strips[o] = {**r, "seed": s}
@@ -205,7 +206,8 @@ def _two_engine_table(ctx: ReportContext, sec: Section, score: Any) -> None:
 
     from analysis.scoring import score_design
 
-    other = "mujoco" if score.engine == "pymunk" else "pymunk"
+    first = getattr(score, "engine", "pymunk")
+    other = "mujoco" if first == "pymunk" else "pymunk"
     if other == "mujoco" and importlib.util.find_spec("mujoco") is None:
         sec.note(
             "The second engine (MuJoCo) is not installed, so the verdicts above come from one contact model "
@@ -232,13 +234,13 @@ def _two_engine_table(ctx: ReportContext, sec: Section, score: Any) -> None:
     rows.append(["score (eq. 11)", _fmt(score.score, 4), "", _fmt(second.score, 4), "", ""])
     sec.add_table(
         "two-engines",
-        f"The same trials (same seeds, so the same disturbance draws) in both engines: {score.engine} "
+        f"The same trials (same seeds, so the same disturbance draws) in both engines: {first} "
         f"(the rest of this report) and {other}. The two differ only in the contact model and its solver; "
         "where their mean lifts or outcomes differ, the verdict depends on the contact model "
         "(docs/simulation.md, 'Two engines'). Same outcome: trials of the same seed that ended the same way.",
         [
             "object",
-            f"mean h {score.engine} (mm)",
+            f"mean h {first} (mm)",
             "outcomes",
             f"mean h {other} (mm)",
             "outcomes",
