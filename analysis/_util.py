@@ -31,8 +31,26 @@ __all__ = [
 
 
 def check_workers(workers: Any, name: str = "workers") -> int | None:
-    """A worker count: ``None`` (the default) or an integer >= 1; otherwise an ``ArgumentError``."""
-    return check_int(name, workers, 1, allow_none=True)
+    """A worker count: ``None`` (the default) or an integer in [1, :func:`analysis._procs.max_workers`].
+
+    Otherwise an :class:`~tendon_model.errors.ArgumentError` naming ``name``
+    and the bound, with its reason: more than
+    :data:`~analysis._procs.MAX_WORKERS_PER_CORE` processes per core only
+    compete for the cores, each with its own memory.
+    """
+    from tendon_model.errors import ArgumentError
+
+    from ._procs import MAX_WORKERS_PER_CORE, cores, max_workers
+
+    n = check_int(name, workers, 1, allow_none=True)
+    if n is not None and n > max_workers():
+        raise ArgumentError(
+            name,
+            n,
+            f"must be <= {max_workers()} ({MAX_WORKERS_PER_CORE} per core of this machine's {cores()}: "
+            "more processes only compete for the cores, each holding its own copy of the model)",
+        )
+    return n
 
 
 def json_safe(value: Any) -> Any:

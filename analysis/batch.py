@@ -34,7 +34,6 @@ import hashlib
 import io
 import json
 import os
-import signal
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -44,6 +43,7 @@ import numpy as np
 from tendon_model.design import OPTIMIZED
 from tendon_model.errors import ArgumentError, CrawlergripError, UnknownKeyError
 
+from ._procs import cores, pool_initializer, start_failed
 from ._util import check_workers
 from .progress import progress_bar
 
@@ -70,21 +70,41 @@ class BatchError(CrawlergripError):
 
 def default_workers() -> int:
     """Number of worker processes used when none is given: all cores (at least 1)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
-
-
-def _ignore_sigint() -> None:
-    # Workers leave Ctrl-C to the parent, which cancels cleanly and keeps finished rows.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return cores()
 
 
 def make_pool(workers: int | None) -> cf.Executor:
-    """A new process pool of ``workers`` processes (all cores by default) whose workers ignore Ctrl-C."""
+    """A new process pool of ``workers`` processes (all cores by default).
+
+    Its workers ignore Ctrl-C (the parent cancels) and die with the parent
+    (:func:`analysis._procs.pool_initializer`).
+    """
     n = default_workers() if workers is None else int(workers)
-    return cf.ProcessPoolExecutor(max_workers=n, initializer=_ignore_sigint)
+    return cf.ProcessPoolExecutor(max_workers=n, initializer=pool_initializer)
+
+
+def _submit(ex: cf.Executor, fn: Callable[..., Any], args: tuple) -> cf.Future:
+    """``ex.submit(fn, *args)``; a pool whose processes the system refuses to start is one error.
+
+    A process pool starts its processes at the first submit. When ``fork``
+    fails there (a process limit, no memory) the processes already started
+    would wait for work forever and keep the command from exiting: they are
+    killed and :class:`analysis._procs.WorkerStartError` says so.
+    """
+    try:
+        return ex.submit(fn, *args)
+    except OSError as e:
+        procs = list((getattr(ex, "_processes", None) or {}).values())
+        wanted = getattr(ex, "_max_workers", len(procs) + 1)
+        for k, pool in list(_SHARED.items()):
+            if pool is ex:
+                del _SHARED[k]
+        err = start_failed(e, len(procs), wanted, procs)
+        try:
+            ex.shutdown(wait=False, cancel_futures=True)
+        except Exception:  # noqa: BLE001 - a half-started pool may not shut down cleanly
+            pass
+        raise err from None
 
 
 _SHARED: dict[int, cf.ProcessPoolExecutor] = {}
@@ -194,7 +214,7 @@ def map_tasks(
                         exhausted = True
                         break
                     i, a = nxt
-                    pending[ex.submit(fn, *a)] = i
+                    pending[_submit(ex, fn, a)] = i
                 if not pending:
                     break
                 done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)

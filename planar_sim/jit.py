@@ -16,7 +16,11 @@ included); only its ``wall_time`` differs. Measured in
 ``bench/results/compiled_loop.md``.
 
 Enable it with ``CRAWLERGRIP_JIT=1`` in the environment (read when this module
-is first imported) or :func:`enable`. It is off by default: numba's import and
+is first imported; ``1``, ``true``, ``yes`` or ``on`` turn it on, ``0``,
+``false``, ``no``, ``off`` or empty leave it off, in any case; any other value
+is refused by :func:`env_setting` with an error naming the variable) or
+:func:`enable`. A numba that is installed but fails to import is warned about
+once, and trials run in the Python loop. It is off by default: numba's import and
 the kernel's compilation take 4-5 s in each process that uses it, which one
 ``crawlergrip simulate`` never wins back. A trial uses the compiled loop only
 where it applies (:func:`loop_kernel` says why not otherwise); then the Python
@@ -49,11 +53,61 @@ from typing import Any
 import numpy as np
 
 from tendon_model.design import GripperDesign
-from tendon_model.errors import CrawlergripWarning
+from tendon_model.errors import ArgumentError, CrawlergripWarning
 
-__all__ = ["available", "enable", "enabled", "model_matches", "loop_kernel", "LoopKernel", "stats"]
+__all__ = [
+    "available",
+    "enable",
+    "enabled",
+    "env_setting",
+    "model_matches",
+    "loop_kernel",
+    "LoopKernel",
+    "stats",
+    "ENV_VAR",
+]
 
-_state = {"on": os.environ.get("CRAWLERGRIP_JIT", "") not in ("", "0")}
+#: The environment variable that turns the compiled loop on.
+ENV_VAR = "CRAWLERGRIP_JIT"
+_ON = ("1", "true", "yes", "on")
+_OFF = ("", "0", "false", "no", "off")
+
+
+def env_setting(value: str | None = None) -> bool:
+    """Whether ``CRAWLERGRIP_JIT`` (or ``value``) asks for the compiled loop.
+
+    Parameters
+    ----------
+    value : str, optional
+        The text to read; default the variable's value in this process's
+        environment (unset: off). Case and surrounding spaces are ignored.
+
+    Raises
+    ------
+    ArgumentError
+        Any value other than ``1/true/yes/on`` and ``0/false/no/off`` or empty,
+        naming the variable.
+    """
+    text = os.environ.get(ENV_VAR, "") if value is None else value
+    t = str(text).strip().lower()
+    if t in _ON:
+        return True
+    if t in _OFF:
+        return False
+    raise ArgumentError(
+        ENV_VAR, str(text)[:40], "must be 1, true, yes or on (compiled loop) or 0, false, no, off or empty"
+    )
+
+
+def _from_env() -> tuple[bool, ArgumentError | None]:
+    try:
+        return env_setting(), None
+    except ArgumentError as e:
+        return False, e
+
+
+_on, _bad = _from_env()
+_state: dict[str, Any] = {"on": _on, "bad": _bad}
 #: Counter for tests and benchmarks: the loop steps made compiled in this process.
 stats = {"steps": 0}
 
@@ -82,17 +136,38 @@ def enable(on: bool = True) -> None:
         ``on`` and :func:`available` says why it cannot run here.
     """
     if on:
-        why = available()
+        why = available() or _import_failure()
         if why:
             raise RuntimeError(f"the compiled loop cannot run here: {why}")
-        _kernel()  # import and compile now, not inside the first trial
     _state["on"] = bool(on)
+    _state["bad"] = None
     os.environ["CRAWLERGRIP_JIT"] = "1" if on else "0"
 
 
 def enabled() -> bool:
-    """Whether trials use the compiled loop where it applies."""
+    """Whether trials use the compiled loop where it applies.
+
+    Raises
+    ------
+    ArgumentError
+        ``CRAWLERGRIP_JIT`` held a value that is neither on nor off (see :func:`env_setting`)
+        and :func:`enable` was not called since.
+    """
+    if _state["bad"] is not None:
+        raise _state["bad"]
     return _state["on"]
+
+
+def _import_failure() -> str:
+    """Why numba (and the kernel) cannot be imported and compiled here ("" when it can); tried once."""
+    if "broken" not in _state:
+        try:
+            _kernel()  # import and compile now, not inside the first trial
+            _state["broken"] = ""
+        except Exception as e:  # noqa: BLE001 - any failure of an optional accelerator means: run in Python
+            first = str(e).strip().splitlines()[0][:160] if str(e).strip() else ""
+            _state["broken"] = f"numba failed to import ({type(e).__name__}: {first})"
+    return _state["broken"]
 
 
 #: The kernel's argument types, so that :func:`enable` compiles it before any trial (and
@@ -241,7 +316,7 @@ def loop_kernel(
     """
     if not _state["on"]:
         return None, "off"
-    why = available()
+    why = available() or _import_failure()
     if why and not _state.get("warned"):
         _state["warned"] = True
         warnings.warn(

@@ -32,6 +32,7 @@ object (the command line, before any simulation) call it.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -116,12 +117,17 @@ class ObjectSpec:
     def __post_init__(self) -> None:
         if self.kind not in OBJECT_KINDS:
             raise UnknownKeyError("object kind", self.kind, OBJECT_KINDS)
+        for f in ("width", "thickness", "density", "depth", "friction"):
+            v = getattr(self, f)
+            # A bool is not a size (True would be a 1 m box), nor a string a number.
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
+                raise CrawlergripError(f"object {f}={v!r} must be a real number, not {type(v).__name__}")
         for f in ("width", "thickness", "density", "depth"):
             v = getattr(self, f)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            if not (math.isfinite(v) and v > 0):
                 raise CrawlergripError(f"object {f}={v!r} must be a finite number > 0")
         if not (math.isfinite(self.friction) and self.friction >= 0):
-            raise CrawlergripError(f"object friction={self.friction!r} must be >= 0")
+            raise CrawlergripError(f"object friction={self.friction!r} must be a finite number >= 0")
         for f, label in zip(("width", "thickness"), _SIZE_NAMES[self.kind], strict=True):
             v = getattr(self, f)
             if not MIN_SIZE <= v <= MAX_SIZE:

@@ -44,6 +44,7 @@ __all__ = [
     "named_design",
     "NAMED_DESIGNS",
     "FRICTION_FIELDS",
+    "UPPER_BOUNDS",
 ]
 
 #: The eight optimized parameters, in the order of the paper's eq. 1.
@@ -174,6 +175,8 @@ class GripperDesign:
                 continue
             if isinstance(v, (bool, np.bool_)):  # float(True) would pass silently as 1.0
                 raise DesignError(f.name, v, "must be a real number")
+            if isinstance(v, (str, bytes)):  # float("70") would pass silently as 70 m
+                raise DesignError(f.name, v, "must be a real number, not a string")
             try:
                 fv = float(v)
             except (TypeError, ValueError):
@@ -267,6 +270,31 @@ class GripperDesign:
 # validation shared by GripperDesign and DesignBatch
 
 
+#: Upper bounds (field, bound in SI, unit, why) of a gripper of this kind: a tendon-driven hand
+#: whose links are at most 1 m long. They are far above every value the paper or this project
+#: uses (the defaults are 10 to 10^4 times smaller), so they only catch typos and unit
+#: mix-ups (``T_max = 1e308``, ``K`` in N/m given as N/mm) before they overflow the statics
+#: or make a simulation meaningless.
+UPPER_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
+    ("r_I", 0.1, "m", "a pulley of a finger at most 1 m long"),
+    ("R_I", 0.1, "m", "a moment arm of a finger at most 1 m long"),
+    ("R_M", 0.1, "m", "a moment arm of a finger at most 1 m long"),
+    ("delta", 0.01, "m", "a tendon at most 10 mm thick"),
+    ("x_max", 0.5, "m", "a slider stroke no longer than a finger"),
+    ("link_thickness", 0.2, "m", "a link at most 200 mm thick"),
+    ("k_s", 1e6, "N/m", "1000 N/mm: stiffer would need 20 kN to move the slider 20 mm"),
+    ("T_pt", 1e4, "N", "10 kN, the pull of a strong tendon drive"),
+    ("T_max", 1e4, "N", "10 kN: more than the breaking load of a 2 mm steel cable"),
+    ("F_sl", 1e4, "N", "10 kN, no more than the tendon can pull"),
+    ("k_e", 100.0, "N m/rad", "a finger's extension spring, not a door closer"),
+    ("theta_e_ofs", 2 * math.pi, "rad", "a spring pre-wound at most one turn"),
+    ("K", 1e9, "N/m", "10^6 N/mm, stiffer than a 10 mm steel rod a metre long"),
+    ("K_stop", 1e6, "N m/rad", "a stopper of a finger joint"),
+    ("K_damp", 100.0, "N m s/rad", "joint damping that lets a finger move at all"),
+    ("tau_f", 100.0, "N m", "a joint friction a 10 kN tendon on a 10 mm arm could overcome"),
+)
+
+
 def _physical_rules(p: Mapping[str, Any]) -> Iterator[tuple[str, Any, Any, str]]:
     """Yield (field, value array, ok mask, bound text) for every physical rule."""
     pos = lambda name: (name, p[name], p[name] > 0, f"{name} > 0")  # noqa: E731
@@ -291,6 +319,8 @@ def _physical_rules(p: Mapping[str, Any]) -> Iterator[tuple[str, Any, Any, str]]
     yield "mu_t", p["mu_t"], p["mu_t"] <= 2.0, "mu_t <= 2 (a capstan coefficient, not a brake)"
     for name in ("l_D", "l_P", "l_M"):
         yield name, p[name], p[name] <= 1.0, f"{name} <= 1 m (a hand, not a crane)"
+    for name, hi, unit, why in UPPER_BOUNDS:
+        yield name, p[name], p[name] <= hi, f"{name} <= {hi:g} {unit} ({why})"
     yield (
         "theta_ofs",
         p["theta_ofs"],
@@ -382,6 +412,8 @@ def _from_mm_dict(d: Mapping[str, Any]) -> dict[str, Any]:
     out = {}
     for k, v in d.items():
         if k in MM_FIELDS or k in N_PER_MM_FIELDS:
+            if isinstance(v, (str, bytes, bool, np.bool_)):
+                raise DesignError(k, v, f"must be a real number, not {_kind(v)}")
             try:
                 v = float(v)
             except (TypeError, ValueError):
@@ -631,13 +663,17 @@ class DesignSpace:
         return U
 
     def sample(self, n: int, seed: int | np.random.Generator = 0, method: str = "sobol") -> np.ndarray:
-        """Draw ``n`` feasible design vectors (N, 8), seeded.
+        """Draw ``n`` feasible design vectors (N, 8), seeded; ``n`` is an integer >= 1.
 
         ``method`` is ``"sobol"`` (scrambled, SciPy's QMC), ``"lhs"`` (Latin
         hypercube) or ``"random"`` (uniform).
         """
         from scipy.stats import qmc
 
+        if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ArgumentError("n", n, "must be an integer >= 1 (designs to draw)")
+        if isinstance(seed, (bool, np.bool_)):
+            raise ArgumentError("seed", seed, "must be an integer >= 0 or a numpy Generator")
         if method == "sobol":
             U = qmc.Sobol(self.dim, scramble=True, seed=seed).random(n)
         elif method == "lhs":
@@ -689,6 +725,13 @@ class DesignSpace:
 
 #: The paper's Table I search box.
 DESIGN_SPACE = DesignSpace()
+
+GripperDesign.__doc__ = (GripperDesign.__doc__ or "") + (
+    "\n    Bounds\n    ------\n    Every length, stiffness and force is > 0 (or >= 0 where 0 means "
+    "none), finite, and at most\n    the bound of :data:`UPPER_BOUNDS`, which gives its reason: "
+    + "; ".join(f"``{n} <= {hi:g} {u}`` ({why})" for n, hi, u, why in UPPER_BOUNDS)
+    + "; ``l_D``, ``l_P``, ``l_M`` <= 1 m; ``mu_t`` <= 2.\n"
+)
 
 
 # many designs

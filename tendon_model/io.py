@@ -184,6 +184,22 @@ def read_input_file(
         os.close(fd)
 
 
+class _DuplicateKey(ValueError):
+    def __init__(self, key: str):
+        super().__init__(key)
+        self.key = key
+
+
+def _unique_keys(pairs: list[tuple[str, object]]) -> dict[str, object]:
+    """``object_pairs_hook`` of :func:`json.loads`: a JSON object as a dict, refusing a repeated key."""
+    out: dict[str, object] = {}
+    for k, v in pairs:
+        if k in out:
+            raise _DuplicateKey(k)
+        out[k] = v
+    return out
+
+
 def parse_data_file(raw: bytes, path: str | Path, what: str) -> object:
     """Parse the bytes of a ``.json`` or ``.toml`` file (by ``path``'s suffix) into Python values.
 
@@ -204,17 +220,20 @@ def parse_data_file(raw: bytes, path: str | Path, what: str) -> object:
     Raises
     ------
     InputFileError
-        Not UTF-8, not valid JSON/TOML, nested too deeply, or an integer with
-        too many digits; one line naming the file.
+        Not UTF-8, not valid JSON/TOML, a key repeated in one table (JSON
+        would keep the last silently; TOML refuses it), nested too deeply, or
+        an integer with too many digits; one line naming the file.
     """
     p = Path(path)
     try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")  # a byte-order mark (a file saved by some editors) is skipped
     except UnicodeDecodeError as e:
         raise InputFileError(what, p, f"must be UTF-8 text (invalid byte at offset {e.start})") from None
     kind = "JSON" if p.suffix == ".json" else "TOML"
     try:
-        return json.loads(text) if kind == "JSON" else tomllib.loads(text)
+        return json.loads(text, object_pairs_hook=_unique_keys) if kind == "JSON" else tomllib.loads(text)
+    except _DuplicateKey as e:  # TOML refuses a repeated key itself; JSON would keep the last one
+        raise InputFileError(what, p, f"must not repeat a key ({e.key!r} appears twice in one table)") from None
     except json.JSONDecodeError as e:
         raise InputFileError(
             what, p, f"must be valid JSON ({e.msg}: line {e.lineno}, column {e.colno})"

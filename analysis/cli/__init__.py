@@ -105,8 +105,19 @@ def _one_line_warning(previous):
     return show
 
 
+def _check_environment() -> None:
+    """Refuse a ``CRAWLERGRIP_JIT`` that is neither on nor off before any work (planar_sim.jit)."""
+    import os
+
+    if os.environ.get("CRAWLERGRIP_JIT") is not None:
+        from planar_sim.jit import env_setting
+
+        env_setting()
+
+
 def _run(args: argparse.Namespace) -> int:
     try:
+        _check_environment()
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("crawlergrip: interrupted; finished work was kept", file=sys.stderr)
@@ -200,7 +211,7 @@ def add_workers_argument(parser: argparse.ArgumentParser, what: str = "worker pr
         type=int,
         default=None,
         metavar="N",
-        help=f"{what} (default: all cores of this machine)",
+        help=f"{what} (default: all cores of this machine; at most 4 per core)",
     )
 
 
@@ -217,19 +228,18 @@ def resolve_workers(workers: int | None, tasks: int | None = None) -> int:
     Returns
     -------
     int
-        ``workers`` when given (checked by the command), else ``min(cores, tasks)``, at least 1.
+        ``min(workers, tasks)`` when given, else ``min(cores, tasks)``, at least 1: no process is
+        started without a task.
 
     Raises
     ------
     ArgumentError
-        ``workers`` is not an integer >= 1.
+        ``workers`` is not an integer in [1, 4 per core] (:func:`analysis._util.check_workers`).
     """
     from analysis._util import check_workers
     from analysis.batch import default_workers
 
-    if workers is not None:
-        return check_workers(workers, "--workers")
-    n = default_workers()
+    n = default_workers() if workers is None else check_workers(workers, "--workers")
     return max(1, min(n, tasks) if tasks is not None else n)
 
 

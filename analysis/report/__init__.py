@@ -23,7 +23,6 @@ PosixPath('report/report.html')
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import datetime as _dt
 import os
 import time
@@ -174,7 +173,9 @@ def build_report(
         started.append(title)
         bar.set_postfix_str(title, refresh=True)
 
-    executor = cf.ProcessPoolExecutor(n_workers) if n_workers > 1 else None
+    from analysis.batch import make_pool
+
+    executor = make_pool(n_workers) if n_workers > 1 else None  # workers die with this process
     try:
         ctx = ReportContext(
             on_section=on_section,

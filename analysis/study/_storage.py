@@ -20,6 +20,14 @@ command appends to a damaged journal. :func:`check_sqlite_file` refuses to open
 as a study database an existing file that is not one (SQLite would otherwise
 turn it into a database).
 
+:func:`study_setup_lock` makes the setting up of a study one step among the
+processes of one machine: while a run creates the database schema, creates or
+loads the study and checks or records its settings (``optimize``'s "created
+with objects=..." check), it holds an exclusive ``flock`` on the folder of the
+SQLite or journal file, so two runs started together can neither both create
+the schema (SQLite's "table studies already exists") nor both find a study
+without settings and record their own (two objectives in one study).
+
 :func:`names_storage` wraps a function that opens a storage so that any error
 it lets through (a driver's, SQLAlchemy's, Optuna's) becomes one
 :class:`StudyError` line that names the storage, with its secrets redacted.
@@ -27,13 +35,15 @@ it lets through (a driver's, SQLAlchemy's, Optuna's) becomes one
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import inspect
 import json
 import os
 import re
+import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -52,6 +62,9 @@ __all__ = [
     "check_sqlite_file",
     "names_storage",
     "sqlite_path",
+    "storage_file",
+    "study_setup_lock",
+    "SETUP_LOCK_TIMEOUT",
 ]
 
 _STORAGE_FORMS = (
@@ -64,6 +77,9 @@ _STORAGE_FORMS = (
 _FILE_NAME_RE = re.compile(r"[A-Za-z0-9_.\-]+")
 #: The first 16 bytes of every SQLite 3 database file.
 SQLITE_HEADER = b"SQLite format 3\x00"
+
+#: Longest wait for another run's setup of a study in the same folder, s.
+SETUP_LOCK_TIMEOUT: float = 120.0
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -203,6 +219,91 @@ def check_sqlite_file(url: str, create: bool = True) -> None:
             f"storage {shown}: {p} exists and is not an SQLite database ({p.stat().st_size} bytes "
             "without the SQLite header); refusing to turn it into one"
         )
+
+
+def storage_file(spec: str | None, study_name: str = "study") -> Path | None:
+    """The local file a storage lives in (SQLite database or journal), or None (memory, a server).
+
+    Parameters
+    ----------
+    spec : str or None
+        A storage in the forms of :func:`resolve_storage` (None: the default
+        ``sqlite:///<study_name>.db``).
+    study_name : str
+        Name for the default SQLite file.
+    """
+    spec = default_storage(study_name) if spec is None else str(spec).strip()
+    if spec.startswith("journal:"):
+        path = spec[len("journal:") :]
+        path = path[2:] if path.startswith("//") else path
+        return Path(path) if path else None
+    if spec.startswith("sqlite:"):
+        return sqlite_path(spec)
+    return None
+
+
+@contextlib.contextmanager
+def study_setup_lock(
+    spec: str | None, study_name: str = "study", timeout: float = SETUP_LOCK_TIMEOUT
+) -> Iterator[None]:
+    """Hold an exclusive lock, among the processes of this machine, while a study is set up.
+
+    For a SQLite or journal file the lock is an ``flock`` on the folder that
+    holds it (no lock file is left behind, and the database file itself is not
+    opened: closing another descriptor of it would drop SQLite's own locks).
+    Hold it from opening the storage (which creates the schema of a new
+    database) until the study's settings are checked or recorded. For a
+    server database or memory it does nothing: a server's own transactions
+    order the creation of a study (one of two creators gets
+    ``DuplicatedStudyError`` and loads it).
+
+    Parameters
+    ----------
+    spec : str or None
+        The storage (see :func:`resolve_storage`).
+    study_name : str
+        Name for the default SQLite file.
+    timeout : float
+        Longest wait for another process's setup, s.
+
+    Raises
+    ------
+    StudyError
+        The lock was not free within ``timeout`` seconds.
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    p = storage_file(spec, study_name)
+    folder = None if p is None else (p.parent if str(p.parent) else Path("."))
+    if folder is None or not folder.is_dir():
+        yield  # nothing to lock, or a missing folder that resolve_storage reports
+        return
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        yield  # an unreadable folder: opening the storage will say so
+        return
+    try:
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    raise StudyError(
+                        f"storage {redact_url(str(spec))}: another run has been setting up a study in "
+                        f"{folder} for {timeout:g} s; try again when it has started"
+                    ) from None
+                time.sleep(0.02)
+            except OSError:  # a file system without flock: no lock (as before)
+                break
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def _storage_of(fn: Callable, args: tuple, kwargs: dict) -> tuple[str, str | None]:
@@ -409,11 +510,13 @@ def open_study(
     """
     import optuna
 
-    st = resolve_storage(storage, study_name, create=create, **storage_kwargs)
     if create:
-        return optuna.create_study(
-            study_name=study_name, storage=st, sampler=sampler, direction="maximize", load_if_exists=True
-        )
+        with study_setup_lock(storage, study_name):  # one process at a time creates the schema and study
+            st = resolve_storage(storage, study_name, create=create, **storage_kwargs)
+            return optuna.create_study(
+                study_name=study_name, storage=st, sampler=sampler, direction="maximize", load_if_exists=True
+            )
+    st = resolve_storage(storage, study_name, create=create, **storage_kwargs)
     try:
         return optuna.load_study(study_name=study_name, storage=st, sampler=sampler)
     except KeyError:

@@ -31,10 +31,8 @@ import logging
 import multiprocessing
 import os
 import re
-import signal
 import socket
 import sys
-import threading
 import time
 import warnings
 import zlib
@@ -47,6 +45,7 @@ import numpy as np
 
 from tendon_model.errors import CrawlergripError, UnknownKeyError
 
+from .._procs import start_failed, watch_parent
 from .._util import redact_url
 from ._storage import StudyError, default_storage, resolve_storage
 
@@ -214,62 +213,6 @@ def pid_is_running(pid: int) -> bool:
         return True
     state = stat[stat.rfind(b")") + 2 : stat.rfind(b")") + 3]
     return state not in (b"Z", b"X")
-
-
-def _set_parent_death_signal() -> None:
-    """Linux: have the kernel send SIGKILL to this process when its parent dies (best effort)."""
-    if not sys.platform.startswith("linux"):
-        return
-    try:
-        import ctypes
-
-        libc = ctypes.CDLL(None, use_errno=True)
-        PR_SET_PDEATHSIG = 1
-        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    except (OSError, AttributeError):
-        pass
-
-
-def watch_parent(interval: float = 0.5) -> threading.Thread | None:
-    """In a worker process: exit at once when the parent process is gone.
-
-    Parameters
-    ----------
-    interval : float
-        Seconds between the fallback ``os.getppid()`` checks.
-
-    Returns
-    -------
-    threading.Thread or None
-        The daemon thread that watches, or None outside a multiprocessing child.
-    """
-    from multiprocessing.connection import wait
-
-    parent = multiprocessing.parent_process()
-    if parent is None:
-        return None
-    parent_pid = parent.pid
-    _set_parent_death_signal()
-    if os.getppid() != parent_pid:  # the parent died before we got here
-        os._exit(1)
-    sentinel = getattr(parent, "sentinel", None)
-
-    def run() -> None:
-        while True:
-            if sentinel is not None:
-                try:
-                    if wait([sentinel], timeout=interval):  # the parent's end of the pipe closed
-                        os._exit(1)
-                except (OSError, ValueError):
-                    time.sleep(interval)
-            else:
-                time.sleep(interval)
-            if os.getppid() != parent_pid:
-                os._exit(1)
-
-    t = threading.Thread(target=run, name="crawlergrip-parent-watch", daemon=True)
-    t.start()
-    return t
 
 
 def fail_lost_local_trials(study: Any, trials: list | None = None) -> list[int]:
@@ -506,8 +449,11 @@ def run_workers(jobs: list, st: Any, study: Any, poll: Callable[[], None]) -> No
             ctx.Process(target=_worker_main, args=(j,), name=f"crawlergrip-study-{j.worker_index}")
             for j in jobs
         ]
-        for p in procs:
-            p.start()
+        for k, p in enumerate(procs):
+            try:
+                p.start()
+            except OSError as e:  # a process limit or no memory: one line, no worker left waiting
+                raise start_failed(e, k, workers, procs[:k]) from None
         try:
             join_all(procs, on_exit=lambda p: p.exitcode != 0 and fail_lost_local_trials(study), poll=poll)
         except KeyboardInterrupt:

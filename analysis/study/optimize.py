@@ -34,7 +34,7 @@ from typing import Any
 from tendon_model.design import DESIGN_SPACE, DesignSpace, GripperDesign
 from tendon_model.errors import ArgumentError, UnknownKeyError
 
-from .._util import check_float, check_int, json_safe, redact_url, versions
+from .._util import check_float, check_int, check_workers, json_safe, redact_url, versions
 from ._objective import (
     CONFIG_ATTR,
     TrialObjective,
@@ -48,7 +48,7 @@ from ._objective import (
     resolve_randomize,
 )
 from ._space import PARAM_UNITS, constants_mm, design_params, enqueue, load_warm_start, widest_hand
-from ._storage import StudyError, default_storage, names_storage, resolve_storage
+from ._storage import StudyError, default_storage, names_storage, resolve_storage, study_setup_lock
 from ._workers import SAMPLERS, WorkerJob, budget_count, fail_stale_trials, make_sampler, run_workers
 from .record import StudyRecord
 
@@ -167,7 +167,7 @@ def optimize(
     if not isinstance(study_name, str) or not study_name.strip():
         raise ArgumentError("study_name", study_name, "must be a non-empty string")
     n_trials = check_int("n_trials", n_trials, 1)
-    workers = check_int("workers", workers, 1)
+    workers = check_workers(workers)  # at most 4 per core, with or without --oversubscribe
     seed = check_int("seed", seed, 0)
     trials_per_object = check_int("trials_per_object", trials_per_object, 1)
     if sampler not in SAMPLERS:
@@ -193,31 +193,36 @@ def optimize(
         constants,
         space,
     )
-    st = resolve_storage(
-        storage, study_name, heartbeat_interval=heartbeat_interval, grace_period=grace_period
-    )
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(study_name=study_name, storage=st, direction="maximize", load_if_exists=True)
+    # One run at a time opens the storage (a new file's schema), creates or loads the study and
+    # checks or records its settings, so two runs started together cannot both record theirs.
+    with study_setup_lock(storage, study_name):
+        st = resolve_storage(
+            storage, study_name, heartbeat_interval=heartbeat_interval, grace_period=grace_period
+        )
+        optuna.logging.set_verbosity(optuna.logging.WARNING)
+        study = optuna.create_study(
+            study_name=study_name, storage=st, direction="maximize", load_if_exists=True
+        )
 
-    protocol_cfg = protocol_config(kind, protocol)
-    config = {
-        "objective": None,  # set below, with the scoring seed the study keeps
-        "objects": list(objects) if objects is not None else None,
-        "trials_per_object": trials_per_object,
-        "eval_seed": eval_seed,
-        "constants_mm": json_safe(constants_mm(constants)),
-    }
-    old = study.user_attrs.get(CONFIG_ATTR)
-    if old is not None and old.get("eval_seed") != eval_seed:
-        eval_seed = config["eval_seed"] = int(old["eval_seed"])
-    evaluate, config["objective"] = resolve_objective(
-        objective, objects, trials_per_object, eval_seed, protocol, randomize
-    )
-    if old is None:
-        new = _new_config(config, sampler, seed, space, protocol_cfg, randomization_cfg)
-        study.set_user_attr(CONFIG_ATTR, new)
-    else:
-        _check_join(study_name, old, config, protocol_cfg, randomization_cfg)
+        protocol_cfg = protocol_config(kind, protocol)
+        config = {
+            "objective": None,  # set below, with the scoring seed the study keeps
+            "objects": list(objects) if objects is not None else None,
+            "trials_per_object": trials_per_object,
+            "eval_seed": eval_seed,
+            "constants_mm": json_safe(constants_mm(constants)),
+        }
+        old = study.user_attrs.get(CONFIG_ATTR)
+        if old is not None and old.get("eval_seed") != eval_seed:
+            eval_seed = config["eval_seed"] = int(old["eval_seed"])
+        evaluate, config["objective"] = resolve_objective(
+            objective, objects, trials_per_object, eval_seed, protocol, randomize
+        )
+        if old is None:
+            new = _new_config(config, sampler, seed, space, protocol_cfg, randomization_cfg)
+            study.set_user_attr(CONFIG_ATTR, new)
+        else:
+            _check_join(study_name, old, config, protocol_cfg, randomization_cfg)
 
     stale = fail_stale_trials(study, stale_after)
     n_enq = 0
