@@ -271,12 +271,12 @@ class GripperDesign:
 
 
 #: Upper bounds (field, bound in SI, unit, why) of a gripper of this kind: a tendon-driven hand
-#: whose links are at most 1 m long. They are far above every value the paper or this project
-#: uses (the defaults are 10 to 10^4 times smaller), so they only catch typos and unit
+#: whose links are at most 1 m long (``r_I`` is bounded by ``R_I - delta``). They are far above
+#: every value the paper or this project uses (the defaults and the Table I box are 5 to 10^5
+#: times smaller), so they only catch typos and unit
 #: mix-ups (``T_max = 1e308``, ``K`` in N/m given as N/mm) before they overflow the statics
 #: or make a simulation meaningless.
 UPPER_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
-    ("r_I", 0.1, "m", "a pulley of a finger at most 1 m long"),
     ("R_I", 0.1, "m", "a moment arm of a finger at most 1 m long"),
     ("R_M", 0.1, "m", "a moment arm of a finger at most 1 m long"),
     ("delta", 0.01, "m", "a tendon at most 10 mm thick"),

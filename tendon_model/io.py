@@ -233,7 +233,7 @@ def parse_data_file(raw: bytes, path: str | Path, what: str) -> object:
     try:
         return json.loads(text, object_pairs_hook=_unique_keys) if kind == "JSON" else tomllib.loads(text)
     except _DuplicateKey as e:  # TOML refuses a repeated key itself; JSON would keep the last one
-        raise InputFileError(what, p, f"must not repeat a key ({e.key!r} appears twice in one table)") from None
+        raise InputFileError(what, p, f"must not repeat a key ({e.key!r} twice in one table)") from None
     except json.JSONDecodeError as e:
         raise InputFileError(
             what, p, f"must be valid JSON ({e.msg}: line {e.lineno}, column {e.colno})"

@@ -1,4 +1,4 @@
-"""The lock around the setup of a study (issue 27, items 1 and 2): exclusive per folder, released, no file left."""
+"""The lock around the setup of a study (issue 27, items 1 and 2): one per folder, released, no file left."""
 
 from __future__ import annotations
 

@@ -99,5 +99,5 @@ def test_a_numba_that_fails_to_import_warns_once_and_runs_in_python():
     )
     assert r.returncode == 0, r.stderr[-2000:]
     first, second = r.stdout.strip().splitlines()
-    assert first.startswith("1 CRAWLERGRIP_JIT is set but the compiled loop cannot run here (numba failed to import")
+    assert first.startswith("1 CRAWLERGRIP_JIT is set but the compiled loop cannot run here (numba failed")
     assert second == "True True"  # the same trial as the Python loop's
