@@ -23,6 +23,8 @@ __all__ = [
     "check_float",
     "check_int",
     "check_workers",
+    "check_memory",
+    "memory_bytes",
     "json_safe",
     "redact_text",
     "redact_url",
@@ -51,6 +53,77 @@ def check_workers(workers: Any, name: str = "workers") -> int | None:
             "more processes only compete for the cores, each holding its own copy of the model)",
         )
     return n
+
+
+def memory_bytes() -> int | None:
+    """The memory a process may use, bytes: the physical memory, or a smaller address-space limit.
+
+    None when neither is known (not a POSIX system).
+    """
+    import os
+    import resource
+
+    total = None
+    try:
+        total = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        pass
+    try:
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY and soft > 0:
+            total = soft if total is None else min(total, soft)
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        pass
+    return total
+
+
+def _size(n: float) -> str:
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if n >= scale:
+            return f"{n / scale:.3g} {unit}"
+    return f"{n / 1e3:.3g} kB"
+
+
+def check_memory(name: str, count: int, bytes_each: float, what: str, fraction: float = 0.5) -> int:
+    """Refuse a size whose arrays would not fit in memory, before they are allocated.
+
+    Parameters
+    ----------
+    name : str
+        The argument as the user wrote it (``"--samples"``).
+    count : int
+        The size asked for.
+    bytes_each : float
+        Memory per unit of ``count``, bytes (an estimate of the arrays that grow with it).
+    what : str
+        What is allocated, for the message (``"the table of designs"``).
+    fraction : float
+        The part of :func:`memory_bytes` the arrays may take.
+
+    Returns
+    -------
+    int
+        ``count``.
+
+    Raises
+    ------
+    ArgumentError
+        Naming the argument, the memory it needs and what this machine has.
+    """
+    from tendon_model.errors import ArgumentError
+
+    total = memory_bytes()
+    need = float(count) * float(bytes_each)
+    if total is not None and need > fraction * total:
+        most = int(fraction * total // bytes_each)
+        raise ArgumentError(
+            name,
+            count,
+            f"must be <= {most} here: {what} would need about {_size(need)} of memory "
+            f"({bytes_each:g} bytes each), more than {fraction:.0%} of the {_size(total)} "
+            "this process may use",
+        )
+    return count
 
 
 def json_safe(value: Any) -> Any:

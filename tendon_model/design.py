@@ -435,9 +435,9 @@ def save_design(design: GripperDesign, path: str | Path) -> None:
     """
     path = Path(path)
     body = {"units": "mm", "design": design.to_mm()}
-    if path.suffix == ".json":
+    if path.suffix.lower() == ".json":
         text = json.dumps(body, indent=2) + "\n"
-    elif path.suffix == ".toml":
+    elif path.suffix.lower() == ".toml":
         import tomli_w
 
         text = tomli_w.dumps(body)
@@ -577,7 +577,7 @@ def named_design(name_or_path: str | Path) -> GripperDesign:
     if s == "paper":
         return GripperDesign.paper_optimum()
     p = Path(s)
-    if p.suffix in (".toml", ".json") or p.exists():
+    if p.suffix.lower() in (".toml", ".json") or p.exists():
         return load_design(p)
     raise UnknownKeyError("design", s, [*NAMED_DESIGNS, "<file>.toml", "<file>.json"])
 

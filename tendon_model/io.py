@@ -150,7 +150,7 @@ def read_input_file(
         Not a regular file, larger than ``max_bytes``, or unreadable.
     """
     p = Path(path)
-    if p.suffix not in suffixes:
+    if p.suffix.lower() not in suffixes:  # d.TOML is a TOML file (as the writers take it)
         raise UnknownKeyError(f"{what} suffix", p.suffix, list(suffixes))
     try:
         fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
@@ -229,7 +229,7 @@ def parse_data_file(raw: bytes, path: str | Path, what: str) -> object:
         text = raw.decode("utf-8-sig")  # a byte-order mark (a file saved by some editors) is skipped
     except UnicodeDecodeError as e:
         raise InputFileError(what, p, f"must be UTF-8 text (invalid byte at offset {e.start})") from None
-    kind = "JSON" if p.suffix == ".json" else "TOML"
+    kind = "JSON" if p.suffix.lower() == ".json" else "TOML"
     try:
         return json.loads(text, object_pairs_hook=_unique_keys) if kind == "JSON" else tomllib.loads(text)
     except _DuplicateKey as e:  # TOML refuses a repeated key itself; JSON would keep the last one

@@ -262,26 +262,43 @@ def _templates(variant: tuple[bool, bool]) -> dict[str, _Template]:
     """The compiled templates of one variant, from the disk cache or generated (and cached)."""
     key = _source_key()
     path = cache_dir() / f"scalar-{int(variant[0])}{int(variant[1])}-{key}.json"
-    sources = None
+    sources = _cached_sources(path, key)
+    if sources is not None:
+        try:
+            return {name: _hoist(name, src) for name, src in sources.items()}
+        except Exception:  # noqa: BLE001 - a damaged entry (any way it is damaged): generate afresh
+            pass
+    sources = _generate(variant)
+    try:
+        from .io import atomic_write_text
+
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(path, json.dumps({"key": key, "variant": list(variant), "templates": sources}))
+    except OSError:
+        pass  # a read-only home: generate per process, as before
+    return {name: _hoist(name, src) for name, src in sources.items()}
+
+
+def _cached_sources(path: Path, key: str) -> dict[str, str] | None:
+    """The template sources of a cache entry, or None when it is missing, stale or damaged.
+
+    An entry is used only when it is a JSON object with this ``key`` and a
+    ``templates`` object that maps exactly the names of :data:`TEMPLATES` to
+    strings; anything else (a list, a number, a truncated file, bytes that are
+    not UTF-8) is regenerated.
+    """
     try:
         entry = json.loads(path.read_text())
-        if entry.get("key") == key and set(entry.get("templates", {})) == set(TEMPLATES):
-            sources = entry["templates"]
-    except (OSError, ValueError, AttributeError):
-        sources = None
-    if sources is None:
-        sources = _generate(variant)
-        try:
-            from .io import atomic_write_text
-
-            path.parent.mkdir(parents=True, exist_ok=True)
-            atomic_write_text(path, json.dumps({"key": key, "variant": list(variant), "templates": sources}))
-        except OSError:
-            pass  # a read-only home: generate per process, as before
-    try:
-        return {name: _hoist(name, src) for name, src in sources.items()}
-    except (SyntaxError, NameError, CrawlergripError):  # a damaged entry: generate afresh, in memory
-        return {name: _hoist(name, src) for name, src in _generate(variant).items()}
+    except (OSError, ValueError, RecursionError):
+        return None
+    if not isinstance(entry, dict) or entry.get("key") != key:
+        return None
+    templates = entry.get("templates")
+    if not isinstance(templates, dict) or set(templates) != set(TEMPLATES):
+        return None
+    if not all(isinstance(v, str) for v in templates.values()):
+        return None
+    return templates
 
 
 def _bind(template: types.FunctionType | _Template, values: Mapping[str, float]) -> types.FunctionType:

@@ -13,7 +13,46 @@ from pathlib import Path
 
 from tendon_model.errors import CrawlergripError
 
-__all__ = ["check_output_dir", "check_output_file"]
+__all__ = ["check_output_dir", "check_output_file", "check_not_an_input"]
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    """Whether two paths name one file (the same inode when both exist, else the same resolved path)."""
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+        return a.resolve() == b.resolve()
+    except OSError:
+        return False
+
+
+def check_not_an_input(path: str | Path, what: str, inputs: dict[str, object]) -> None:
+    """Refuse an output that is one of the command's own input files (it would overwrite it).
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    what : str
+        The option that names it (``"--out"``).
+    inputs : dict
+        Option -> value of the command's input files (values that are not
+        paths of existing files, e.g. ``paper``, are skipped).
+
+    Raises
+    ------
+    CrawlergripError
+        Naming both options and the file.
+    """
+    p = Path(path)
+    for flag, value in inputs.items():
+        if value is None or not str(value) or not Path(str(value)).is_file():
+            continue
+        if _same_file(p, Path(str(value))):
+            raise CrawlergripError(
+                f"{what} {p} is the file given as {flag}; writing it would overwrite the input: "
+                "give another file name"
+            )
 
 
 def _writable_dir(d: Path, what: str) -> None:
@@ -26,7 +65,10 @@ def _writable_dir(d: Path, what: str) -> None:
 
 
 def check_output_file(
-    path: str | Path, what: str = "output file", suffixes: tuple[str, ...] | None = None
+    path: str | Path,
+    what: str = "output file",
+    suffixes: tuple[str, ...] | None = None,
+    inputs: dict[str, object] | None = None,
 ) -> Path:
     """Check that a file can be written at ``path``, without creating it.
 
@@ -38,7 +80,10 @@ def check_output_file(
         How the path is named in the error (e.g. ``"--out"``).
     suffixes : tuple of str, optional
         The suffixes the writer produces (e.g. ``(".png", ".pdf", ".svg")``);
-        any other suffix, or none, is refused. Default: any.
+        any other suffix, or none, is refused (in any case: ``.PNG`` is ``.png``). Default: any.
+    inputs : dict, optional
+        Option -> input file of the command; an output that is one of them is
+        refused (:func:`check_not_an_input`).
 
     Returns
     -------
@@ -63,6 +108,8 @@ def check_output_file(
     if p.exists() and not os.access(p, os.W_OK):
         raise CrawlergripError(f"{what}: file {p} is not writable")
     _writable_dir(p.parent if str(p.parent) else Path("."), what)
+    if inputs:
+        check_not_an_input(p, what, inputs)
     return p
 
 

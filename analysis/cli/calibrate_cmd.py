@@ -27,8 +27,13 @@ def _run(args: argparse.Namespace) -> int:
     from analysis.calibrate import calibrate
     from analysis.cli._output import check_output_file
 
-    if args.out:
-        check_output_file(args.out, "--out")
+    if args.out:  # before the fit: a design file's suffix, not the input design or measurements
+        check_output_file(
+            args.out,
+            "--out",
+            suffixes=(".toml", ".json"),
+            inputs={"--design": args.design, "--measurements": args.measurements},
+        )
     design = named_design(args.design)
     t0 = time.perf_counter()
     if not args.quiet and sys.stderr.isatty():

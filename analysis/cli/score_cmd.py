@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     if args.out:
-        check_output_file(args.out, "--out")  # before minutes of simulation, not after
+        check_output_file(args.out, "--out", inputs={"--design": args.design})  # before any simulation
     design = named_design(args.design)
     objects = None if args.objects is None else [o.strip() for o in args.objects.split(",") if o.strip()]
     if objects is not None and not objects:

@@ -44,11 +44,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+#: Memory per screened design, bytes: 72 in the result's arrays (measured), the design vector
+#: (64), and the table it is written as; rounded up.
+SCREEN_BYTES_PER_DESIGN = 300
+
+
 def run(args: argparse.Namespace) -> int:
     """Screen, save, print; exit 0."""
     from pathlib import Path
 
-    from analysis._util import check_int, json_safe
+    from analysis._util import check_int, check_memory, json_safe
     from analysis.cli._output import check_output_file
     from analysis.screening import METRICS_CHUNK, FeasibilityRules, screen
     from tendon_model.errors import UnknownKeyError
@@ -59,6 +64,8 @@ def run(args: argparse.Namespace) -> int:
         raise UnknownKeyError("--out suffix", out.suffix, [".csv", ".parquet"])
     check_int("--top", args.top, 0)
     check_int("--samples", args.samples, 1)
+    # The result's arrays, the table written from them and the sample: about 300 bytes a design.
+    check_memory("--samples", args.samples, SCREEN_BYTES_PER_DESIGN, "the screened designs")
     if out is not None:
         check_output_file(out, "--out")
         check_output_file(Path(str(out) + ".meta.json"), "--out (metadata file)")

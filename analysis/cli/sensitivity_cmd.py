@@ -27,6 +27,11 @@ from analysis.cli import (
 )
 from analysis.progress import add_quiet_argument, finished, progress_flag
 
+#: Memory per unit of ``--samples``, bytes: SALib's Sobol sample of N (2 D + 2) rows of D = 8
+#: inputs and about 10 outputs (N x 18 x 18 doubles), Morris' of (D + 1) rows per trajectory;
+#: rounded up.
+_BYTES_PER_SAMPLE = {"sobol": 3000, "morris": 2000}
+
 __all__ = ["register", "run"]
 
 METHODS: tuple[str, ...] = ("sobol", "morris", "local", "friction")
@@ -76,7 +81,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compute, print (table or JSON), optionally plot; exit 0."""
     from analysis import sensitivity as S
-    from analysis._util import check_int, json_safe
+    from analysis._util import check_int, check_memory, json_safe
     from tendon_model.design import named_design
     from tendon_model.errors import UnknownKeyError
 
@@ -86,6 +91,11 @@ def run(args: argparse.Namespace) -> int:
     if args.target not in TARGETS:
         raise UnknownKeyError("sensitivity target", args.target, list(TARGETS))
     check_int("--samples", args.samples, 2, allow_none=True)
+    if args.samples is not None and args.method in _BYTES_PER_SAMPLE:
+        # SALib's sample and its outputs are arrays of samples x (2 D + 2) (Sobol) or x (D + 1) rows.
+        check_memory("--samples", args.samples, _BYTES_PER_SAMPLE[args.method], "the sample and its outputs")
+    if args.target == "score":
+        check_int("--trials", args.trials, 1, what="trials per object and design")
     if args.plot:
         check_figure_file(args.plot, "--plot")  # outputs before any evaluation
     if args.out:

@@ -95,13 +95,13 @@ def check_outputs(args: argparse.Namespace) -> None:
     """
     for flag, value in (("--out", args.out), ("--filmstrip", args.filmstrip), ("--gif", args.gif)):
         if value:
-            check_output_file(value, flag)
+            check_output_file(value, flag, inputs={"--design": args.design})
     if args.filmstrip:
         from matplotlib.backend_bases import FigureCanvasBase
 
         kinds = FigureCanvasBase.get_supported_filetypes()
         suffix = Path(args.filmstrip).suffix
-        if suffix[1:] not in kinds:
+        if suffix[1:].lower() not in kinds:  # x.PNG is a PNG, as for statics --plot
             raise CrawlergripError(
                 f"--filmstrip {args.filmstrip}: unknown image format "
                 f"{suffix or '(no suffix)'!r}; use .png, .pdf or .svg"

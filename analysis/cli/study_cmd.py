@@ -29,7 +29,10 @@ from analysis.cli import add_workers_argument, choices_metavar, describe, resolv
 from analysis.progress import add_quiet_argument, progress_flag
 from analysis.study import IMPORTANCE_METHODS
 
-__all__ = ["register", "run_show"]
+__all__ = ["register", "run_show", "MAX_N_BOOT"]
+
+#: Most bootstrap resamples of ``study show --n-boot``.
+MAX_N_BOOT = 10_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -107,7 +110,9 @@ def run_show(args: argparse.Namespace) -> int:
 
     if args.importance not in IMPORTANCE_METHODS:
         raise UnknownKeyError("importance method", args.importance, IMPORTANCE_METHODS)
-    check_int("--n-boot", args.n_boot, 0)
+    # 10^4 resamples pin a 95 % interval's ends to about 1 % of its width; more only cost time
+    # and memory (the resample indices are 8 bytes per resample and trial).
+    check_int("--n-boot", args.n_boot, 0, MAX_N_BOOT, what="bootstrap resamples")
     if args.workers is not None:
         check_int("--workers", args.workers, 1)
     if args.plot:

@@ -441,6 +441,13 @@ def resolve_storage(
             "write them percent-encoded (%40, %2F), as database URLs require"
         )
     if spec.startswith("sqlite:"):
+        if sqlite_path(spec) is None:
+            # Each SQLAlchemy connection (Optuna's heartbeat thread, every worker) would get its own
+            # empty in-memory database: trials vanish or fail with "Record does not exist".
+            raise StudyError(
+                f"storage {redact_url(spec)} is an in-memory SQLite database, which each connection "
+                "sees empty; use ':memory:' (one process, nothing kept) or sqlite:///FILE"
+            )
         check_sqlite_file(spec, create=create)  # not a database: refused, never turned into one
     spec = _postgres_driver(spec)
     kwargs: dict[str, Any] = {}
