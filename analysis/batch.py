@@ -325,8 +325,11 @@ class _Table:
     def _write(self, fields: list[Any]) -> None:
         buf = io.StringIO()
         csv.writer(buf, lineterminator="\n").writerow(fields)
-        os.write(self.fd, buf.getvalue().encode())
-        os.fsync(self.fd)
+        try:
+            os.write(self.fd, buf.getvalue().encode())
+            os.fsync(self.fd)
+        except OSError as e:  # "No space left on device", "File too large": name the table
+            raise OSError(e.errno, e.strerror or str(e), str(self.path)) from None
 
     def append(self, key: str, row: int, x: np.ndarray, y: np.ndarray) -> None:
         self._write([key, row, *(repr(float(v)) for v in x), *(repr(float(v)) for v in y)])

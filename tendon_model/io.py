@@ -76,8 +76,9 @@ def atomic_write(path: str | Path, write: Callable[[Path], object]) -> Path:
     Raises
     ------
     OSError
-        The folder is missing or not writable, or ``write`` failed; the
-        temporary file is removed and an existing ``path`` is left untouched.
+        The folder is missing or not writable, or ``write`` failed (the error
+        names ``path``); the temporary file is removed and an existing
+        ``path`` is left untouched.
     """
     path = Path(path)
     tmp = temp_beside(path)
@@ -88,6 +89,13 @@ def atomic_write(path: str | Path, write: Callable[[Path], object]) -> Path:
         # mkstemp makes 0600 files: keep the replaced file's permissions, else the usual 0644.
         os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o644)
         os.replace(tmp, path)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        if e.filename is None or str(e.filename) == str(tmp):
+            # A failed write ("File too large", "No space left on device") names no file, or the
+            # temporary one: name the file that was being written.
+            raise OSError(e.errno, e.strerror or str(e), str(path)) from None
+        raise
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

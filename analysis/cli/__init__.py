@@ -83,6 +83,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    _tolerant_streams()
     parser = build_parser(argv[0] if argv and not argv[0].startswith("-") else None)
     args = parser.parse_args(argv)
     with warnings.catch_warnings():
@@ -91,6 +92,21 @@ def main(argv: list[str] | None = None) -> int:
         warnings.simplefilter("default", CrawlergripWarning)
         warnings.showwarning = _one_line_warning(warnings.showwarning)
         return _run(args)
+
+
+def _tolerant_streams() -> None:
+    """Print what the terminal's encoding cannot show as escapes (a file named with an emoji under
+    ``PYTHONIOENCODING=ascii``), instead of failing on it."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):  # replaced (tests) or closed
+            pass
+
+
+def _one_line(e: BaseException) -> str:
+    """An error's message on one line: a newline (e.g. in a file name) is shown as ``\\n``."""
+    return str(e).replace("\r", "\\r").replace("\n", "\\n")
 
 
 def _one_line_warning(previous):
@@ -124,10 +140,11 @@ def _run(args: argparse.Namespace) -> int:
         return 130
     except UnknownKeyError as e:
         hint = suggest(e.key, e.valid)
-        print(f"crawlergrip: error: {e}" + (f"; did you mean {hint}?" if hint else ""), file=sys.stderr)
+        text = _one_line(e) + (f"; did you mean {hint}?" if hint else "")
+        print(f"crawlergrip: error: {text}", file=sys.stderr)
         return 2
     except (CrawlergripError, ValueError) as e:
-        print(f"crawlergrip: error: {e}", file=sys.stderr)
+        print(f"crawlergrip: error: {_one_line(e)}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the reader of stdout went away (e.g. `| head`): stop quietly
         _silence_stdout()
@@ -180,10 +197,10 @@ def _os_message(e: OSError) -> str:
     """One line for a file-system error: what went wrong and on which path."""
     what = e.strerror or str(e) or type(e).__name__
     if e.filename is not None and e.filename2 is not None:
-        return f"{what}: {e.filename} -> {e.filename2}"
+        return _one_line(f"{what}: {e.filename} -> {e.filename2}")
     if e.filename is not None:
-        return f"{what}: {e.filename}"
-    return what.splitlines()[0] if what.strip() else type(e).__name__
+        return _one_line(f"{what}: {e.filename}")
+    return _one_line(what.strip()) if what.strip() else type(e).__name__
 
 
 def add_design_argument(parser: argparse.ArgumentParser, what: str = "the design") -> None:
