@@ -63,6 +63,8 @@ __all__ = [
     "read_measurements",
     "predict",
     "calibrate",
+    "check_measurements",
+    "RANGES",
 ]
 
 #: Measurable quantities: SI unit, accepted file units with their factor to SI, needed inputs.
@@ -161,7 +163,7 @@ def read_measurements(path: str | Path) -> Measurements:
     path = Path(path)
     raw = read_input_file(path, "measurement file", (".csv",))
     try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")  # a spreadsheet's CSV starts with a byte-order mark
     except UnicodeDecodeError:
         raise InputFileError("measurement file", path, "is not UTF-8 text") from None
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
@@ -170,6 +172,7 @@ def read_measurements(path: str | Path) -> Measurements:
     reader = list(csv.reader(io.StringIO("\n".join(lines))))
     header, body = reader[0], reader[1:]
     cols: dict[str, tuple[int, float]] = {}
+    seen: dict[str, int] = {}
     dir_col = None
     known = [*(f"{q} [{'|'.join(u)}]" for q, (_, u, _) in QUANTITIES.items())]
     known += [f"{k} [{'|'.join(u)}]" for k, (_, u) in _INPUTS.items()] + ["direction"]
@@ -178,6 +181,11 @@ def read_measurements(path: str | Path) -> Measurements:
         if not m:
             raise InputFileError("measurement file", path, f"column {h!r} is not 'name [unit]'")
         name, unit = m.group(1), m.group(2)
+        if name in seen:
+            raise InputFileError(
+                "measurement file", path, f"column {name!r} appears twice (columns {seen[name] + 1}, {j + 1})"
+            )
+        seen[name] = j
         if name == "direction":
             dir_col = j
             continue
@@ -221,8 +229,9 @@ def read_measurements(path: str | Path) -> Measurements:
         for need in QUANTITIES[q][2]:
             if math.isnan(cell(need)):
                 raise InputFileError("measurement file", path, f"row {i}: {q} needs {need}")
-        if q == "grasp_force" and not cell("width") > 0:
-            raise InputFileError("measurement file", path, f"row {i}: width must be > 0")
+        why = _out_of_range(q, cell(q), cell("width"), cell("T_m"))
+        if why:
+            raise InputFileError("measurement file", path, f"row {i}: {why}")
         d = (
             row[dir_col].strip()
             if dir_col is not None and dir_col < len(row) and row[dir_col].strip()
@@ -245,6 +254,66 @@ def read_measurements(path: str | Path) -> Measurements:
         np.array(out["direction"]),
         str(path),
     )
+
+
+#: Ranges a measurement of this kind of gripper can have (SI): (low, high, unit shown, scale shown).
+#: Forces and tensions are > 0 and at most 10 kN (the bound of T_max); an MP angle lies in (0, pi)
+#: rad; a width in (0, 1] m (the largest object). A value outside is a sign error or a unit
+#: mix-up (a width in mm under ``[m]``, degrees under ``[rad]``).
+RANGES: dict[str, tuple[float, float, str, float]] = {
+    "grasp_force": (0.0, 1e4, "N", 1.0),
+    "T_switch_b": (0.0, 1e4, "N", 1.0),
+    "T_switch_c": (0.0, 1e4, "N", 1.0),
+    "theta_M": (0.0, math.pi, "deg", 180 / math.pi),
+    "width": (0.0, 1.0, "mm", 1e3),
+    "T_m": (0.0, 1e4, "N", 1.0),
+}
+
+
+def _out_of_range(q: str, value: float, width: float, T_m: float) -> str:
+    """Why a measurement (SI) is outside :data:`RANGES` ("" when it is inside); NaN inputs are skipped."""
+    for name, v in ((q, value), ("width", width), ("T_m", T_m)):
+        if name != q and (math.isnan(v) or name not in QUANTITIES[q][2]):
+            continue
+        lo, hi, unit, f = RANGES[name]
+        if not (lo < v <= hi):
+            return (
+                f"{name} {v * f:.6g} {unit} is outside ({lo * f:g}, {hi * f:.6g}] {unit} "
+                "(a sign error or a unit mix-up?)"
+            )
+    return ""
+
+
+def check_measurements(meas: Measurements) -> None:
+    """Refuse measurements that no fit can use: unknown quantities, NaN or out-of-range values.
+
+    :func:`read_measurements` checks the same per row; this checks a
+    :class:`Measurements` built in Python.
+
+    Raises
+    ------
+    CalibrationError
+        Naming the measurement (index from 0) and the bound.
+    """
+    n = len(meas)
+    for name in ("quantity", "width", "T_m", "direction"):
+        if len(getattr(meas, name)) != n:
+            raise CalibrationError(f"measurements: {name} has {len(getattr(meas, name))} entries, value {n}")
+    for i in range(n):
+        q = str(meas.quantity[i])
+        if q not in QUANTITIES:
+            raise UnknownKeyError("measured quantity", q, list(QUANTITIES))
+        v, w, t = float(meas.value[i]), float(meas.width[i]), float(meas.T_m[i])
+        if not math.isfinite(v):
+            raise CalibrationError(f"measurement {i} ({q}): value {v} must be finite")
+        for need, x in (("width", w), ("T_m", t)):
+            if need in QUANTITIES[q][2] and not math.isfinite(x):
+                raise CalibrationError(f"measurement {i} ({q}): {need} must be finite, not {x}")
+        why = _out_of_range(q, v, w, t)
+        if why:
+            raise CalibrationError(f"measurement {i}: {why}")
+        if str(meas.direction[i]) not in ("closing", "releasing"):
+            raise UnknownKeyError("direction", str(meas.direction[i]), ["closing", "releasing"])
 
 
 def predict(design: GripperDesign, meas: Measurements) -> np.ndarray:
@@ -377,6 +446,34 @@ def _check_rank(J: np.ndarray, names: tuple[str, ...], where: str) -> None:
         )
 
 
+def _warn_at_bounds(names: tuple[str, ...], values: np.ndarray) -> None:
+    """Warn (once per parameter) when a fitted value sits on a bound of :data:`FIT_BOUNDS`.
+
+    A fit stuck on its upper bound means the data ask for more friction than
+    the range allows (often a unit mix-up); on the lower bound, less than none
+    (the measurements are above the frictionless model's): either way the
+    value is not an estimate.
+    """
+    import warnings
+
+    from tendon_model.errors import CrawlergripWarning
+
+    for k, v in zip(names, values, strict=True):
+        lo, hi, sc = FIT_BOUNDS[k]
+        if v >= hi - 1e-6 * sc:
+            side = "upper"
+        elif v <= lo + 1e-6 * sc and lo > 0:
+            side = "lower"
+        else:
+            continue
+        warnings.warn(
+            f"calibration: {k} = {v:.6g} is at the {side} bound of its fit range [{lo:g}, {hi:g}]; "
+            "it is not an estimate (do the measurements' units and the design match the prototype?)",
+            CrawlergripWarning,
+            stacklevel=3,
+        )
+
+
 def calibrate(
     design: GripperDesign,
     measurements: Measurements | str | Path,
@@ -404,11 +501,19 @@ def calibrate(
     Raises
     ------
     CalibrationError
-        Fewer measurements than parameters, or a parameter the data cannot identify.
+        Fewer measurements than parameters, a measurement that is NaN or out
+        of range (:func:`check_measurements`), or a parameter the data cannot
+        identify.
+
+    Warns
+    -----
+    CrawlergripWarning
+        A fitted value on a bound of its range (not an estimate).
     """
     from scipy.optimize import least_squares
 
     meas = measurements if isinstance(measurements, Measurements) else read_measurements(measurements)
+    check_measurements(meas)
     names = _parse_fit(fit)
     n, p = len(meas), len(names)
     if n <= p:
@@ -453,6 +558,7 @@ def calibrate(
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.outer(se, se)
     fitted = with_(res.x)
+    _warn_at_bounds(names, res.x * scale)
     model = predict(fitted, meas)
     resid = (model - y) / denom
     return CalibrationResult(
