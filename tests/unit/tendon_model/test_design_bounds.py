@@ -1,4 +1,4 @@
-"""Bounds on every design constant, duplicate JSON keys, strings and bools in the API (issue 27, items 12, 14)."""
+"""Bounds on every design constant, duplicate JSON keys, strings and bools (issue 27, items 12, 14)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,8 @@ TABLE_I_MM = dict(l_D=74, l_P=92, l_M=80, r_I=7, R_I=8, R_M=20, k_s=3.1, T_pt=24
 def test_each_upper_bound_refuses_above_and_names_itself(name, hi, unit, why):
     d = PAPER.replace(R_I=0.05, R_M=0.05)  # room for a thick tendon (delta)
     d.replace(**{name: hi})  # the bound itself is allowed
-    with pytest.raises(DesignError, match=rf"{name}.* violates {re.escape(f'{name} <= {hi:g} {unit} (')}") as e:
+    bound = re.escape(f"{name} <= {hi:g} {unit} (")
+    with pytest.raises(DesignError, match=rf"{name}.* violates {bound}") as e:
         d.replace(**{name: hi * 1.01})
     assert why in str(e.value)
 
@@ -33,7 +34,7 @@ def test_every_default_is_far_inside_its_bound():
         assert bound is None or hi <= bound / 5, name
 
 
-@pytest.mark.parametrize("field, value", [("T_max", 1e308), ("K", 1e300 * 1e3), ("k_e", 1e9), ("K_damp", 1e6)])
+@pytest.mark.parametrize("field, value", [("T_max", 1e308), ("K", 1e300), ("k_e", 1e9), ("K_damp", 1e6)])
 def test_the_issues_values_are_refused(field, value):
     with pytest.raises(DesignError, match=field):
         PAPER.replace(**{field: value})
