@@ -43,7 +43,7 @@ import numpy as np
 from tendon_model.design import OPTIMIZED
 from tendon_model.errors import ArgumentError, CrawlergripError, UnknownKeyError
 
-from ._procs import cores, pool_initializer, start_failed
+from ._procs import cores, kill_processes, pool_initializer, start_failed
 from ._util import check_workers
 from .progress import progress_bar
 
@@ -227,7 +227,9 @@ def map_tasks(
             for f in pending:
                 f.cancel()
             if own and pending:
-                # Interrupted or failed: do not leave running work in a pool the next call reuses.
+                # Interrupted or failed: do not leave running work in a pool the next call reuses,
+                # nor wait for it (a trial runs for seconds): its processes are killed.
+                kill_processes((getattr(ex, "_processes", None) or {}).values())
                 close_shared_pools(wait=False)
     finally:
         bar.close()

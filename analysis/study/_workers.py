@@ -250,6 +250,10 @@ _SURPLUS_RE = re.compile(
     r"^Trial (\d+) failed with parameters: .*because of the following error: SurplusTrial\((.*)\)\.?$", re.S
 )
 _VALUE_RE = re.compile(r"^Trial (\d+) failed with value None\.$")
+_INTERRUPT_RE = re.compile(
+    r"^Trial (\d+) failed with parameters: .*because of the following error: KeyboardInterrupt\(.*\)\.?$",
+    re.S,
+)
 
 
 class _SurplusFilter(logging.Filter):
@@ -266,6 +270,15 @@ class _SurplusFilter(logging.Filter):
             n = int(m.group(1))
             self.numbers.add(n)
             record.msg = f"Trial {n} closed unevaluated: the study's budget was already taken (surplus)"
+            record.args = ()
+            record.exc_info = None
+            record.exc_text = None
+            return True
+        m = _INTERRUPT_RE.match(msg)
+        if m:  # Ctrl-C: one line per trial in flight, not Optuna's traceback
+            n = int(m.group(1))
+            self.numbers.add(n)
+            record.msg = f"Trial {n} interrupted (Ctrl-C): failed, not counted in the budget"
             record.args = ()
             record.exc_info = None
             record.exc_text = None

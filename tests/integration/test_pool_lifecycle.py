@@ -154,3 +154,51 @@ def test_a_refused_fork_is_one_line_and_leaves_no_worker(tmp_path, argv):
     assert "Resource temporarily unavailable" in lines[0] and "--workers" in lines[0]
     assert len(pids) == 1  # one worker did start ...
     assert _wait_for(lambda: not pid_is_running(pids[0]), 5.0)  # ... and is gone
+
+
+def _interrupt_after(argv: list[str], tmp_path: Path, seconds: float) -> tuple[subprocess.Popen, str, float]:
+    """Run the command in its own session, Ctrl-C it (SIGINT to the group, as a terminal does) after
+    ``seconds``; returns the process, its stderr and how long it took to stop, s."""
+    p = subprocess.Popen(
+        [sys.executable, "-m", "analysis", *argv],
+        cwd=tmp_path,
+        env=_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        time.sleep(seconds)
+        assert p.poll() is None, f"ended before Ctrl-C: {p.stderr.read()[-300:]}"
+        t0 = time.monotonic()
+        os.killpg(p.pid, signal.SIGINT)
+        _, err = p.communicate(timeout=120)
+        return p, err, time.monotonic() - t0
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.communicate()
+
+
+@pytest.mark.slow
+def test_ctrl_c_of_score_stops_at_once(tmp_path):
+    argv = ["score", "--objects", "box:50x10", "--trials", "40", "--workers", "2", "-q"]
+    p, err, stop = _interrupt_after(argv, tmp_path, 8.0)
+    assert p.returncode == 130
+    assert err.strip().splitlines() == ["crawlergrip: interrupted; finished work was kept"]
+    # Before, it waited for the trials in flight (13.5 s); killing the pool takes well under 5 s.
+    assert stop < 5.0, f"took {stop:.1f} s to stop"
+
+
+@pytest.mark.slow
+def test_ctrl_c_of_optimize_on_two_workers_prints_no_traceback(tmp_path):
+    argv = ["optimize", "--study", "c", "--storage", f"journal:{tmp_path}/c.log", "--trials", "50"]
+    argv += ["--workers", "2", "--objective", "analytic", "--analytic-delay", "2", "--no-prune", "-q"]
+    p, err, _ = _interrupt_after(argv, tmp_path, 8.0)
+    assert p.returncode == 130
+    assert "Traceback" not in err, err[-1500:]
+    lines = err.strip().splitlines()
+    assert lines[-1] == "crawlergrip: interrupted; finished work was kept"
+    assert all("interrupted (Ctrl-C): failed, not counted in the budget" in ln for ln in lines[:-1]), lines
+    assert len(lines) <= 3  # one line per trial in flight, and the command's own
