@@ -480,13 +480,64 @@ def _postgres_driver(url: str) -> str:
     raise StudyError("storage postgresql:// needs a driver: pip install psycopg2-binary (or psycopg[binary])")
 
 
+@contextlib.contextmanager
+def _sigint_deferred() -> Iterator[None]:
+    """Hold back Ctrl-C (SIGINT) in this thread until the block ends; then it is raised as usual."""
+    import signal
+
+    block = getattr(signal, "pthread_sigmask", None)
+    if block is None:  # pragma: no cover - not POSIX
+        yield
+        return
+    old = block(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        block(signal.SIG_SETMASK, old)
+
+
 def _journal_backend(path: str) -> Any:
+    """Optuna's journal file backend, whose appends Ctrl-C cannot cut.
+
+    Optuna takes a lock file (a symlink) around each append; a
+    ``KeyboardInterrupt`` that lands between creating and removing it leaves
+    the lock behind, and every other process on the journal then waits about
+    20 s before it breaks the lock. Each append (lock, write, unlock) runs with
+    SIGINT held back, and Ctrl-C is raised right after it.
+    """
     import optuna
 
     journal = getattr(optuna.storages, "journal", None)
     if journal is not None and hasattr(journal, "JournalFileBackend"):
-        return journal.JournalFileBackend(path)
+        return _backend_class()(path)
     return optuna.storages.JournalFileStorage(path)  # Optuna < 4.0
+
+
+_BACKEND: list[type] = []
+
+
+def _backend_class() -> type:
+    """The interrupt-safe subclass of Optuna's ``JournalFileBackend`` (made once; Optuna imported lazily)."""
+    if not _BACKEND:
+        from optuna.storages.journal import JournalFileBackend
+
+        class InterruptSafeJournalBackend(JournalFileBackend):
+            """``JournalFileBackend`` whose appends run with Ctrl-C held back (see ``_journal_backend``)."""
+
+            def append_logs(self, logs: list[dict[str, Any]]) -> None:
+                with _sigint_deferred():
+                    super().append_logs(logs)
+
+        InterruptSafeJournalBackend.__module__ = __name__
+        InterruptSafeJournalBackend.__qualname__ = "InterruptSafeJournalBackend"
+        _BACKEND.append(InterruptSafeJournalBackend)
+    return _BACKEND[0]
+
+
+def __getattr__(name: str) -> Any:  # pickle finds the class by name in a fresh process
+    if name == "InterruptSafeJournalBackend":
+        return _backend_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @names_storage

@@ -183,7 +183,7 @@ def _interrupt_after(argv: list[str], tmp_path: Path, seconds: float) -> tuple[s
 
 @pytest.mark.slow
 def test_ctrl_c_of_score_stops_at_once(tmp_path):
-    argv = ["score", "--objects", "box:50x10", "--trials", "40", "--workers", "2", "-q"]
+    argv = ["score", "--objects", "box:50x10,cyl:40", "--trials", "300", "--workers", "2", "-q"]
     p, err, stop = _interrupt_after(argv, tmp_path, 8.0)
     assert p.returncode == 130
     assert err.strip().splitlines() == ["crawlergrip: interrupted; finished work was kept"]
