@@ -200,6 +200,9 @@ def _check_flags(args: argparse.Namespace) -> None:
             args.workers,
             f"must be <= {cores}, the cores of this machine (give --oversubscribe to start more processes)",
         )
+    from analysis._util import check_workers
+
+    check_workers(args.workers, "--workers")  # at most 4 per core, even with --oversubscribe
     if not 0 <= args.heartbeat <= MAX_HEARTBEAT:
         raise ArgumentError("--heartbeat", args.heartbeat, f"must be 0 (off) or in [1, {MAX_HEARTBEAT}] s")
     if not (math.isfinite(args.analytic_delay) and 0 <= args.analytic_delay <= MAX_ANALYTIC_DELAY):
