@@ -482,18 +482,33 @@ def _postgres_driver(url: str) -> str:
 
 @contextlib.contextmanager
 def _sigint_deferred() -> Iterator[None]:
-    """Hold back Ctrl-C (SIGINT) in this thread until the block ends; then it is raised as usual."""
-    import signal
+    """Hold back Ctrl-C until the block ends; then it is raised (or handled) as usual.
 
-    block = getattr(signal, "pthread_sigmask", None)
-    if block is None:  # pragma: no cover - not POSIX
+    Python runs signal handlers, and so raises ``KeyboardInterrupt``, only in
+    the main thread: there the SIGINT handler is swapped for one that notes
+    the signal for the block's duration. Another thread's block needs nothing.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = block(signal.SIG_BLOCK, {signal.SIGINT})
+    caught: list[int] = []
+    try:
+        old = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    except (ValueError, OSError):  # pragma: no cover - no signals here
+        yield
+        return
     try:
         yield
     finally:
-        block(signal.SIG_SETMASK, old)
+        signal.signal(signal.SIGINT, old)
+        if caught:
+            if callable(old):
+                old(signal.SIGINT, None)  # Python's default handler raises KeyboardInterrupt
+            elif old == signal.SIG_DFL:
+                raise KeyboardInterrupt
 
 
 def _journal_backend(path: str) -> Any:
@@ -503,7 +518,7 @@ def _journal_backend(path: str) -> Any:
     ``KeyboardInterrupt`` that lands between creating and removing it leaves
     the lock behind, and every other process on the journal then waits about
     20 s before it breaks the lock. Each append (lock, write, unlock) runs with
-    SIGINT held back, and Ctrl-C is raised right after it.
+    Ctrl-C held back (:func:`_sigint_deferred`), and it is raised right after.
     """
     import optuna
 

@@ -50,3 +50,23 @@ def test_storage_file_of_each_form(tmp_path, monkeypatch):
     assert str(storage_file("journal:///x/j.log")) == "/x/j.log"
     assert storage_file(":memory:") is None
     assert storage_file("postgresql://u@h/db") is None
+
+
+def test_a_journal_append_is_not_cut_by_ctrl_c(tmp_path):
+    """Ctrl-C during an append is raised after it (item 10: no lock file left behind by an interrupt)."""
+    import os
+    import signal
+
+    from analysis.study._storage import _journal_backend, _sigint_deferred
+
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with _sigint_deferred():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            reached.append("end of block")  # not interrupted inside
+    assert reached == ["end of block"]
+    backend = _journal_backend(str(tmp_path / "j.log"))
+    backend.append_logs([{"op_code": 0, "worker_id": "w", "study_name": "s", "directions": [1]}])
+    assert (tmp_path / "j.log").read_text().count("\n") == 1
+    assert not (tmp_path / "j.log.lock").exists()
