@@ -2,8 +2,12 @@
 
 Each case of issue 13 (design files, objects, optimize arguments and
 outputs, journal and SQLite storages, resumable tables, secrets in storage
-URLs) runs ``python -m analysis ...`` (what ``crawlergrip`` runs) as a
-subprocess in a scratch folder, with a timeout to detect hangs and an
+URLs) and of issue 27 (:func:`round2_cases`: concurrent runs, workers,
+inputs overwritten, the model cache, sizes, calibration data, Ctrl-C,
+``CRAWLERGRIP_JIT``, design constants, messages, the Python API) runs
+``python -m analysis ...`` (what ``crawlergrip`` runs; a few cases run a
+short ``python -c`` driver around it: two racing runs, a refused fork, a
+killed parent, Ctrl-C) as a subprocess in a scratch folder, with a timeout to detect hangs and an
 address-space limit so that a file read whole cannot take the machine's
 memory. A case is
 
