@@ -76,8 +76,9 @@ def atomic_write(path: str | Path, write: Callable[[Path], object]) -> Path:
     Raises
     ------
     OSError
-        The folder is missing or not writable, or ``write`` failed; the
-        temporary file is removed and an existing ``path`` is left untouched.
+        The folder is missing or not writable, or ``write`` failed (the error
+        names ``path``); the temporary file is removed and an existing
+        ``path`` is left untouched.
     """
     path = Path(path)
     tmp = temp_beside(path)
@@ -88,6 +89,13 @@ def atomic_write(path: str | Path, write: Callable[[Path], object]) -> Path:
         # mkstemp makes 0600 files: keep the replaced file's permissions, else the usual 0644.
         os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o644)
         os.replace(tmp, path)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        if e.filename is None or str(e.filename) == str(tmp):
+            # A failed write ("File too large", "No space left on device") names no file, or the
+            # temporary one: name the file that was being written.
+            raise OSError(e.errno, e.strerror or str(e), str(path)) from None
+        raise
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -150,7 +158,7 @@ def read_input_file(
         Not a regular file, larger than ``max_bytes``, or unreadable.
     """
     p = Path(path)
-    if p.suffix not in suffixes:
+    if p.suffix.lower() not in suffixes:  # d.TOML is a TOML file (as the writers take it)
         raise UnknownKeyError(f"{what} suffix", p.suffix, list(suffixes))
     try:
         fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
@@ -184,6 +192,22 @@ def read_input_file(
         os.close(fd)
 
 
+class _DuplicateKey(ValueError):
+    def __init__(self, key: str):
+        super().__init__(key)
+        self.key = key
+
+
+def _unique_keys(pairs: list[tuple[str, object]]) -> dict[str, object]:
+    """``object_pairs_hook`` of :func:`json.loads`: a JSON object as a dict, refusing a repeated key."""
+    out: dict[str, object] = {}
+    for k, v in pairs:
+        if k in out:
+            raise _DuplicateKey(k)
+        out[k] = v
+    return out
+
+
 def parse_data_file(raw: bytes, path: str | Path, what: str) -> object:
     """Parse the bytes of a ``.json`` or ``.toml`` file (by ``path``'s suffix) into Python values.
 
@@ -204,17 +228,20 @@ def parse_data_file(raw: bytes, path: str | Path, what: str) -> object:
     Raises
     ------
     InputFileError
-        Not UTF-8, not valid JSON/TOML, nested too deeply, or an integer with
-        too many digits; one line naming the file.
+        Not UTF-8, not valid JSON/TOML, a key repeated in one table (JSON
+        would keep the last silently; TOML refuses it), nested too deeply, or
+        an integer with too many digits; one line naming the file.
     """
     p = Path(path)
     try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")  # a byte-order mark (a file saved by some editors) is skipped
     except UnicodeDecodeError as e:
         raise InputFileError(what, p, f"must be UTF-8 text (invalid byte at offset {e.start})") from None
-    kind = "JSON" if p.suffix == ".json" else "TOML"
+    kind = "JSON" if p.suffix.lower() == ".json" else "TOML"
     try:
-        return json.loads(text) if kind == "JSON" else tomllib.loads(text)
+        return json.loads(text, object_pairs_hook=_unique_keys) if kind == "JSON" else tomllib.loads(text)
+    except _DuplicateKey as e:  # TOML refuses a repeated key itself; JSON would keep the last one
+        raise InputFileError(what, p, f"must not repeat a key ({e.key!r} twice in one table)") from None
     except json.JSONDecodeError as e:
         raise InputFileError(
             what, p, f"must be valid JSON ({e.msg}: line {e.lineno}, column {e.colno})"

@@ -83,8 +83,17 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status (130 after Ctrl-C, at any moment)."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # during the imports or the parsing, before a command runs
+        print("crawlergrip: interrupted", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str] | None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    _tolerant_streams()
     parser = build_parser(argv[0] if argv and not argv[0].startswith("-") else None)
     args = parser.parse_args(argv)
     with warnings.catch_warnings():
@@ -93,6 +102,21 @@ def main(argv: list[str] | None = None) -> int:
         warnings.simplefilter("default", CrawlergripWarning)
         warnings.showwarning = _one_line_warning(warnings.showwarning)
         return _run(args)
+
+
+def _tolerant_streams() -> None:
+    """Print what the terminal's encoding cannot show as escapes (a file named with an emoji under
+    ``PYTHONIOENCODING=ascii``), instead of failing on it."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):  # replaced (tests) or closed
+            pass
+
+
+def _one_line(e: BaseException) -> str:
+    """An error's message on one line: a newline (e.g. in a file name) is shown as ``\\n``."""
+    return str(e).replace("\r", "\\r").replace("\n", "\\n")
 
 
 def _one_line_warning(previous):
@@ -107,18 +131,30 @@ def _one_line_warning(previous):
     return show
 
 
+def _check_environment() -> None:
+    """Refuse a ``CRAWLERGRIP_JIT`` that is neither on nor off before any work (planar_sim.jit)."""
+    import os
+
+    if os.environ.get("CRAWLERGRIP_JIT") is not None:
+        from planar_sim.jit import env_setting
+
+        env_setting()
+
+
 def _run(args: argparse.Namespace) -> int:
     try:
+        _check_environment()
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("crawlergrip: interrupted; finished work was kept", file=sys.stderr)
         return 130
     except UnknownKeyError as e:
         hint = suggest(e.key, e.valid)
-        print(f"crawlergrip: error: {e}" + (f"; did you mean {hint}?" if hint else ""), file=sys.stderr)
+        text = _one_line(e) + (f"; did you mean {hint}?" if hint else "")
+        print(f"crawlergrip: error: {text}", file=sys.stderr)
         return 2
     except (CrawlergripError, ValueError) as e:
-        print(f"crawlergrip: error: {e}", file=sys.stderr)
+        print(f"crawlergrip: error: {_one_line(e)}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the reader of stdout went away (e.g. `| head`): stop quietly
         _silence_stdout()
@@ -171,10 +207,10 @@ def _os_message(e: OSError) -> str:
     """One line for a file-system error: what went wrong and on which path."""
     what = e.strerror or str(e) or type(e).__name__
     if e.filename is not None and e.filename2 is not None:
-        return f"{what}: {e.filename} -> {e.filename2}"
+        return _one_line(f"{what}: {e.filename} -> {e.filename2}")
     if e.filename is not None:
-        return f"{what}: {e.filename}"
-    return what.splitlines()[0] if what.strip() else type(e).__name__
+        return _one_line(f"{what}: {e.filename}")
+    return _one_line(what.strip()) if what.strip() else type(e).__name__
 
 
 def add_design_argument(parser: argparse.ArgumentParser, what: str = "the design") -> None:
@@ -230,7 +266,7 @@ def add_workers_argument(parser: argparse.ArgumentParser, what: str = "worker pr
         type=int,
         default=None,
         metavar="N",
-        help=f"{what} (default: all cores of this machine)",
+        help=f"{what} (default: all cores of this machine; at most 4 per core)",
     )
 
 
@@ -247,19 +283,18 @@ def resolve_workers(workers: int | None, tasks: int | None = None) -> int:
     Returns
     -------
     int
-        ``workers`` when given (checked by the command), else ``min(cores, tasks)``, at least 1.
+        ``min(workers, tasks)`` when given, else ``min(cores, tasks)``, at least 1: no process is
+        started without a task.
 
     Raises
     ------
     ArgumentError
-        ``workers`` is not an integer >= 1.
+        ``workers`` is not an integer in [1, 4 per core] (:func:`analysis._util.check_workers`).
     """
     from analysis._util import check_workers
     from analysis.batch import default_workers
 
-    if workers is not None:
-        return check_workers(workers, "--workers")
-    n = default_workers()
+    n = default_workers() if workers is None else check_workers(workers, "--workers")
     return max(1, min(n, tasks) if tasks is not None else n)
 
 

@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     if args.out:
-        check_output_file(args.out, "--out")  # before minutes of simulation, not after
+        check_output_file(args.out, "--out", inputs={"--design": args.design})  # before any simulation
     engine = resolve_engine(args.engine)
     design = named_design(args.design)
     from planar_sim.objects import PAPER_OBJECTS, check_fits, prototype_experiment, scenario_objects

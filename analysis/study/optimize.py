@@ -34,7 +34,7 @@ from typing import Any
 from tendon_model.design import OPTIMIZED, GripperDesign
 from tendon_model.errors import ArgumentError, UnknownKeyError
 
-from .._util import check_float, check_int, json_safe, redact_url, versions
+from .._util import check_float, check_int, check_workers, json_safe, redact_url, versions
 from ._metrics import needs_simulation, parse_objectives
 from ._objective import (
     CONFIG_ATTR,
@@ -52,7 +52,7 @@ from ._objective import (
 )
 from ._searchspace import SearchSpace, default_space, resolve_base_design, resolve_space
 from ._space import constants_mm, load_warm_start
-from ._storage import StudyError, default_storage, names_storage, resolve_storage
+from ._storage import StudyError, default_storage, names_storage, resolve_storage, study_setup_lock
 from ._workers import SAMPLERS, WorkerJob, budget_count, fail_stale_trials, make_sampler, run_workers
 from .record import StudyRecord
 
@@ -210,7 +210,7 @@ def optimize(
     if not isinstance(study_name, str) or not study_name.strip():
         raise ArgumentError("study_name", study_name, "must be a non-empty string")
     n_trials = check_int("n_trials", n_trials, 1)
-    workers = check_int("workers", workers, 1)
+    workers = check_workers(workers)  # at most 4 per core, with or without --oversubscribe
     seed = check_int("seed", seed, 0)
     trials_per_object = check_int("trials_per_object", trials_per_object, 1)
     if sampler not in SAMPLERS:
@@ -250,75 +250,81 @@ def optimize(
         pre_base,
         pre_space,
     )
-    st = resolve_storage(
-        storage, study_name, heartbeat_interval=heartbeat_interval, grace_period=grace_period
-    )
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    old = _existing_config(study_name, st)
-    space, base_design, objectives, pruner = _study_settings(
-        study_name, old, space, base_design, constants, objectives, pruner, objects
-    )
-    _check_goals(objectives, pruner, sampler, kind)
-    old_goals = tuple((old or {}).get("objectives") or ("score",))
-    if old is not None and old_goals != objectives:
-        raise StudyError(
-            f"study {study_name!r} was created with objectives {','.join(old_goals)}; this run asks "
-            f"{','.join(objectives)}"
+    # One run at a time opens the storage (a new file's schema), creates or loads the study and
+    # checks or records its settings, so two runs started together cannot both record theirs.
+    with study_setup_lock(storage, study_name):
+        st = resolve_storage(
+            storage, study_name, heartbeat_interval=heartbeat_interval, grace_period=grace_period
         )
-    if len(objectives) == 1:
-        study = optuna.create_study(
-            study_name=study_name, storage=st, direction="maximize", load_if_exists=True
+        optuna.logging.set_verbosity(optuna.logging.WARNING)
+        old = _existing_config(study_name, st)
+        space, base_design, objectives, pruner = _study_settings(
+            study_name, old, space, base_design, constants, objectives, pruner, objects
         )
-    else:
-        study = optuna.create_study(
-            study_name=study_name, storage=st, directions=["maximize"] * len(objectives), load_if_exists=True
-        )
-    if len(study.directions) != len(objectives):
-        raise StudyError(
-            f"study {study_name!r} has {len(study.directions)} goal(s); this run asks {len(objectives)} "
-            f"({', '.join(objectives)})"
-        )
-
-    protocol_cfg = protocol_config(kind, protocol)
-    config = {
-        "objective": None,  # set below, with the scoring seed the study keeps
-        "objects": list(objects) if objects is not None else None,
-        "trials_per_object": trials_per_object,
-        "eval_seed": eval_seed,
-        "constants_mm": json_safe(constants_mm(constants)),
-        "engines": engines_cfg,
-    }
-    old = study.user_attrs.get(CONFIG_ATTR)
-    study_cfg = _space_config(space, base_design, objectives, pruner)
-    if old is not None and old.get("eval_seed") != eval_seed:
-        eval_seed = config["eval_seed"] = int(old["eval_seed"])
-    eng = tuple(e["engine"] if e["engine"] == "pymunk" else e for e in config["engines"] or ())
-    refs: tuple = ()
-    if len(eng) >= 2:
-        refs = tuple((old or {}).get("engine_reference_scores") or ())
-        if len(refs) != len(eng):
-            refs = _engine_reference_scores(
-                eng, objects, trials_per_object, eval_seed, protocol, randomize, base_design, space
+        _check_goals(objectives, pruner, sampler, kind)
+        old_goals = tuple((old or {}).get("objectives") or ("score",))
+        if old is not None and old_goals != objectives:
+            raise StudyError(
+                f"study {study_name!r} was created with objectives {','.join(old_goals)}; this run asks "
+                f"{','.join(objectives)}"
             )
-        config["engine_reference_scores"] = list(refs)
-    evaluate, config["objective"] = resolve_objective(
-        objective,
-        objects,
-        trials_per_object,
-        eval_seed,
-        protocol,
-        randomize,
-        engines=eng,
-        reference_scores=refs,
-    )
-    if old is None:
-        new = _new_config(
-            config, sampler, seed, space, protocol_cfg, randomization_cfg, study_cfg, base_design
+        if len(objectives) == 1:
+            study = optuna.create_study(
+                study_name=study_name, storage=st, direction="maximize", load_if_exists=True
+            )
+        else:
+            study = optuna.create_study(
+                study_name=study_name,
+                storage=st,
+                directions=["maximize"] * len(objectives),
+                load_if_exists=True,
+            )
+        if len(study.directions) != len(objectives):
+            raise StudyError(
+                f"study {study_name!r} has {len(study.directions)} goal(s); this run asks {len(objectives)} "
+                f"({', '.join(objectives)})"
+            )
+
+        protocol_cfg = protocol_config(kind, protocol)
+        config = {
+            "objective": None,  # set below, with the scoring seed the study keeps
+            "objects": list(objects) if objects is not None else None,
+            "trials_per_object": trials_per_object,
+            "eval_seed": eval_seed,
+            "constants_mm": json_safe(constants_mm(constants)),
+            "engines": engines_cfg,
+        }
+        old = study.user_attrs.get(CONFIG_ATTR)
+        study_cfg = _space_config(space, base_design, objectives, pruner)
+        if old is not None and old.get("eval_seed") != eval_seed:
+            eval_seed = config["eval_seed"] = int(old["eval_seed"])
+        eng = tuple(e["engine"] if e["engine"] == "pymunk" else e for e in config["engines"] or ())
+        refs: tuple = ()
+        if len(eng) >= 2:
+            refs = tuple((old or {}).get("engine_reference_scores") or ())
+            if len(refs) != len(eng):
+                refs = _engine_reference_scores(
+                    eng, objects, trials_per_object, eval_seed, protocol, randomize, base_design, space
+                )
+            config["engine_reference_scores"] = list(refs)
+        evaluate, config["objective"] = resolve_objective(
+            objective,
+            objects,
+            trials_per_object,
+            eval_seed,
+            protocol,
+            randomize,
+            engines=eng,
+            reference_scores=refs,
         )
-        study.set_user_attr(CONFIG_ATTR, new)
-    else:
-        _check_join(study_name, old, config, protocol_cfg, randomization_cfg)
-        _check_space_join(study_name, old, space, base_design, objectives, pruner)
+        if old is None:
+            new = _new_config(
+                config, sampler, seed, space, protocol_cfg, randomization_cfg, study_cfg, base_design
+            )
+            study.set_user_attr(CONFIG_ATTR, new)
+        else:
+            _check_join(study_name, old, config, protocol_cfg, randomization_cfg)
+            _check_space_join(study_name, old, space, base_design, objectives, pruner)
 
     stale = fail_stale_trials(study, stale_after)
     n_enq = 0
