@@ -125,6 +125,8 @@ def _rescore_lines(d: dict) -> list[str]:
             f"{_f(row.get('reference_over_study_settings'), '.3f')} | "
             f"{_f(None if m is None else 1e3 * m, '.0f')} | {row['n_invalid']} |"
         )
+    if st.get("engines"):
+        lines += _engine_rescore_lines(r, st["engines"])
     best, rb = r["best"], r["robust_best"]
     lines.append("")
     if best is not None:
@@ -151,6 +153,58 @@ def _rescore_lines(d: dict) -> list[str]:
             f"{_outcome_text(ro.get(o, {}))} |"
         )
     return [*lines, ""]
+
+
+def _engine_rescore_lines(r: dict, engines: list[str]) -> list[str]:
+    """Per re-scored design its reference score in each engine and the ratio to the paper design's."""
+    head = " | ".join(f"{e} (reference) | {e} / paper" for e in engines)
+    lines = [
+        "",
+        f"Re-scored in {len(engines)} engines, each at its own reference settings (Pymunk: dt / 4 and 5x the "
+        "iterations; MuJoCo: `MujocoSettings().reference()`), with the paper design; a design's reference "
+        "score above is the smallest of its ratios to the paper design over the engines.",
+        "",
+        f"| rank | trial | {head} | smallest ratio |",
+        "|---|---|" + "---|---|" * len(engines) + "---|",
+    ]
+    paper = {}
+    for row in r["table"]:
+        per = row.get("engines") or {}
+        cells = " | ".join(
+            f"{_f((per.get(e) or {}).get('score'), '.4g')} | {_f((per.get(e) or {}).get('ratio'), '.3f')}"
+            for e in engines
+        )
+        paper = {e: (per.get(e) or {}).get("paper") for e in engines}
+        lines.append(f"| {row['rank']} | {row['trial']} | {cells} | {_f(row['reference_score'], '.3f')} |")
+    lines.append("")
+    lines.append(
+        "The paper design at the same settings: "
+        + ", ".join(f"{e} {_f(v, '.4g')}" for e, v in paper.items())
+        + "."
+    )
+    best = r.get("best")
+    if best is not None:
+        row = next(x for x in r["table"] if x["trial"] == best["trial"])
+        per = row.get("engines") or {}
+        lines += [
+            "",
+            f"Trial {best['trial']} per object in each engine at its reference settings "
+            "(mean lift m; outcomes):",
+            "",
+            "| object | " + " | ".join(f"{e}: mean lift | {e}: outcomes" for e in engines) + " |",
+            "|---|" + "---|---|" * len(engines),
+        ]
+        objs = [o["object"] for o in (per.get(engines[0]) or {}).get("objects", [])]
+        for i, name in enumerate(objs):
+            cells = []
+            for e in engines:
+                o = (per.get(e) or {}).get("objects", [])[i]
+                outs: dict = {}
+                for oc in o["outcomes"]:
+                    outs[oc] = outs.get(oc, 0) + 1
+                cells.append(f"{_f(o['mean_lift_height'])} | {_outcome_text(outs)}")
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def same_seed_scores(d: dict, workers: int | None = None) -> None:
@@ -222,7 +276,9 @@ def summarize(
     res = rescore_study(st, workers=workers) if rescore_designs else None
     rec = StudyRecord.from_study(st, storage=storage)
     d = merge_rescore(rec.to_dict(), res, None if rescore_designs else "skipped (--no-rescore)")
-    if rescore_designs:
+    if rescore_designs and not (res is not None and res.settings is not None and res.settings.engines):
+        # (over several engines the same-seed check would need each engine's default run; the
+        # per-engine table of the re-scoring stands in for it)
         same_seed_scores(d, workers)
     d["storage"] = relative_storage(storage)
     best = _design(d["best_params"], d["config"])

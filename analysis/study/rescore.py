@@ -649,7 +649,19 @@ def _ensemble_reference(
             "objects": objs,
             "wall_time_s": sum(float(runs[e].get("wall_time_s") or 0.0) for e in engines),
             "engines": {
-                e: {"score": runs[e].get("score"), "paper": paper[e].get("score"), "ratio": ratios[e]}
+                e: {
+                    "score": runs[e].get("score"),
+                    "paper": paper[e].get("score"),
+                    "ratio": ratios[e],
+                    "objects": [
+                        {
+                            "object": o["object"],
+                            "mean_lift_height": o["mean_lift_height"],
+                            "outcomes": o["outcomes"],
+                        }
+                        for o in runs[e]["objects"]
+                    ],
+                }
                 for e in engines
             },
         }
