@@ -109,14 +109,16 @@ def _table_row(label: str, r: dict, n: int) -> str:
     )
 
 
-_XBEGIN, _XEND = "<!-- pruning extra: begin -->", "<!-- pruning extra: end -->"
-
-
 def extra_pruner(name: str, n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
     """One more staged study with pruner ``name`` (and the compiled loop), measured in a later run and
     written below the main section, against its plain row (read from the file)."""
     from tendon_model.io import atomic_write_text
 
+    _XBEGIN, _XEND = f"<!-- pruning extra {name}: begin -->", f"<!-- pruning extra {name}: end -->"
+    if name == "sha:3:2":  # the first extra run wrote unnamed markers
+        text0 = out.read_text()
+        if "<!-- pruning extra: begin -->" in text0:
+            _XBEGIN, _XEND = "<!-- pruning extra: begin -->", "<!-- pruning extra: end -->"
     tmp = Path(tempfile.mkdtemp(prefix="bench-study-prune-"))
     label = f"staged + {name} + jit (later run)"
     r = _one_study(label, name.replace(":", "_"), {"pruner": name, "jit": True}, n, tmp, workers, seed)

@@ -316,7 +316,7 @@ def optimize(
         base=base_design,
         objectives=objectives,
         pruner=pruner,
-        order=None if pruner is None else tuple(stage_order(objects)),
+        order=None if pruner is None else tuple(stage_order(objects, pruner.get("order", "cost"))),
     )
     if jit is None:
         jit = kind == "simulation" and needs_simulation(objectives) and _jit_available()
