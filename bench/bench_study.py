@@ -131,7 +131,7 @@ def extra_pruner(name: str, n: int, out: Path, workers: int = 2, seed: int = 0) 
         f"### A gentler pruner: `--pruner {name}` (`nice -n 5 python bench/bench_study.py --pruning {n} "
         f"--extra-pruner {name}`, a later run)",
         "",
-        "| study | wall (s) | trial time summed (CPU s) | complete | pruned (reasons) "
+        "| study | wall (s) | trial wall times summed (s) | complete | pruned (reasons) "
         "| projected 2000 trials (min) | best (study settings) | best re-scored at reference "
         "| load before -> after |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -186,7 +186,7 @@ def pruning(n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
         + ", ".join(f"{k} {v}" for k, v in versions("optuna", "numba").items() if k != "python")
         + ".",
         "",
-        "| study | wall (s) | trial time summed (CPU s) | complete | pruned (reasons) "
+        "| study | wall (s) | trial wall times summed (s) | complete | pruned (reasons) "
         "| projected 2000 trials (min) "
         "| best (study settings) | best re-scored at reference | load before -> after (1, 5, 15 min) |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -205,7 +205,7 @@ def pruning(n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
     lines += [
         "",
         f"Cost: the staged, pruned study took {ratio:.2f} of the plain study's wall time "
-        f"({b['cpu'] / a['cpu']:.2f} of its summed trial time). Best design re-scored at reference "
+        f"({b['cpu'] / a['cpu']:.2f} of its summed trial wall times). Best design re-scored at reference "
         f"settings: {rr:.2f} of the plain study's ({b['reference']} against {a['reference']}). "
         f"Re-scoring took {a['rescore_wall']:.0f} s and {b['rescore_wall']:.0f} s.",
         "",
