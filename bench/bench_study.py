@@ -109,14 +109,16 @@ def _table_row(label: str, r: dict, n: int) -> str:
     )
 
 
-_XBEGIN, _XEND = "<!-- pruning extra: begin -->", "<!-- pruning extra: end -->"
-
-
 def extra_pruner(name: str, n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
     """One more staged study with pruner ``name`` (and the compiled loop), measured in a later run and
     written below the main section, against its plain row (read from the file)."""
     from tendon_model.io import atomic_write_text
 
+    _XBEGIN, _XEND = f"<!-- pruning extra {name}: begin -->", f"<!-- pruning extra {name}: end -->"
+    if name == "sha:3:2":  # the first extra run wrote unnamed markers
+        text0 = out.read_text()
+        if "<!-- pruning extra: begin -->" in text0:
+            _XBEGIN, _XEND = "<!-- pruning extra: begin -->", "<!-- pruning extra: end -->"
     tmp = Path(tempfile.mkdtemp(prefix="bench-study-prune-"))
     label = f"staged + {name} + jit (later run)"
     r = _one_study(label, name.replace(":", "_"), {"pruner": name, "jit": True}, n, tmp, workers, seed)
@@ -129,7 +131,7 @@ def extra_pruner(name: str, n: int, out: Path, workers: int = 2, seed: int = 0) 
         f"### A gentler pruner: `--pruner {name}` (`nice -n 5 python bench/bench_study.py --pruning {n} "
         f"--extra-pruner {name}`, a later run)",
         "",
-        "| study | wall (s) | trial time summed (CPU s) | complete | pruned (reasons) "
+        "| study | wall (s) | trial wall times summed (s) | complete | pruned (reasons) "
         "| projected 2000 trials (min) | best (study settings) | best re-scored at reference "
         "| load before -> after |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -184,7 +186,7 @@ def pruning(n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
         + ", ".join(f"{k} {v}" for k, v in versions("optuna", "numba").items() if k != "python")
         + ".",
         "",
-        "| study | wall (s) | trial time summed (CPU s) | complete | pruned (reasons) "
+        "| study | wall (s) | trial wall times summed (s) | complete | pruned (reasons) "
         "| projected 2000 trials (min) "
         "| best (study settings) | best re-scored at reference | load before -> after (1, 5, 15 min) |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -203,7 +205,7 @@ def pruning(n: int, out: Path, workers: int = 2, seed: int = 0) -> None:
     lines += [
         "",
         f"Cost: the staged, pruned study took {ratio:.2f} of the plain study's wall time "
-        f"({b['cpu'] / a['cpu']:.2f} of its summed trial time). Best design re-scored at reference "
+        f"({b['cpu'] / a['cpu']:.2f} of its summed trial wall times). Best design re-scored at reference "
         f"settings: {rr:.2f} of the plain study's ({b['reference']} against {a['reference']}). "
         f"Re-scoring took {a['rescore_wall']:.0f} s and {b['rescore_wall']:.0f} s.",
         "",
