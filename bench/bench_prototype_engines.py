@@ -45,8 +45,8 @@ def main() -> None:
         "# The prototype's experiments in both engines",
         "",
         "`nice -n 5 python bench/bench_prototype_engines.py`. Outcome and lift (mm) of each trial, "
-        "seeds 0-3, each engine at its default settings; 'as the prototype' counts the trials that end as the paper's "
-        "prototype did.",
+        "seeds 0-3, each engine at its default settings; 'as the prototype' counts the trials that end "
+        "as the paper's prototype did.",
         "",
     ]
     for label, d in designs.items():
