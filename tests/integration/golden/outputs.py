@@ -60,8 +60,8 @@ VOLATILE_KEYS = {
 
 #: Keys added to results after the record, with the value every recorded (Pymunk) output has:
 #: dropped when they hold it, so the record still proves that nothing simulated has changed
-#: (0.4 named the engine of a trial; the record's trials are all Pymunk's).
-ADDED_DEFAULTS = {"engine": "pymunk", "engine_settings": {}}
+#: (0.4 named the engine of a trial and a study's engines; the record's are all Pymunk's alone).
+ADDED_DEFAULTS = {"engine": "pymunk", "engine_settings": {}, "engines": None}
 
 
 def _without_added_defaults(d: dict) -> dict:
