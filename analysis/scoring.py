@@ -495,18 +495,7 @@ def score_design(
                 randomized=[r["drawn"] for r, _ in rows],
             )
         )
-    return DesignScore(
-        design=design,
-        objects=per_obj,
-        trials=int(trials),
-        seed=int(seed),
-        protocol=_protocol_dict(protocol),
-        randomization=randomize.to_dict() if randomize is not None else None,
-        versions=versions(*(("mujoco",) if eng is not None and eng.name == "mujoco" else ())),
-        wall_time=time.perf_counter() - t0,
-        engine=eng.name if eng is not None else "pymunk",
-        engine_settings=eng.to_dict() if eng is not None and eng.name != "pymunk" else {},
-    )
+    return _design_score(design, per_obj, trials, seed, protocol, randomize, eng, t0)
 
 
 @dataclass(frozen=True)
@@ -603,6 +592,31 @@ class ScoreFunction:
             c = s.score_valid_trials
             hs = [o.mean_valid_lift_height for o in s.objects]
         return np.array([c["score"], c["mean"], c["minimum"], s.n_invalid, *hs], dtype=float)
+
+
+def _design_score(
+    design: GripperDesign,
+    per_obj: list[ObjectScore],
+    trials: int,
+    seed: int,
+    protocol: Any,
+    randomize: Randomization | None,
+    eng: Any,
+    t0: float,
+) -> DesignScore:
+    """The :class:`DesignScore` of finished trials, with the versions and engine that made them."""
+    return DesignScore(
+        design=design,
+        objects=per_obj,
+        trials=int(trials),
+        seed=int(seed),
+        protocol=_protocol_dict(protocol),
+        randomization=randomize.to_dict() if randomize is not None else None,
+        versions=versions(*(("mujoco",) if eng is not None and eng.name == "mujoco" else ())),
+        wall_time=time.perf_counter() - t0,
+        engine=eng.name if eng is not None else "pymunk",
+        engine_settings=eng.to_dict() if eng is not None and eng.name != "pymunk" else {},
+    )
 
 
 def _engine_dict(engine: Any) -> dict[str, Any]:
@@ -713,15 +727,4 @@ def score_design_staged(
         )
         for i, o in enumerate(objs)
     ]
-    return DesignScore(
-        design=design,
-        objects=per_obj,
-        trials=int(trials),
-        seed=int(seed),
-        protocol=_protocol_dict(protocol),
-        randomization=randomize.to_dict() if randomize is not None else None,
-        versions=versions(*(("mujoco",) if eng is not None and eng.name == "mujoco" else ())),
-        wall_time=time.perf_counter() - t0,
-        engine=eng.name if eng is not None else "pymunk",
-        engine_settings=eng.to_dict() if eng is not None and eng.name != "pymunk" else {},
-    )
+    return _design_score(design, per_obj, trials, seed, protocol, randomize, eng, t0)
