@@ -417,12 +417,20 @@ def summarize(
         "",
         "From the repository's root, with the study's storage above (resume the first command to go on "
         "towards its budget; the second rewrites this file, re-scoring only designs not yet in the "
-        "study's cache):",
+        "study's cache)"
+        + (
+            f"; a journal committed gzipped is opened with "
+            f"`gunzip -k {d['storage'].split(':', 1)[1]}.gz` first"
+            if str(d.get("storage", "")).startswith("journal:")
+            else ""
+        )
+        + ":",
         "",
         f"    crawlergrip optimize --study {study} --storage {d['storage']} --trials {budget} --workers 2 "
         "--enqueue-paper"
         + (" --space SPACE.toml" if cfg.get("search_space") and cfg["search_space"] != _table1() else "")
-        + (f" --pruner {cfg['pruner']['name']}" if cfg.get("pruner") else ""),
+        + (f" --pruner {cfg['pruner']['name']}" if cfg.get("pruner") else "")
+        + (f" --engines {','.join(e['engine'] for e in cfg['engines'])}" if cfg.get("engines") else ""),
         f"    python studies/summarize.py --study {study} --storage {d['storage']}"
         + (f" --plot-dir {_relative(plot_dir)}" if plot_dir is not None else "")
         + " --workers 2",
