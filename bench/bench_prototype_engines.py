@@ -44,7 +44,9 @@ def main() -> None:
     lines = [
         "# The prototype's experiments in both engines",
         "",
-        "`nice -n 5 python bench/bench_prototype_engines.py`. Outcome and lift (mm) of each trial, "
+        "`nice -n 5 python bench/bench_prototype_engines.py"
+        + "".join(f' --design "{d}"' for d in args.design)
+        + "`. Outcome and lift (mm) of each trial, "
         "seeds 0-3, each engine at its default settings; 'as the prototype' counts the trials that end "
         "as the paper's prototype did.",
         "",
