@@ -437,17 +437,7 @@ def score_design(
     check_int("seed", seed, 0)
     check_workers(workers)
     objs = _resolve_objects(objects)
-    eng = None
-    if engine is not None:
-        from planar_sim.engine import engine_settings
-
-        eng = engine_settings(engine)
-        if eng.name == "pymunk":
-            eng = None  # the default: nothing to pass on (a trial_fn need not know engines)
-        elif eng.name == "mujoco":
-            from planar_sim.mujoco_world import import_mujoco
-
-            import_mujoco()  # refused here, in one line, rather than in every worker
+    eng = _trial_engine(engine)
     if protocol is None and (trial_fn is None or randomize is not None):
         from planar_sim.protocol import TrialProtocol
 
@@ -619,6 +609,18 @@ def _design_score(
     )
 
 
+def _trial_engine(engine: Any) -> Any:
+    """The engine settings to pass on to the trials, None for the default (Pymunk: a trial
+    function need not know engines); a missing engine package is refused here, in one line,
+    rather than in every worker."""
+    if engine is None:
+        return None
+    from planar_sim.engine import engine_settings
+
+    eng = engine_settings(engine).check_available()
+    return None if eng.name == "pymunk" else eng
+
+
 def _engine_dict(engine: Any) -> dict[str, Any]:
     """An engine given by name or settings as its settings dict (batch row keys, records)."""
     from planar_sim.engine import engine_settings
@@ -673,13 +675,7 @@ def score_design_staged(
     order = list(range(len(objs))) if order is None else [int(i) for i in order]
     if sorted(order) != list(range(len(objs))):
         raise ArgumentError("order", order, f"must list each object index 0..{len(objs) - 1} once")
-    eng = None
-    if engine is not None:
-        from planar_sim.engine import engine_settings
-
-        eng = engine_settings(engine)
-        if eng.name == "pymunk":
-            eng = None
+    eng = _trial_engine(engine)
     if protocol is None and (trial_fn is None or randomize is not None):
         from planar_sim.protocol import TrialProtocol
 

@@ -55,6 +55,7 @@ __all__ = [
     "MujocoSettings",
     "PymunkSettings",
     "engine_settings",
+    "engine_list",
     "engine_names",
 ]
 
@@ -172,6 +173,11 @@ class EngineSettings:
     def build(self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol) -> Engine:
         """The world of one trial of ``design`` on ``obj`` under ``protocol``."""
         raise NotImplementedError
+
+    def check_available(self) -> EngineSettings:
+        """Itself, or a :class:`~tendon_model.errors.CrawlergripError` saying how to install the
+        engine's package (checked once, before any trial or worker process starts)."""
+        return self
 
     def to_dict(self) -> dict[str, Any]:
         """The settings' fields (SI), with ``"engine"`` naming the engine."""
@@ -323,6 +329,12 @@ class MujocoSettings(EngineSettings):
 
         return MujocoEngine(design, obj, protocol, self)
 
+    def check_available(self) -> MujocoSettings:
+        from .mujoco_world import import_mujoco
+
+        import_mujoco()
+        return self
+
 
 #: The engines by name.
 ENGINES: dict[str, type[EngineSettings]] = {"pymunk": PymunkSettings, "mujoco": MujocoSettings}
@@ -367,3 +379,22 @@ def engine_settings(engine: str | EngineSettings | dict | None = None) -> Engine
             raise UnknownKeyError("engine", engine, engine_names())
         return ENGINES[key]()
     raise UnknownKeyError("engine", engine, engine_names())
+
+
+def engine_list(engines: str | Sequence[Any] | None) -> list[EngineSettings]:
+    """Engines from ``"pymunk,mujoco"`` or a sequence of names or settings, each at most once.
+
+    Raises
+    ------
+    UnknownKeyError
+        An unknown engine name.
+    ArgumentError
+        An engine named twice.
+    """
+    if isinstance(engines, str):
+        engines = [e for e in engines.split(",") if e.strip()]
+    got = [engine_settings(e) for e in engines or ()]
+    names = [g.name for g in got]
+    if len(set(names)) != len(names):
+        raise ArgumentError("engines", ",".join(names), "each engine at most once")
+    return got

@@ -242,12 +242,7 @@ def resolve_engine(name: str) -> Any:
     """
     from planar_sim.engine import engine_settings
 
-    eng = engine_settings(name)
-    if eng.name == "mujoco":
-        from planar_sim.mujoco_world import import_mujoco
-
-        import_mujoco()
-    return eng
+    return engine_settings(name).check_available()
 
 
 def choices_metavar(choices: tuple[str, ...] | list[str]) -> str:

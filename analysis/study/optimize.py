@@ -428,25 +428,17 @@ def _engines_config(engines: Sequence[Any] | None, kind: str) -> list[dict[str, 
     """The engines a study records: None for Pymunk alone (as every study before there were two)."""
     if engines is None:
         return None
-    from planar_sim.engine import engine_settings
+    from planar_sim.engine import engine_list
 
-    if isinstance(engines, str):
-        engines = [e for e in engines.split(",") if e.strip()]
-    got = [engine_settings(e) for e in engines]
+    got = engine_list(engines)
     if not got:
         raise ArgumentError("engines", engines, "must name at least one engine")
     names = [g.name for g in got]
-    if len(set(names)) != len(names):
-        raise ArgumentError("engines", ",".join(names), "each engine at most once")
     if kind != "simulation":
         raise ArgumentError("engines", ",".join(names), "goes with the simulation objective")
     if names == ["pymunk"]:
         return None
-    if "mujoco" in names:
-        from planar_sim.mujoco_world import import_mujoco
-
-        import_mujoco()
-    return [g.to_dict() for g in got]
+    return [g.check_available().to_dict() for g in got]
 
 
 def _engine_reference_scores(

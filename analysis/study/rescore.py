@@ -402,15 +402,9 @@ def rescore_settings(
 
 def _engine_names(engines: Any) -> list[str] | None:
     """Two or more engine names, checked; None for fewer (Pymunk alone)."""
-    from planar_sim.engine import engine_settings
+    from planar_sim.engine import engine_list
 
-    if isinstance(engines, str):
-        engines = [e for e in engines.split(",") if e.strip()]
-    names = [engine_settings(e).name for e in engines or ()]
-    if len(set(names)) != len(names):
-        from tendon_model.errors import ArgumentError
-
-        raise ArgumentError("engines", ",".join(names), "each engine at most once")
+    names = [e.name for e in engine_list(engines)]
     return names if len(names) >= 2 else None
 
 

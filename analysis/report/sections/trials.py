@@ -206,7 +206,7 @@ def _two_engine_table(ctx: ReportContext, sec: Section, score: Any) -> None:
 
     from analysis.scoring import score_design
 
-    first = getattr(score, "engine", "pymunk")
+    first = score.engine
     other = "mujoco" if first == "pymunk" else "pymunk"
     if other == "mujoco" and importlib.util.find_spec("mujoco") is None:
         sec.note(
