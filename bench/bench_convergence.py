@@ -46,7 +46,7 @@ def study_best(name: str, storage: str, n: int) -> list[GripperDesign]:
 
     from analysis.study import design_from_params, resolve_storage
 
-    study = optuna.load_study(study_name=name, storage=resolve_storage(storage, name))
+    study = optuna.load_study(study_name=name, storage=resolve_storage(storage, name, create=False))
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     done.sort(key=lambda t: t.value, reverse=True)
     return [design_from_params(t.params) for t in done[:n]]
@@ -85,7 +85,7 @@ def main() -> None:
         help="take the best designs from this study (default the committed ranges2000, run at the "
         "0.2.0 defaults of 10 iterations; '' for the neighbourhood of the old paper2000 optimum)",
     )
-    ap.add_argument("--storage", default="journal:studies/ranges2000.journal", help="storage URL of --study")
+    ap.add_argument("--storage", default="journal:studies/ranges2000.journal.gz", help="storage URL of --study")
     ap.add_argument(
         "--noise-floor",
         type=int,

@@ -43,7 +43,7 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--short", action="store_true", help="5 designs (3 + 2), 1 seed")
     ap.add_argument("--study", default="converged2000")
-    ap.add_argument("--storage", default="journal:studies/converged2000.journal")
+    ap.add_argument("--storage", default="journal:studies/converged2000.journal.gz")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "engines.md"))
     args = ap.parse_args()
     if args.short:

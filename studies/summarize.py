@@ -419,8 +419,9 @@ def summarize(
         "towards its budget; the second rewrites this file, re-scoring only designs not yet in the "
         "study's cache)"
         + (
-            f"; a journal committed gzipped is opened with "
-            f"`gunzip -k {d['storage'].split(':', 1)[1]}.gz` first"
+            f"; the journal is committed gzipped: `crawlergrip study show --study {study} --storage "
+            f"{d['storage']}.gz` reads it as it is, and `gunzip -k {d['storage'].split(':', 1)[1]}.gz` "
+            "unpacks it for the commands below"
             if str(d.get("storage", "")).startswith("journal:")
             else ""
         )

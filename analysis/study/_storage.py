@@ -51,6 +51,7 @@ from tendon_model.errors import CrawlergripError, CrawlergripWarning, UnknownKey
 
 from .._util import redact_text, redact_url
 from ..redact import unencoded_userinfo
+from ._journal import _backend_class, _journal_backend, _sigint_deferred  # noqa: F401 (re-exported)
 
 __all__ = [
     "StudyError",
@@ -429,6 +430,8 @@ def resolve_storage(
             raise StudyError(f"storage {spec}: journal file {p} does not exist")
         if not p.parent.exists():
             raise StudyError(f"storage {spec}: folder {p.parent} does not exist")
+        if path.endswith(".gz"):
+            p = _gzipped_journal(p, spec, create)
         check_journal_file(p, spec, repair=create)  # a torn last record is dropped before any append
         return optuna.storages.JournalStorage(_journal_backend(str(p)))
     if "://" not in spec:
@@ -467,6 +470,21 @@ def resolve_storage(
         raise StudyError(f"cannot open storage {redact_url(spec)}: {type(e).__name__}: {first}") from None
 
 
+def _gzipped_journal(p: Path, spec: str, create: bool) -> Path:
+    """A gzipped journal's unpacked copy for reading (``create`` False); refused for appending."""
+    if create:
+        raise StudyError(
+            f"storage {spec}: journal file {p} is gzipped and opens for reading only; to add trials, "
+            f"unpack it (gunzip -k {p}) and use journal:{str(p)[: -len('.gz')]}"
+        )
+    from ._journal import unpacked_journal
+
+    try:
+        return unpacked_journal(p)
+    except OSError as e:
+        raise StudyError(f"storage {spec}: cannot unpack journal file {p}: {e}") from None
+
+
 def _postgres_driver(url: str) -> str:
     """``postgresql://`` with the driver that is installed (SQLAlchemy 2.1 assumes psycopg 3)."""
     import importlib.util
@@ -478,81 +496,6 @@ def _postgres_driver(url: str) -> str:
         if importlib.util.find_spec(module) is not None:
             return f"postgresql+{name}{sep}{rest}"
     raise StudyError("storage postgresql:// needs a driver: pip install psycopg2-binary (or psycopg[binary])")
-
-
-@contextlib.contextmanager
-def _sigint_deferred() -> Iterator[None]:
-    """Hold back Ctrl-C until the block ends; then it is raised (or handled) as usual.
-
-    Python runs signal handlers, and so raises ``KeyboardInterrupt``, only in
-    the main thread: there the SIGINT handler is swapped for one that notes
-    the signal for the block's duration. Another thread's block needs nothing.
-    """
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught: list[int] = []
-    try:
-        old = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
-    except (ValueError, OSError):  # pragma: no cover - no signals here
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
-        if caught:
-            if callable(old):
-                old(signal.SIGINT, None)  # Python's default handler raises KeyboardInterrupt
-            elif old == signal.SIG_DFL:
-                raise KeyboardInterrupt
-
-
-def _journal_backend(path: str) -> Any:
-    """Optuna's journal file backend, whose appends Ctrl-C cannot cut.
-
-    Optuna takes a lock file (a symlink) around each append; a
-    ``KeyboardInterrupt`` that lands between creating and removing it leaves
-    the lock behind, and every other process on the journal then waits about
-    20 s before it breaks the lock. Each append (lock, write, unlock) runs with
-    Ctrl-C held back (:func:`_sigint_deferred`), and it is raised right after.
-    """
-    import optuna
-
-    journal = getattr(optuna.storages, "journal", None)
-    if journal is not None and hasattr(journal, "JournalFileBackend"):
-        return _backend_class()(path)
-    return optuna.storages.JournalFileStorage(path)  # Optuna < 4.0
-
-
-_BACKEND: list[type] = []
-
-
-def _backend_class() -> type:
-    """The interrupt-safe subclass of Optuna's ``JournalFileBackend`` (made once; Optuna imported lazily)."""
-    if not _BACKEND:
-        from optuna.storages.journal import JournalFileBackend
-
-        class InterruptSafeJournalBackend(JournalFileBackend):
-            """``JournalFileBackend`` whose appends run with Ctrl-C held back (see ``_journal_backend``)."""
-
-            def append_logs(self, logs: list[dict[str, Any]]) -> None:
-                with _sigint_deferred():
-                    super().append_logs(logs)
-
-        InterruptSafeJournalBackend.__module__ = __name__
-        InterruptSafeJournalBackend.__qualname__ = "InterruptSafeJournalBackend"
-        _BACKEND.append(InterruptSafeJournalBackend)
-    return _BACKEND[0]
-
-
-def __getattr__(name: str) -> Any:  # pickle finds the class by name in a fresh process
-    if name == "InterruptSafeJournalBackend":
-        return _backend_class()
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @names_storage
