@@ -19,9 +19,8 @@ from analysis.study._storage import StudyError, resolve_storage
 def _journal_study(tmp_path, n=5):
     """A small real journal study (a quadratic objective), gzipped beside itself."""
     plain = tmp_path / "s.journal"
-    study = optuna.create_study(
-        study_name="s", storage=resolve_storage(f"journal:{plain}", "s"), sampler=optuna.samplers.RandomSampler(0)
-    )
+    storage = resolve_storage(f"journal:{plain}", "s")
+    study = optuna.create_study(study_name="s", storage=storage, sampler=optuna.samplers.RandomSampler(0))
     study.set_user_attr("note", "kept")
     study.optimize(lambda t: (t.suggest_float("x", -1, 1) - 0.3) ** 2, n_trials=n)
     gz = tmp_path / "s.journal.gz"
@@ -46,7 +45,7 @@ def test_a_gzipped_journal_reads_the_same_trials_as_the_plain_one(tmp_path):
 
 def test_appending_to_a_gzipped_journal_is_refused_with_the_way_out(tmp_path):
     _, gz = _journal_study(tmp_path, n=1)
-    with pytest.raises(StudyError, match=r"is gzipped and opens for reading only.*gunzip -k .*s\.journal\.gz"):
+    with pytest.raises(StudyError, match=r"gzipped and opens for reading only.*gunzip -k .*s\.journal\.gz"):
         resolve_storage(f"journal:{gz}", "s")  # create=True: an optimize run
 
 
