@@ -380,7 +380,7 @@ def run_worker(job: WorkerJob, storage_obj: Any = None, on_trial: Callable[[], N
     probe = optuna.load_study(study_name=job.study_name, storage=st)
     n_existing = len(probe.get_trials(deepcopy=False))
     sampler = make_sampler(job.sampler, _worker_seed(job.seed, job.worker_index, n_existing))
-    from ._objective import make_pruner
+    from ._stages import make_pruner
 
     pruner = make_pruner(getattr(job.objective, "pruner", None))
     study = optuna.load_study(study_name=job.study_name, storage=st, sampler=sampler, pruner=pruner)

@@ -36,23 +36,13 @@ from tendon_model.errors import ArgumentError, UnknownKeyError
 
 from .._util import check_float, check_int, check_workers, json_safe, redact_url, versions
 from ._metrics import needs_simulation, parse_objectives
-from ._objective import (
-    CONFIG_ATTR,
-    TrialObjective,
-    check_protocol,
-    check_randomization,
-    default_rules,
-    objective_kind,
-    protocol_config,
-    protocol_hash,
-    pruner_config,
-    resolve_objective,
-    resolve_randomize,
-    stage_order,
-)
+from ._objective import CONFIG_ATTR, default_rules, objective_kind, resolve_objective, resolve_randomize
+from ._protocol import check_protocol, check_randomization, protocol_config, protocol_hash
 from ._searchspace import SearchSpace, default_space, resolve_base_design, resolve_space
 from ._space import constants_mm, load_warm_start
+from ._stages import pruner_config, stage_order
 from ._storage import StudyError, default_storage, names_storage, resolve_storage, study_setup_lock
+from ._trial import TrialObjective
 from ._workers import SAMPLERS, WorkerJob, budget_count, fail_stale_trials, make_sampler, run_workers
 from .record import StudyRecord
 
@@ -183,9 +173,9 @@ def optimize(
         ``None``: the joined study's, else ``("score",)``.
     pruner : {"none", "sha", "hyperband"} or dict, optional
         Multi-fidelity: score each design in stages (trial 0 of each object, cheapest
-        first, :data:`~analysis.study._objective.OBJECT_COST_ORDER`; then the other
+        first, :data:`~analysis.study.OBJECT_COST_ORDER`; then the other
         trials), report the partial eq. 11 after each object and prune with Optuna's
-        successive-halving or Hyperband pruner (:func:`~analysis.study._objective.pruner_config`).
+        successive-halving or Hyperband pruner (:func:`~analysis.study.pruner_config`).
         Complete trials have the same scores as without. Single simulated goal only.
         ``None``: the joined study's, else none. Recorded (``pruner``).
     jit : bool, optional
@@ -445,7 +435,7 @@ def _engine_reference_scores(
     engines: tuple, objects: Any, trials: int, seed: int, protocol: Any, randomize: Any, base: Any, space: Any
 ) -> tuple[float, ...]:
     """The paper design's score (on the study's base) in each engine, at the study's settings and seeds."""
-    from ._objective import SimulationObjective
+    from ._simulation import SimulationObjective
 
     paper = _paper_on(base, space)
     objs = tuple(objects) if objects is not None else None
@@ -780,7 +770,7 @@ def _summary(
     trials = study.get_trials(deepcopy=False)
     count = lambda s: sum(t.state == s for t in trials)  # noqa: E731
     n_failed = sum(t.state == TrialState.FAIL and not t.user_attrs.get("surplus") for t in trials)
-    from ._objective import trial_value
+    from ._trial import trial_value
 
     config = study.user_attrs.get(CONFIG_ATTR) or {}
     complete = [t for t in trials if t.state == TrialState.COMPLETE and trial_value(t, config) is not None]

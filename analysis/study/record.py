@@ -186,7 +186,7 @@ def _num(v: Any) -> float:
 
 
 def _row(t: Any, config: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    from ._objective import trial_value
+    from ._trial import trial_value
 
     ua = t.user_attrs
     w = ua.get("worker") or {}
@@ -262,7 +262,7 @@ def _importances(
         ev = imp.PedAnovaImportanceEvaluator()
     target = None
     if len(study.directions) > 1:
-        from ._objective import trial_value
+        from ._trial import trial_value
 
         def target(t: Any) -> float:
             return trial_value(t, config)

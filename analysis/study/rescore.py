@@ -54,7 +54,10 @@ from tendon_model.design import GripperDesign
 from tendon_model.errors import CrawlergripError
 
 from .._util import check_int, json_safe
-from ._objective import CONFIG_ATTR, SimulationObjective, protocol_hash, trial_value
+from ._objective import CONFIG_ATTR
+from ._protocol import protocol_hash
+from ._simulation import SimulationObjective
+from ._trial import trial_value
 
 __all__ = [
     "RESCORE_TOP",
