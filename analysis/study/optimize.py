@@ -24,34 +24,42 @@ when older than ``stale_after`` seconds, if given.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
-from datetime import UTC, datetime
 from typing import Any
 
-from tendon_model.design import OPTIMIZED, GripperDesign
+from tendon_model.design import GripperDesign
 from tendon_model.errors import ArgumentError, UnknownKeyError
 
-from .._util import check_float, check_int, check_workers, json_safe, redact_url, versions
+from .._util import check_float, check_int, check_workers, json_safe
+from ._join import (
+    MAX_HEARTBEAT,
+    _check_before_storage,
+    _check_goals,
+    _check_join,
+    _check_space_join,
+    _engine_reference_scores,
+    _engines_config,
+    _existing_config,
+    _n_objects,
+    _new_config,
+    _on_base,
+    _paper_on,
+    _space_config,
+    _study_settings,
+)
 from ._metrics import needs_simulation, parse_objectives
 from ._objective import CONFIG_ATTR, default_rules, objective_kind, resolve_objective, resolve_randomize
-from ._protocol import check_protocol, check_randomization, protocol_config, protocol_hash
+from ._protocol import protocol_config, protocol_hash
 from ._searchspace import SearchSpace, default_space, resolve_base_design, resolve_space
-from ._space import constants_mm, load_warm_start
+from ._space import constants_mm
 from ._stages import pruner_config, stage_order
-from ._storage import StudyError, default_storage, names_storage, resolve_storage, study_setup_lock
+from ._storage import StudyError, names_storage, resolve_storage, study_setup_lock
+from ._summary import StudySummary, _summary
 from ._trial import TrialObjective
 from ._workers import SAMPLERS, WorkerJob, budget_count, fail_stale_trials, make_sampler, run_workers
-from .record import StudyRecord
 
 __all__ = ["optimize", "StudySummary", "MAX_HEARTBEAT"]
-
-#: Config keys that must match for a run to join a study (``eval_seed``: the study's is kept).
-_COMPARED_CONFIG = ("objective", "objects", "trials_per_object", "constants_mm", "engines")
-#: Longest heartbeat interval, s: a dead worker's trial is failed after 4 intervals at most.
-MAX_HEARTBEAT: int = 3600
 
 
 @names_storage
@@ -381,158 +389,6 @@ def optimize(
     )
 
 
-def _new_config(
-    config: dict[str, Any],
-    sampler: str,
-    seed: int,
-    space: SearchSpace,
-    protocol_cfg: dict[str, Any] | None,
-    randomization_cfg: dict[str, Any] | None,
-    study_cfg: dict[str, Any],
-    base: GripperDesign,
-) -> dict[str, Any]:
-    """The configuration a new study records (user attribute :data:`CONFIG_ATTR`), JSON-safe."""
-    searched = [space.param(n) for n in space.searched]
-    return json_safe(
-        {
-            **config,
-            "sampler": sampler,
-            "seed": seed,
-            "param_units": space.param_units(),
-            "space": {
-                "names": [p.name for p in searched],
-                "lower": [p.low for p in searched],
-                "upper": [p.high for p in searched],
-                "delta": base.delta,
-            },
-            **study_cfg,
-            "created": datetime.now(UTC).isoformat(timespec="seconds"),
-            "versions": versions("optuna", "SQLAlchemy"),
-            "protocol": protocol_cfg,
-            "randomization": randomization_cfg,
-        }
-    )
-
-
-def _engines_config(engines: Sequence[Any] | None, kind: str) -> list[dict[str, Any]] | None:
-    """The engines a study records: None for Pymunk alone (as every study before there were two)."""
-    if engines is None:
-        return None
-    from planar_sim.engine import engine_list
-
-    got = engine_list(engines)
-    if not got:
-        raise ArgumentError("engines", engines, "must name at least one engine")
-    names = [g.name for g in got]
-    if kind != "simulation":
-        raise ArgumentError("engines", ",".join(names), "goes with the simulation objective")
-    if names == ["pymunk"]:
-        return None
-    return [g.check_available().to_dict() for g in got]
-
-
-def _engine_reference_scores(
-    engines: tuple, objects: Any, trials: int, seed: int, protocol: Any, randomize: Any, base: Any, space: Any
-) -> tuple[float, ...]:
-    """The paper design's score (on the study's base) in each engine, at the study's settings and seeds."""
-    from ._simulation import SimulationObjective
-
-    paper = _paper_on(base, space)
-    objs = tuple(objects) if objects is not None else None
-    out = []
-    for e in engines:
-        s = SimulationObjective(objs, trials, seed, protocol, randomize, engine=e)(paper)
-        name = e if isinstance(e, str) else e.get("engine")
-        if not s.valid or not s.score > 0:
-            raise StudyError(
-                f"the paper design has no valid score in engine {name!r} to normalise the study by"
-            )
-        out.append(float(s.score))
-    return tuple(out)
-
-
-def _check_join(
-    study_name: str,
-    old: Mapping[str, Any],
-    config: Mapping[str, Any],
-    protocol_cfg: dict[str, Any] | None,
-    randomization_cfg: dict[str, Any] | None,
-) -> None:
-    """Refuse (:class:`StudyError`) a run whose scores would not be comparable with the study's."""
-    for k in _COMPARED_CONFIG:
-        if json_safe(config[k]) != old.get(k):
-            raise StudyError(
-                f"study {study_name!r} was created with {k}={old.get(k)!r}; this run asks "
-                f"{k}={json_safe(config[k])!r} (scores would not be comparable)"
-            )
-    check_protocol(study_name, old, protocol_cfg)
-    check_randomization(study_name, old, randomization_cfg)
-
-
-def _check_before_storage(
-    objects: Sequence[Any] | None,
-    kind: str,
-    warm_start: Any,
-    warm_start_k: int,
-    heartbeat_interval: Any,
-    grace_period: Any,
-    stale_after: Any,
-    base: GripperDesign,
-    space: SearchSpace,
-) -> list[GripperDesign] | None:
-    """Check the arguments of :func:`optimize` that the storage does not need; returns the warm-start designs.
-
-    The constants must make a design, objects must parse (and, for the
-    simulation objective, fit the widest open hand of the search box), the
-    warm start must load and lie inside the box, and the heartbeat, grace
-    period and stale age must be in range.
-    """
-    if objects is not None:
-        from planar_sim.objects import check_fits, parse_object
-
-        if isinstance(objects, str) or not isinstance(objects, Sequence) or not objects:
-            raise ArgumentError("objects", objects, "must be a non-empty list of object specs")
-        hand = _widest(space, base) if kind == "simulation" else None
-        for o in objects:
-            if hand is None:
-                parse_object(o)
-            else:
-                check_fits(hand, o, "the open hand of any design in the search box")
-    check_int("heartbeat_interval", heartbeat_interval, 1, MAX_HEARTBEAT, allow_none=True, what="s")
-    check_int("grace_period", grace_period, 1, 4 * MAX_HEARTBEAT, allow_none=True, what="s")
-    check_float("stale_after", stale_after, 0, lo_open=True, allow_none=True, what="s")
-    check_int("warm_start_k", warm_start_k, 0)
-    if warm_start is None:
-        return None
-    designs = load_warm_start(warm_start, warm_start_k)
-    for d in designs:
-        space.params_of(_on_base(d, base, space))  # inside the search space, or one line naming the bound
-    return designs
-
-
-def _widest(space: SearchSpace, base: GripperDesign) -> GripperDesign:
-    """The design of the space whose open hand is widest (largest ``l_M`` and ``l_P``), SI."""
-    v = {**base.to_dict(), **space.fixed_values}
-    for n in ("l_P", "l_M"):
-        if n in space.searched:
-            v[n] = space.param(n).high
-    return GripperDesign.from_dict(v)
-
-
-def _on_base(design: GripperDesign, base: GripperDesign, space: SearchSpace) -> GripperDesign:
-    """A warm-start design on the study's base: its searched fields, the base's and the space's others."""
-    v = {**base.to_dict(), **space.fixed_values}
-    v.update({n: getattr(design, n) for n in space.searched})
-    return GripperDesign.from_dict(v)
-
-
-def _paper_on(base: GripperDesign, space: SearchSpace) -> GripperDesign:
-    """Table I's optimum on the study's base (its eight parameters, the base's and the space's others)."""
-    paper = GripperDesign.paper_optimum()
-    v = {**base.to_dict(), **{n: getattr(paper, n) for n in OPTIMIZED}, **space.fixed_values}
-    return GripperDesign.from_dict(v)
-
-
 def _enqueue(study: Any, designs: Sequence[GripperDesign], origin: str, space: SearchSpace) -> int:
     """Enqueue designs (skipping any already enqueued) with the attribute ``origin``; returns how many."""
     for d in designs:
@@ -547,252 +403,3 @@ def _jit_available() -> bool:
     except ImportError:
         return False
     return jit.available() == ""
-
-
-def _check_goals(objectives: Sequence[str], pruner: Any, sampler: str, kind: str) -> None:
-    """Refuse goals, pruner and sampler that do not go together (one line naming the option)."""
-    if len(objectives) > 1 and sampler == "cmaes":
-        raise ArgumentError("sampler", sampler, "a multi-objective study needs tpe, nsga2 or random")
-    if pruner is not None and pruner != "none":
-        if len(objectives) > 1:
-            raise ArgumentError(
-                "pruner", pruner, "needs a single goal (Optuna prunes single-objective studies only)"
-            )
-        if objectives[0] not in ("score", "mean", "minimum") or kind != "simulation":
-            raise ArgumentError(
-                "pruner", pruner, "needs the simulated score as the goal (the simulation objective)"
-            )
-
-
-def _existing_config(study_name: str, st: Any) -> dict[str, Any] | None:
-    """The configuration of an existing study of that name (None when there is none yet)."""
-    import optuna
-
-    try:
-        s = optuna.load_study(study_name=study_name, storage=st)
-    except KeyError:
-        return None
-    return s.user_attrs.get(CONFIG_ATTR)
-
-
-def _recorded_base(old: Mapping[str, Any]) -> GripperDesign:
-    """The base design a study recorded (studies before it: the paper's with the recorded constants)."""
-    if old.get(_BASE_KEY):
-        return GripperDesign.from_mm(**old[_BASE_KEY])
-    return GripperDesign.from_mm(
-        **{**GripperDesign.paper_optimum().to_mm(), **(old.get("constants_mm") or {})}
-    )
-
-
-def _recorded_space(old: Mapping[str, Any]) -> SearchSpace:
-    """The search space a study recorded (studies before it: Table I)."""
-    rec = old.get(_SPACE_KEY)
-    return default_space() if not rec else SearchSpace.from_dict(rec, source="the study")
-
-
-def _study_settings(
-    study_name: str,
-    old: Mapping[str, Any] | None,
-    space: SearchSpace | None,
-    base: GripperDesign | None,
-    constants: Mapping[str, Any],
-    objectives: tuple[str, ...] | None,
-    pruner: Any,
-    objects: Sequence[str] | None,
-) -> tuple[SearchSpace, GripperDesign, tuple[str, ...], dict[str, Any] | None]:
-    """Space, base, goals and pruner of this run: those given, else the study's, else the defaults."""
-    if old is not None:
-        space = space if space is not None else _recorded_space(old)
-        if base is None:
-            base = _recorded_base(old)
-        objectives = objectives if objectives is not None else tuple(old.get("objectives") or ("score",))
-        if pruner is None:
-            pruner = old.get("pruner")
-    space = space if space is not None else default_space()
-    base = resolve_base_design(base, constants)
-    space.check(base)
-    return space, base, objectives or ("score",), pruner_config(pruner, _n_objects(objects))
-
-
-def _n_objects(objects: Sequence[Any] | None) -> int:
-    """How many objects the study scores (the paper's seven by default): the staged objective's steps."""
-    if objects is not None and not isinstance(objects, str):
-        return max(1, len(objects))
-    from planar_sim.objects import PAPER_OBJECTS
-
-    return len(PAPER_OBJECTS)
-
-
-#: Config keys of the search space, the base design, the goals and the pruner.
-_SPACE_KEY, _BASE_KEY = "search_space", "base_design_mm"
-
-
-def _space_config(
-    space: SearchSpace, base: GripperDesign, objectives: tuple[str, ...], pruner: dict[str, Any] | None
-) -> dict[str, Any]:
-    """What a new study records about its space, base, goals and pruner (goals and pruner only when set)."""
-    out: dict[str, Any] = {_SPACE_KEY: space.to_dict(), _BASE_KEY: base.to_mm()}
-    if objectives != ("score",):
-        out["objectives"] = list(objectives)
-    if pruner is not None:
-        out["pruner"] = dict(pruner)
-    return json_safe(out)
-
-
-def _check_space_join(
-    study_name: str,
-    old: Mapping[str, Any],
-    space: SearchSpace,
-    base: GripperDesign,
-    objectives: tuple[str, ...],
-    pruner: dict[str, Any] | None,
-) -> None:
-    """Refuse (:class:`StudyError`) a run with another space, base, goals or pruner than the study's."""
-    recorded = old.get(_SPACE_KEY) or default_space().to_dict()
-    diff = space.difference(recorded)
-    if diff:
-        raise StudyError(
-            f"study {study_name!r} was created with another search space: {'; '.join(diff[:4])}"
-            + (f" (+{len(diff) - 4} more)" if len(diff) > 4 else "")
-            + " (give the study's own space, or none, to resume it)"
-        )
-    old_base = _recorded_base(old).to_mm()
-    new_base = base.to_mm()
-    bdiff = [
-        f"{k} {old_base[k]!r} in the study, {new_base[k]!r} in this run"
-        for k in new_base
-        if k not in space.searched and k not in space.fixed_values and old_base.get(k) != new_base[k]
-    ]
-    if bdiff:
-        raise StudyError(
-            f"study {study_name!r} was created with another base design: {'; '.join(bdiff[:4])} "
-            "(mm convention; give the study's own base design, or none, to resume it)"
-        )
-    old_obj = tuple(old.get("objectives") or ("score",))
-    if old_obj != tuple(objectives):
-        raise StudyError(
-            f"study {study_name!r} was created with objectives {','.join(old_obj)}; this run asks "
-            f"{','.join(objectives)}"
-        )
-    old_pr = old.get("pruner")
-    if json_safe(pruner) != old_pr:
-        name = lambda p: "none" if not p else p.get("name")  # noqa: E731
-        raise StudyError(
-            f"study {study_name!r} was created with pruner {name(old_pr)} {old_pr or ''}; this run asks "
-            f"{name(pruner)} {pruner or ''}".rstrip()
-        )
-
-
-@dataclass
-class StudySummary:
-    """What :func:`optimize` did and where the study stands.
-
-    Attributes
-    ----------
-    study_name : str
-        Study name.
-    storage : str
-        Storage (password redacted).
-    n_trials : int
-        The budget asked for (total budgeted trials in the study).
-    n_complete, n_pruned, n_failed, n_running : int
-        Trials in the study by state after the run (``n_failed`` without
-        surplus trials).
-    n_enqueued : int
-        Designs enqueued by this call (warm start, paper).
-    n_stale_failed : int
-        Lost RUNNING trials failed on start.
-    best_value : float or None
-        Best score (dimensionless) or None.
-    best_trial : int or None
-        Number of the best trial.
-    best_params_mm : dict
-        The best design's 8 parameters in the mm convention.
-    wall_time_s : float
-        Wall time of the call, s.
-    study : optuna.Study
-        The study itself (for in-memory studies the only way to reach it).
-    workers : int
-        Local worker processes.
-    sampler : str
-        Sampler name.
-    seed : int
-        Sampler seed.
-    """
-
-    study_name: str
-    storage: str
-    n_trials: int
-    n_complete: int
-    n_pruned: int
-    n_failed: int
-    n_running: int
-    n_enqueued: int
-    n_stale_failed: int
-    best_value: float | None
-    best_trial: int | None
-    best_params_mm: dict[str, float]
-    wall_time_s: float
-    workers: int
-    sampler: str
-    seed: int
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-able dict."""
-        d = {
-            f.name: getattr(self, f.name)
-            for f in dataclasses.fields(self)
-            if f.name not in ("_storage_spec", "study")
-        }
-        return json_safe(d)
-
-    def record(self, **kwargs: Any) -> Any:
-        """The study's :class:`~analysis.study.StudyRecord` (kwargs go to ``StudyRecord.load``)."""
-        return StudyRecord.load(self.study_name, self._storage_spec, **kwargs)
-
-    _storage_spec: str | None = field(default=None, repr=False)
-    study: Any = field(default=None, repr=False, compare=False)
-
-
-def _summary(
-    study: Any,
-    storage: str | None,
-    n_trials: int,
-    n_enq: int,
-    n_stale: int,
-    wall: float,
-    workers: int,
-    sampler: str,
-    seed: int,
-) -> StudySummary:
-    from optuna.trial import TrialState
-
-    trials = study.get_trials(deepcopy=False)
-    count = lambda s: sum(t.state == s for t in trials)  # noqa: E731
-    n_failed = sum(t.state == TrialState.FAIL and not t.user_attrs.get("surplus") for t in trials)
-    from ._trial import trial_value
-
-    config = study.user_attrs.get(CONFIG_ATTR) or {}
-    complete = [t for t in trials if t.state == TrialState.COMPLETE and trial_value(t, config) is not None]
-    best = max(complete, key=lambda t: trial_value(t, config)) if complete else None
-    spec = storage if storage is not None else default_storage(study.study_name)
-    return StudySummary(
-        study_name=study.study_name,
-        storage=redact_url(spec),
-        n_trials=n_trials,
-        n_complete=count(TrialState.COMPLETE),
-        n_pruned=count(TrialState.PRUNED),
-        n_failed=n_failed,
-        n_running=count(TrialState.RUNNING),
-        n_enqueued=n_enq,
-        n_stale_failed=n_stale,
-        best_value=None if best is None else float(trial_value(best, config)),
-        best_trial=None if best is None else best.number,
-        best_params_mm=dict(best.user_attrs.get("design_mm", {})) if best else {},
-        wall_time_s=wall,
-        workers=workers,
-        sampler=sampler,
-        seed=seed,
-        _storage_spec=spec,
-        study=study,
-    )
