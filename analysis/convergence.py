@@ -32,7 +32,8 @@ from scipy.stats import spearmanr
 
 from tendon_model.design import GripperDesign
 
-from .scoring import DesignScore, score_design
+from .design_score import DesignScore
+from .scoring import score_design
 
 __all__ = [
     "ConvergenceResult",

@@ -21,7 +21,8 @@ import numpy as np
 
 from tendon_model.design import GripperDesign
 
-from .scoring import DesignScore, score_design
+from .design_score import DesignScore
+from .scoring import score_design
 
 __all__ = [
     "EngineComparison",

@@ -44,7 +44,7 @@ from tendon_model.design import DESIGN_SPACE, GripperDesign
 from tendon_model.errors import ArgumentError, UnknownKeyError
 
 from .._util import check_float, check_int
-from ..scoring import combine_scores
+from ..design_score import combine_scores
 from ._protocol import check_protocol, check_randomization, protocol_config, protocol_hash
 from ._simulation import SimulationObjective
 from ._stages import (
