@@ -26,7 +26,7 @@ score is dimensionless.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,7 +37,9 @@ from tendon_model.design import DESIGN_SPACE, OPTIMIZED, GripperDesign
 from tendon_model.errors import UnknownKeyError
 
 from .._util import json_safe, redact_url
+from ._effects import EFFECT_FEATURES, IMPORTANCE_METHODS, _features, _importances, parameter_effects
 from ._objective import CONFIG_ATTR
+from ._rows import PARAM_COLUMNS, _num, _row, _searched, _si_from_rows, _tally, param_column
 from ._storage import open_study
 
 __all__ = [
@@ -48,232 +50,6 @@ __all__ = [
     "paper_comparison",
     "plot_history",
 ]
-
-#: Importance evaluators by name.
-IMPORTANCE_METHODS: tuple[str, ...] = ("fanova", "mdi", "ped-anova", "none")
-
-#: Column names (mm convention) of the 8 parameters in the trial table.
-PARAM_COLUMNS: dict[str, str] = {
-    "l_D": "l_D_mm",
-    "l_P": "l_P_mm",
-    "l_M": "l_M_mm",
-    "r_I": "r_I_mm",
-    "R_I": "R_I_mm",
-    "R_M": "R_M_mm",
-    "k_s": "k_s_N_per_mm",
-    "T_pt": "T_pt_N",
-}
-
-#: Features whose effect on the score is estimated: the 8 parameters, ratios and the effective IP arm.
-EFFECT_FEATURES: dict[str, str] = {
-    **{k: f"parameter {k}" for k in OPTIMIZED},
-    "R_I/r_I": "ratio of IP moment arm to IP pulley radius",
-    "l_D/l_P": "ratio of distal to proximal phalanx length",
-    "R_M/R_I": "ratio of MP to IP moment arm",
-    "l_M/l_P": "ratio of palm width to proximal phalanx length",
-    "R_I-r_I": "effective IP moment arm at full extension, mm",
-}
-
-
-def param_column(name: str) -> str:
-    """The trial-table column of a design field, with its unit (mm convention): ``l_D_mm``,
-    ``k_s_N_per_mm``, ``T_pt_N``, ``x_max_mm``, ``theta_ofs_rad``, ``mu_t`` (dimensionless)."""
-    if name in PARAM_COLUMNS:
-        return PARAM_COLUMNS[name]
-    from ._searchspace import field_unit
-
-    u = field_unit(name)
-    return name if u == "1" else f"{name}_{u.replace('/', '_per_').replace(' ', '')}"
-
-
-def _searched(config: Mapping[str, Any]) -> list[str]:
-    """The fields a study searched, in field order (studies before search spaces: the eight)."""
-    rec = (config or {}).get("search_space")
-    if not rec:
-        return list(OPTIMIZED)
-    return list((rec.get("search") or {}).keys())
-
-
-def _features(si: Mapping[str, np.ndarray], searched: Sequence[str] = OPTIMIZED) -> dict[str, np.ndarray]:
-    f = {k: np.asarray(si[k], dtype=float) for k in OPTIMIZED}
-    f["R_I/r_I"] = f["R_I"] / f["r_I"]
-    f["l_D/l_P"] = f["l_D"] / f["l_P"]
-    f["R_M/R_I"] = f["R_M"] / f["R_I"]
-    f["l_M/l_P"] = f["l_M"] / f["l_P"]
-    f["R_I-r_I"] = 1e3 * (f["R_I"] - f["r_I"])  # mm, like every length shown (ranks do not change)
-    params = {k: np.asarray(si[k], dtype=float) for k in searched}
-    ratios = {k: v for k, v in f.items() if k not in OPTIMIZED}
-    return {**params, **ratios}
-
-
-def _rank_rows(a: np.ndarray) -> np.ndarray:
-    from scipy.stats import rankdata
-
-    return rankdata(a, axis=-1)
-
-
-def _corr_rows(rx: np.ndarray, ry: np.ndarray) -> np.ndarray:
-    rx = rx - rx.mean(axis=-1, keepdims=True)
-    ry = ry - ry.mean(axis=-1, keepdims=True)
-    den = np.sqrt((rx**2).sum(axis=-1) * (ry**2).sum(axis=-1))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, (rx * ry).sum(axis=-1) / den, np.nan)
-
-
-def parameter_effects(
-    features: Mapping[str, np.ndarray], y: np.ndarray, n_boot: int = 1000, seed: int = 0, level: float = 0.95
-) -> list[dict[str, Any]]:
-    """Spearman rank correlation of ``y`` with each feature, with bootstrap intervals.
-
-    Parameters
-    ----------
-    features : mapping of str to array, shape (N,)
-        Feature values (any units; ranks are unit-free).
-    y : array, shape (N,)
-        Scores (dimensionless).
-    n_boot : int
-        Bootstrap resamples of the trials (0: no interval).
-    seed : int
-        Seed of the resampling.
-    level : float
-        Coverage of the percentile interval, in (0, 1).
-
-    Returns
-    -------
-    list of dict
-        Per feature: ``feature``, ``rho`` (Spearman), ``ci_low``, ``ci_high``,
-        ``n``, ``description``; sorted by ``|rho|``, largest first. NaN when
-        fewer than 3 trials or a constant feature.
-    """
-    y = np.asarray(y, dtype=float)
-    n = y.size
-    rng = np.random.default_rng(seed)
-    idx = rng.integers(0, n, size=(n_boot, n)) if n_boot and n >= 3 else None
-    ry = _rank_rows(y) if n >= 3 else None
-    ry_b = _rank_rows(y[idx]) if idx is not None else None
-    alpha = (1.0 - level) / 2.0
-    out = []
-    for name, x in features.items():
-        x = np.asarray(x, dtype=float)
-        rho = lo = hi = math.nan
-        if n >= 3:
-            rho = float(_corr_rows(_rank_rows(x), ry))
-            if idx is not None:
-                boot = _corr_rows(_rank_rows(x[idx]), ry_b)
-                boot = boot[np.isfinite(boot)]
-                if boot.size:
-                    lo, hi = (float(v) for v in np.quantile(boot, [alpha, 1.0 - alpha]))
-        out.append(
-            {
-                "feature": name,
-                "rho": rho,
-                "ci_low": lo,
-                "ci_high": hi,
-                "n": int(n),
-                "description": EFFECT_FEATURES.get(name, name),
-            }
-        )
-    out.sort(key=lambda r: -abs(r["rho"]) if math.isfinite(r["rho"]) else 0.0)
-    return out
-
-
-def _num(v: Any) -> float:
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return math.nan
-    return f
-
-
-def _row(t: Any, config: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    from ._trial import trial_value
-
-    ua = t.user_attrs
-    w = ua.get("worker") or {}
-    v = trial_value(t, config)
-    row: dict[str, Any] = {
-        "number": t.number,
-        "state": t.state.name,
-        "value": _num(v) if v is not None else math.nan,
-        "origin": ua.get("origin"),
-        "mean_m": _num(ua.get("mean")),
-        "minimum_m": _num(ua.get("minimum")),
-        "wall_time_s": _num(ua.get("wall_time_s")),
-        "pruned_reason": ua.get("pruned_reason"),
-        "failed_rules": ",".join(ua.get("failed_rules", [])) or None,
-        "error": ua.get("error"),
-        "surplus": bool(ua.get("surplus", False)),
-        "lost": ua.get("lost") is not None,
-        "worker_host": w.get("host"),
-        "worker_pid": w.get("pid"),
-        "datetime_start": t.datetime_start.isoformat() if t.datetime_start else None,
-        "duration_s": (t.datetime_complete - t.datetime_start).total_seconds()
-        if t.datetime_complete and t.datetime_start
-        else math.nan,
-    }
-    mm = ua.get("design_mm") or {}
-    for k, col in PARAM_COLUMNS.items():
-        row[col] = _num(mm.get(k))
-    for k in mm:
-        if k not in PARAM_COLUMNS:
-            row[param_column(k)] = _num(mm.get(k))
-    objs = (config or {}).get("objectives")
-    if objs and len(objs) > 1:
-        vals = t.values or [None] * len(objs)
-        for name, x in zip(objs, vals, strict=False):
-            row[f"goal_{name}"] = _num(x) if x is not None else math.nan
-    if ua.get("pruned_at_step") is not None:
-        row["pruned_at_step"] = ua.get("pruned_at_step")
-    for o in ua.get("objects") or []:
-        row[f"h_{o.get('object')}_m"] = _num(o.get("mean_lift_height"))
-    return row
-
-
-def _si_from_rows(
-    rows: Sequence[Mapping[str, Any]], names: Sequence[str] = OPTIMIZED
-) -> dict[str, np.ndarray]:
-    from ._searchspace import _from_mm
-
-    names = list(dict.fromkeys([*OPTIMIZED, *names]))
-    return {
-        k: np.array([_from_mm(k, _num(r.get(param_column(k)))) for r in rows], dtype=float) for k in names
-    }
-
-
-def _importances(
-    study: Any, method: str, seed: int, config: Mapping[str, Any] | None = None
-) -> tuple[dict[str, float] | None, str | None]:
-    import optuna
-    from optuna.trial import TrialState
-
-    if method == "none":
-        return None, "not computed"
-    if method not in IMPORTANCE_METHODS:
-        raise UnknownKeyError("importance method", method, IMPORTANCE_METHODS)
-    n = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
-    if n < 4:
-        return None, f"needs at least 4 complete trials, has {n}"
-    imp = optuna.importance
-    if method == "fanova":
-        ev = imp.FanovaImportanceEvaluator(seed=seed)
-    elif method == "mdi":
-        ev = imp.MeanDecreaseImpurityImportanceEvaluator(seed=seed)
-    else:
-        ev = imp.PedAnovaImportanceEvaluator()
-    target = None
-    if len(study.directions) > 1:
-        from ._trial import trial_value
-
-        def target(t: Any) -> float:
-            return trial_value(t, config)
-
-    try:
-        got = imp.get_param_importances(study, evaluator=ev, target=target)
-        return {k: float(v) for k, v in got.items()}, None
-    except ImportError as e:
-        return None, f"{method} needs scikit-learn ({e.name or e})"
-    except (ValueError, RuntimeError) as e:
-        return None, f"{method} failed: {e}"
 
 
 @dataclass
@@ -623,13 +399,6 @@ class StudyRecord:
             out.append(d / f"{name}.png")
             fig.savefig(out[-1], dpi=120)
         return out
-
-
-def _tally(items: Any) -> dict[str, int]:
-    out: dict[str, int] = {}
-    for i in items:
-        out[str(i)] = out.get(str(i), 0) + 1
-    return out
 
 
 def paper_comparison(design: GripperDesign, tol: float = 0.05) -> dict[str, Any]:
