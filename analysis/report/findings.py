@@ -30,6 +30,9 @@ __all__ = [
     "counts_text",
     "build_findings",
     "conclusions",
+    "conclusions_table",
+    "outcomes_cell",
+    "CONCLUSION_COLUMNS",
 ]
 
 #: Outcomes in which the hand held the object when the lift started.
@@ -410,7 +413,10 @@ def build_findings(
 
 
 def conclusions(f: Findings, label: str, score: float | None = None) -> list[str]:
-    """The conclusions as paragraphs: what the design grasps, what it loses and what to change.
+    """The overall verdict above the conclusions table: at most three sentences, as one paragraph.
+
+    What each object did, why and what to change is in :func:`conclusions_table` (one row per
+    object) and, in full, in the object's filmstrip caption.
 
     Parameters
     ----------
@@ -420,50 +426,76 @@ def conclusions(f: Findings, label: str, score: float | None = None) -> list[str
         The design's name.
     score : float, optional
         The design's score (paper eq. 11), quoted when given.
+
+    Returns
+    -------
+    list of str
+        One paragraph of one to three sentences.
     """
     n = len(f.verdicts)
     total = sum(f.counts.values())
-    out = []
-    grasped = ", ".join(f"{v.object} ({_mm(v.mean_lift)} mm)" for v in f.grasped) or "none"
-    lost = ", ".join(f"{v.object} ({counts_text(v.counts)})" for v in f.lost)
-    some = ", ".join(
-        f"{v.object} ({sum(c in HELD for c in v.outcomes)} of {len(v.outcomes)})" for v in f.unreliable
-    )
-    text = (
-        f"Design '{label}' holds {len(f.grasped)} of {n} objects in every trial "
-        f"({plural(f.n_trials, 'trial')} per object; mean lift in brackets): {grasped}. "
-    )
-    text += f"It loses {len(f.lost)} of {n}: {lost}. " if f.lost else "It loses none. "
+    held = f"holds {len(f.grasped)} of {n} objects in every trial"
     if f.unreliable:
-        text += f"It holds {some} only in some trials. "
-    text += f"Over all {plural(total, 'trial')}: " + ", ".join(
-        f"{k} {c}" for k, c in sorted(f.counts.items())
-    )
+        held += f", {len(f.unreliable)} only in some"
+    held += f" and loses {len(f.lost)}" if f.lost else " and loses none"
+    detail = plural(f.n_trials, "trial") + " per object"
     if score is not None:
-        text += f"; score (paper eq. 11) {score:.4g}"
-    out.append(text + ".")
+        detail += f"; score (paper eq. 11) {score:.4g}"
+    out = [f"Design '{label}' {held} ({detail})."]
     n_power = f.counts.get("power", 0)
-    if n_power < total:
+    if total and n_power == total:
+        out.append(f"All {plural(total, 'trial')} ended in a power grasp (drawn in to a PP or the palm).")
+    elif total:
         some = f"{n_power} of the {total} trials" if n_power else f"None of the {total} trials"
         out.append(
             f"{some} ended in a power grasp (drawn in to a PP or the palm); every other trial that held "
             "was a pinch between the DPs."
         )
-    changes = [f"{v.object}: {v.change}" for v in f.verdicts if v.change]
-    if changes:
-        out.append(
-            "What to change, from the statics where they decide it (draw-in reach of the boxes, the "
-            "'box-reach' table): " + " ".join(changes)
-        )
     if f.hold_share is not None:
+        cover = (
+            f"the simulated ejections of {', '.join(f.ejected_objects)} are pinches on the round tips, "
+            "outside it, so the two results do not contradict each other"
+            if f.ejected_objects
+            else "no simulated trial was ejected"
+        )
         out.append(
             f"The ejection map (section 'Grasp states') finds {100 * f.hold_share:.0f} % of finger 1's "
-            "quasi-static enveloping grasps holding. It covers PP + DP contacts on straight faces; "
-            + (
-                f"the simulated ejections of {', '.join(f.ejected_objects)} are pinches on the round tips, "
-                "outside it, so the two results do not contradict each other."
-                if f.ejected_objects
-                else "no simulated trial was ejected."
-            )
+            f"quasi-static enveloping grasps (PP + DP contacts on straight faces) holding; {cover}."
         )
-    return out
+    return [" ".join(out)]
+
+
+#: Columns of :func:`conclusions_table`.
+CONCLUSION_COLUMNS: tuple[str, ...] = ("object", "verdict", "mean lift h (mm)", "outcomes", "what to change")
+
+
+def outcomes_cell(counts: Mapping[str, int]) -> str:
+    """``"pinch 3 · dropped 1"``: an object's outcome counts for a table cell."""
+    return " \u00b7 ".join(f"{k} {v}" for k, v in counts.items())
+
+
+def conclusions_table(f: Findings) -> tuple[list[list[str]], list[str]]:
+    """The conclusions table: one row per object, in the score's order, and each row's flag.
+
+    Columns (:data:`CONCLUSION_COLUMNS`): the object; its verdict (``grasped``, ``unreliable``,
+    ``lost``); its mean lift height over the valid trials, mm ("-" without one); its outcome
+    counts; and what to change, from the statics where they decide it ("-" when the object is
+    held in every trial, else the change the findings compute, or that none was found).
+
+    Returns
+    -------
+    (rows, flags)
+        Cell text per row, and ``"good"`` (grasped) or ``"bad"`` per row.
+    """
+    rows, flags = [], []
+    for v in f.verdicts:
+        h = v.mean_lift
+        if v.change:
+            change = v.change.rstrip(".")
+        elif v.status == "grasped":
+            change = "-"
+        else:
+            change = "none found by the statics (see its filmstrip)"
+        rows.append([v.object, v.status, _mm(h) if np.isfinite(h) else "-", outcomes_cell(v.counts), change])
+        flags.append("good" if v.status == "grasped" else "bad")
+    return rows, flags

@@ -8,7 +8,7 @@ from tendon_model.design import DESIGN_SPACE, OPTIMIZED
 
 from ... import plotting as F
 from ..document import Section
-from ..findings import conclusions, counts_text, plural
+from ..findings import CONCLUSION_COLUMNS, conclusions, conclusions_table, plural
 from ._context import ReportContext, _findings, _fmt
 
 
@@ -222,7 +222,12 @@ def build_summary(ctx: ReportContext, sec: Section) -> None:
 
 
 def build_conclusions(ctx: ReportContext, sec: Section) -> None:
-    """What the design grasps, what it loses, why, and which parameter to move (from the findings)."""
+    """The overall verdict in at most three sentences, then one row per object (from the findings).
+
+    The row gives the object's verdict, mean lift, outcome counts and what to change; why it
+    ended so, and the command that reruns it, are in its filmstrip caption (section 'Simulated
+    grasp trials').
+    """
     found = _findings(ctx)
     if found is None:
         sec.status = "degraded"
@@ -233,20 +238,15 @@ def build_conclusions(ctx: ReportContext, sec: Section) -> None:
     sc = ctx.cache.get("score")
     value = None if sc is None else (sc.score if sc.valid else None)
     sec.paragraphs.extend(conclusions(found, ctx.label, value))
-    sec.paragraphs.append(f"Verdict per object over {plural(found.n_trials, 'trial')}:")
-    sec.paragraphs.extend(v.line for v in found.verdicts)
-    rows = []
-    for v in found.verdicts:
-        h = np.asarray(v.lift_heights, dtype=float)
-        h = h[np.isfinite(h)]
-        rows.append([v.object, v.status, counts_text(v.counts), f"{1e3 * h.mean():.0f}" if h.size else "-"])
-    flags = {"grasped": "good", "unreliable": "bad", "lost": "bad"}
+    rows, flags = conclusions_table(found)
     sec.add_table(
         "verdicts",
-        "The verdicts at a glance: 'grasped' = held in every trial, 'lost' = in none.",
-        ["object", "verdict", "outcomes", "mean lift h (mm)"],
+        f"The verdict per object over {plural(found.n_trials, 'trial')}: 'grasped' = held in every trial, "
+        "'lost' = in none; mean lift over the valid trials; what to change from the statics where they "
+        "decide it (why each object ended so, and how to rerun it: its filmstrip caption).",
+        list(CONCLUSION_COLUMNS),
         rows,
-        [flags[v.status] for v in found.verdicts],
+        flags,
     )
     for n in found.notes:
         sec.note(n)

@@ -182,7 +182,10 @@ def build_trials(ctx: ReportContext, sec: Section) -> None:
                 )
             v = verdicts.get(o)
             verdict = (
-                f" Verdict over {plural(ctx.trials, 'trial')}: {v.status}, {v.ended}. {v.why}" if v else ""
+                f" Verdict over {plural(ctx.trials, 'trial')}: {v.status}, {v.ended}. {v.why}"
+                + (f" To change: {v.change}" if v.change else "")
+                if v
+                else ""
             )
             sec.add_figure(
                 f"filmstrip-{_slug(o)}",

@@ -130,20 +130,32 @@ def _all_text(sec: Section) -> str:
 def test_conclusions_say_what_is_lost_and_why(built):
     _ctx, secs = built
     text = " ".join(secs["conclusions"].paragraphs)
-    assert "holds 3 of 7 objects in every trial" in text
-    assert "It loses 3 of 7: cyl:8 (dropped x4), cyl:20 (ejected x4), cyl:80 (dropped x4)" in text
-    assert "box:150x10 (3 of 4) only in some trials" in text
-    # The draw-in reach says why the boxes are only pinched and what a shorter DP does.
-    assert (
-        "the crawler gives 15.4 mm" in text
-        and "l_D = 40 mm (Table I lower bound) brings it within reach" in text
-    )
-    assert "finger 1 pushes the box towards finger 2" in text and "no parameter found" in text
-    assert "score (paper eq. 11) 2." in text
-    # cyl:8 is the tip-radius limit; cyl:20's ejection is outside the ejection map, said so.
-    assert "no larger than the fingertip radius (8 mm)" in text
+    assert "holds 3 of 7 objects in every trial, 1 only in some and loses 3" in text
+    assert "score (paper eq. 11) 2)" in text
+    # cyl:20's ejection is outside the ejection map, said so above the table.
     assert "outside it, so the two results do not contradict each other" in text
-    verdicts = {r[0]: r[1] for r in secs["conclusions"].tables[0].rows}
+    table = secs["conclusions"].tables[0]
+    rows = {r[0]: dict(zip(table.columns, r, strict=True)) for r in table.rows}
+    assert {o: r["outcomes"] for o, r in rows.items() if r["verdict"] == "lost"} == {
+        "cyl:8": "dropped 4",
+        "cyl:20": "ejected 4",
+        "cyl:80": "dropped 4",
+    }
+    # What a shorter DP does, from the draw-in reach, is in the table's last column.
+    changes = " ".join(r["what to change"] for r in rows.values())
+    assert "l_D = 40 mm (Table I lower bound) brings it within reach" in changes
+    assert "no parameter found" in changes
+    # Why: in the object's filmstrip caption (the per-object section), with the change.
+    captions = {f.key: f.caption for f in secs["trials"].figures}
+    assert "the crawler gives 15.4 mm" in captions["filmstrip-box-150x30"]
+    assert (
+        "To change: l_D = 40 mm (Table I lower bound) brings it within reach"
+        in captions["filmstrip-box-150x30"]
+    )
+    assert "finger 1 pushes the box towards finger 2" in captions["filmstrip-box-50x10"]
+    # cyl:8 is the tip-radius limit.
+    assert "no larger than the fingertip radius (8 mm)" in captions["filmstrip-cyl-8"]
+    verdicts = {r[0]: r[1] for r in table.rows}
     assert verdicts == {
         "box:50x10": "grasped",
         "box:50x30": "grasped",
@@ -153,6 +165,63 @@ def test_conclusions_say_what_is_lost_and_why(built):
         "cyl:20": "lost",
         "cyl:80": "lost",
     }
+
+
+_SENTENCE_END = re.compile(r"(?<=[.!?])\s+(?=[A-Z'\"])")
+
+
+def _sentences(paragraphs: list[str]) -> list[str]:
+    return [x for p in paragraphs for x in _SENTENCE_END.split(p.strip()) if x]
+
+
+def test_conclusions_are_three_sentences_then_one_row_per_object(built, tmp_path):
+    from analysis.report.document import Report
+    from analysis.report.html import render_html
+    from analysis.report.pdf import write_pdf
+
+    ctx, secs = built
+    sec = secs["conclusions"]
+    assert 1 <= len(_sentences(sec.paragraphs)) <= 3, sec.paragraphs
+    assert [t.key for t in sec.tables] == ["verdicts"]
+    table = sec.tables[0]
+    assert table.columns == ["object", "verdict", "mean lift h (mm)", "outcomes", "what to change"]
+    score = ctx.cache["score"]
+    assert [r[0] for r in table.rows] == [o.object for o in score.objects]
+    for row, o in zip(table.rows, score.objects, strict=True):
+        n_held = sum(e in FD.HELD for e in o.outcomes)
+        want = "grasped" if n_held == len(o.outcomes) else ("lost" if n_held == 0 else "unreliable")
+        assert row[1] == want
+        h = np.asarray(o.lift_heights, dtype=float)
+        assert row[2] == f"{1e3 * h[np.isfinite(h)].mean():.0f}"
+        counts = {e: list(o.outcomes).count(e) for e in dict.fromkeys(o.outcomes)}
+        assert row[3] == " \u00b7 ".join(f"{k} {v}" for k, v in counts.items())
+        v = next(v for v in ctx.cache["findings"].verdicts if v.object == o.object)
+        assert row[4] == (v.change.rstrip(".") or ("-" if want == "grasped" else row[4]))
+        assert row[4] != "-" or want == "grasped"
+    assert table.flags == ["good" if r[1] == "grasped" else "bad" for r in table.rows]
+    # Both renderings show the table after the (short) text.
+    html = render_html(Report("T", "S", sections=[sec]))
+    body = html[html.index('id="sec-conclusions"') :]
+    assert body.index("<p>") < body.index("<table")
+    assert body.count("<tr") == 1 + len(table.rows)
+    for r in table.rows:
+        assert f">{r[0]}<" in body
+    placed = []
+    write_pdf(Report("T", "S", sections=[sec]), tmp_path / "r.pdf", placed=placed)
+    assert ("table", "verdicts") in [(k, key) for k, key, _page in placed]
+
+
+def test_the_conclusions_sentences_stay_three_for_any_findings():
+    design = GripperDesign.paper_optimum()
+    for ends in (["power"] * 2, ["pinch", "ejected"], ["dropped"] * 2, ["invalid", "power"]):
+        score = SimpleNamespace(
+            objects=[SimpleNamespace(object="cyl:20", lift_heights=[0.1, 0.0], outcomes=ends, seeds=[1, 2])],
+            trials=2,
+        )
+        for hold in (None, SimpleNamespace(state=np.zeros((2, 2), int))):
+            f = FD.build_findings(design, score, state_map=hold)
+            paragraphs = FD.conclusions(f, "x", 1.5)
+            assert 1 <= len(_sentences(paragraphs)) <= 3, paragraphs
 
 
 def test_summary_counts_are_the_lift_tables_counts(built):
@@ -181,9 +250,8 @@ def test_captions_give_the_simulation_seed_and_no_trial_s(built):
         n = trial_seeds(ctx.seed, i, 0)[0]
         assert f"crawlergrip simulate --design paper --object {o} --seed {n}." in f.caption
         assert row[-1] == str(n)
-        assert f"Rerun trial 1: crawlergrip simulate --design paper --object {o} --seed {n}" in "\n".join(
-            secs["conclusions"].paragraphs
-        )
+        # The rerun command is the per-object section's (the conclusions table points there).
+        assert f"Rerun it with: crawlergrip simulate --design paper --object {o} --seed {n}." in f.caption
     for sec in secs.values():
         assert not re.search(r"[a-z]\(s\)", _all_text(sec))  # "4 trial(s)": a count without its plural
 
