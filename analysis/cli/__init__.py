@@ -218,6 +218,7 @@ def add_design_argument(parser: argparse.ArgumentParser, what: str = "the design
     parser.add_argument(
         "--design",
         default="paper",
+        metavar="paper|FILE",
         help=f"{what}: 'paper' or a design file (.toml/.json, mm convention); default paper",
     )
 

@@ -79,9 +79,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "calibrate", help="fit friction constants to prototype measurements", description=describe(__doc__)
     )
     add_design_argument(p, "the prototype's design")
-    p.add_argument("--measurements", required=True, help="CSV of measurements, units in the header")
+    p.add_argument(
+        "--measurements", required=True, metavar="CSV", help="CSV of measurements, units in the header"
+    )
     p.add_argument("--fit", default="mu_t", help="constants to fit, comma-separated: mu_t,F_sl,tau_f")
-    p.add_argument("--out", help="write the fitted design here (.toml or .json, mm convention)")
+    p.add_argument(
+        "--out", metavar="FILE", help="write the fitted design here (.toml or .json, mm convention)"
+    )
     p.add_argument("--json", action="store_true", help="print JSON (SI values)")
     add_quiet_argument(p)
     p.set_defaults(func=_run)

@@ -3,8 +3,10 @@
 ``crawlergrip design show [--design paper|FILE] [--json]`` prints the design
 in the mm convention, whether it lies in the paper's design space, and the
 quantities that follow from it (moment arms, mode-switch tensions, initial
-aperture). ``crawlergrip design check FILE [--json]`` validates a file: exit 0
-with ``ok: ...`` (or a JSON record), or exit 2 with one line naming the problem.
+aperture). ``crawlergrip design check FILE|--design paper|FILE [--json]``
+validates a design the way every other command reads ``--design`` (a built-in
+name or a file, :func:`tendon_model.design.named_design`): exit 0 with
+``ok: ...`` (or a JSON record), or exit 2 with one line naming the problem.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from analysis.cli import describe
 from analysis.facts import derived_quantities
-from tendon_model.design import DESIGN_SPACE, load_design, named_design
+from tendon_model.design import DESIGN_SPACE, named_design
 from tendon_model.errors import CrawlergripError
 
 __all__ = ["register"]
@@ -61,9 +63,9 @@ def _show(args: argparse.Namespace) -> int:
 
 def _check(args: argparse.Namespace) -> int:
     if (args.file is None) == (args.design is None):
-        raise CrawlergripError("design check takes one design file: FILE or --design FILE")
+        raise CrawlergripError("design check takes one design: FILE or --design NAME|FILE")
     args.file = args.file if args.file is not None else args.design
-    design = load_design(args.file)
+    design = named_design(args.file)
     violations = DESIGN_SPACE.violations(design)
     if args.json:
         body = {
@@ -90,14 +92,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sub.required = True
     show = sub.add_parser("show", help="print a design, its design-space status and derived quantities")
     show.add_argument(
-        "--design", default="paper", help="'paper' or a .toml/.json design file (default: paper)"
+        "--design",
+        default="paper",
+        metavar="paper|FILE",
+        help="'paper' or a .toml/.json design file (default: paper)",
     )
     show.add_argument("file", nargs="?", help="a design file (the same as --design FILE)")
     show.add_argument("--json", action="store_true", help="print JSON instead of a table")
     show.set_defaults(func=_show)
-    check = sub.add_parser("check", help="validate a design file")
-    check.add_argument("file", nargs="?", help="a .toml or .json design file")
-    check.add_argument("--design", help="the same file, as `design show` takes it")
+    check = sub.add_parser("check", help="validate a design ('paper' or a design file)")
+    check.add_argument("file", nargs="?", help="a .toml or .json design file (or 'paper')")
+    check.add_argument(
+        "--design",
+        metavar="paper|FILE",
+        help="the same, as every other command takes it: 'paper' or a design file",
+    )
     check.add_argument(
         "--json",
         action="store_true",

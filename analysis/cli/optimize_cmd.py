@@ -75,7 +75,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--no-prune", action="store_true", help="simulate designs that fail the quasi-static rules"
     )
-    p.add_argument("--timeout", type=float, default=None, help="stop starting trials after S seconds")
+    p.add_argument(
+        "--timeout", type=float, default=None, metavar="S", help="stop starting trials after S seconds"
+    )
     p.add_argument(
         "--objective",
         default="simulation",
@@ -86,18 +88,21 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--analytic-delay",
         type=float,
         default=0.0,
+        metavar="S",
         help="seconds each analytic evaluation sleeps (to mimic a simulation)",
     )
     p.add_argument(
         "--heartbeat",
         type=int,
         default=30,
+        metavar="S",
         help="heartbeat interval of database storages, s (0: off; default 30)",
     )
     p.add_argument(
         "--stale-after",
         type=float,
         default=None,
+        metavar="S",
         help="on start, fail RUNNING trials older than this many seconds (journal, other hosts)",
     )
     p.add_argument(

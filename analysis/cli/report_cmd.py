@@ -27,10 +27,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--design",
-        required=True,
+        default="paper",
         metavar="paper|best|trial:N|FILE",
-        help="a named design ('paper'), 'best' (the best design of --study), 'trial:N' (trial N of "
-        "--study, e.g. one of its Pareto front) or a design file (.toml/.json, mm convention)",
+        help="a named design ('paper', the default), 'best' (the best design of --study), 'trial:N' "
+        "(trial N of --study, e.g. one of its Pareto front) or a design file (.toml/.json, mm convention)",
     )
     p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory")
     p.add_argument("--study", metavar="NAME", help="Optuna study to include (needs --storage)")

@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
     add_engine_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
-    p.add_argument("--out", default=None, help="also write the JSON result to this file")
+    p.add_argument("--out", default=None, metavar="FILE", help="also write the JSON result to this file")
     add_quiet_argument(p)
     p.set_defaults(func=run)
 

@@ -33,7 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar=choices_metavar(("sobol", "lhs")),
         help="sampler of the design space (default sobol)",
     )
-    p.add_argument("--out", default=None, help="table to write (.csv or .parquet); default: none written")
+    p.add_argument(
+        "--out", default=None, metavar="FILE", help="table to write (.csv or .parquet); default: none written"
+    )
     p.add_argument("--top", type=int, default=5, help="best designs to print (default 5)")
     p.add_argument(
         "--min-grasp-force", type=float, default=20.0, help="feasibility threshold, N (default 20)"

@@ -71,7 +71,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_design_argument(p, "design of the local method")
     p.add_argument("--trials", type=int, default=2, help="score target: trials per object (default 2)")
     add_workers_argument(p, "score target: worker processes")
-    p.add_argument("--out", default=None, help="score target: CSV of finished designs (resumable)")
+    p.add_argument(
+        "--out", default=None, metavar="FILE", help="score target: CSV of finished designs (resumable)"
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--plot", default=None, metavar="FILE", help="save a plot (png, pdf, svg)")
     add_quiet_argument(p)

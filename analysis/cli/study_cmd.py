@@ -55,7 +55,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     s.add_argument("--study", required=True, help="study name")
     s.add_argument("--storage", default=None, help="storage (default sqlite:///STUDY.db)")
-    s.add_argument("--plot", default=None, help="write history/importances/effects PNGs to this folder")
+    s.add_argument(
+        "--plot", default=None, metavar="DIR", help="write history/importances/effects PNGs to this folder"
+    )
     s.add_argument("--json", action="store_true", help="print the record as JSON")
     s.add_argument(
         "--importance",
