@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from pathlib import Path
 
 from analysis.cli import add_workers_argument, choices_metavar, describe, resolve_workers
 from analysis.progress import add_quiet_argument, progress_flag
@@ -53,7 +54,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="counts, best designs (re-scored at reference settings), importances and effects",
         description=describe(__doc__),
     )
-    s.add_argument("--study", required=True, help="study name")
+    which = s.add_mutually_exclusive_group(required=True)
+    which.add_argument("--study", help="study name")
+    which.add_argument(
+        "--summary",
+        metavar="FILE",
+        help="show a study's committed summary (studies/NAME_summary.json, written by "
+        "studies/summarize.py) instead of opening its storage: nothing is re-scored or drawn",
+    )
     s.add_argument("--storage", default=None, help="storage (default sqlite:///STUDY.db)")
     s.add_argument(
         "--plot", default=None, metavar="DIR", help="write history/importances/effects PNGs to this folder"
@@ -93,18 +101,19 @@ def _params(p: dict) -> str:
     return "  " + "  ".join(f"{k}={_f(v)}" for k, v in p.items()) + "   (mm; k_s N/mm; T_pt N)"
 
 
-def _rescore_table(res) -> list[str]:
-    """The re-scoring table as plain-text lines (scores dimensionless, worst object in mm)."""
+def _rescore_table(rows: list[dict]) -> list[str]:
+    """The re-scoring table (the record's ``rescore.table`` rows) as text lines (scores dimensionless, mm)."""
     lines = [
         f"{'rank':>4}  {'trial':>6}  {'default':>9}  {'reference':>9}  {'ratio':>6}  "
         f"{'worst object (mm)':>17}  {'invalid':>7}"
     ]
-    for d in res.designs:
-        m = d.reference_minimum
+    for r in rows:
+        m = r.get("reference_minimum_m")
         lines.append(
-            f"{d.rank:>4}  {d.number:>6}  {_f(d.value):>9}  {_f(d.reference_score):>9}  "
-            f"{_f(d.ratio, '.3f'):>6}  {_f(None if m is None else 1e3 * m, '.0f'):>17}  "
-            f"{int(d.reference.get('n_invalid', 0)):>7}"
+            f"{r['rank']:>4}  {r['trial']:>6}  {_f(r.get('default_score')):>9}  "
+            f"{_f(r.get('reference_score')):>9}  "
+            f"{_f(r.get('ratio'), '.3f'):>6}  {_f(None if m is None else 1e3 * m, '.0f'):>17}  "
+            f"{int(r.get('n_invalid') or 0):>7}"
         )
     return lines
 
@@ -156,6 +165,40 @@ def _outcomes(per_object: dict) -> str:
     )
 
 
+_SUMMARY_KEYS = ("study_name", "n_trials", "n_complete", "config")
+
+
+def read_summary(path: str, args: argparse.Namespace) -> dict:
+    """A committed study summary (JSON of ``studies/summarize.py``), checked; options it can't use refused."""
+    from analysis.study import StudyError
+
+    for flag, given in (
+        ("--storage", args.storage is not None),
+        ("--plot", args.plot is not None),
+        ("--engines", args.engines is not None),
+    ):
+        if given:
+            raise StudyError(
+                f"study show --summary: {flag} needs the study itself (--study), not its summary"
+            )
+    p = Path(path)
+    try:
+        d = json.loads(p.read_text())
+    except ValueError as e:
+        raise StudyError(f"--summary {p}: not a JSON study summary ({e})") from None
+    missing = [k for k in _SUMMARY_KEYS if not isinstance(d, dict) or k not in d]
+    if missing:
+        raise StudyError(
+            f"--summary {p}: not a study summary (no {', '.join(missing)}); "
+            "summaries are the studies/NAME_summary.json files"
+        )
+    d.setdefault("rescore", {"status": "skipped", "note": "none in this summary (made before version 0.3)"})
+    d.setdefault("pruned_reasons", {})
+    d.setdefault("n_waiting", 0)
+    d["plots"] = []  # the summary's figures are files beside it, not drawn now
+    return d
+
+
 def run_show(args: argparse.Namespace) -> int:
     """Print the study record; exit 0."""
     from analysis._util import check_int
@@ -169,30 +212,33 @@ def run_show(args: argparse.Namespace) -> int:
     check_int("--n-boot", args.n_boot, 0, MAX_N_BOOT, what="bootstrap resamples")
     if args.workers is not None:
         check_int("--workers", args.workers, 1)
-    if args.plot:
-        from analysis.cli._output import check_output_dir
-
-        check_output_dir(args.plot, "--plot")  # before the record is loaded and re-scored
-    study = open_study(args.study, args.storage, create=False, heartbeat_interval=None)
-    if args.no_rescore:
-        res, note = None, "skipped (--no-rescore)"
+    if args.summary is not None:
+        d = read_summary(args.summary, args)
     else:
-        workers = resolve_workers(args.workers)
-        res = rescore_study(study, workers=workers, progress=progress_flag(args), engines=args.engines)
-        note = None
-    rec = StudyRecord.from_study(
-        study, storage=args.storage, importance=args.importance, n_boot=args.n_boot, seed=args.seed
-    )
-    d = merge_rescore(rec.to_dict(), res, note)
-    if args.plot:
-        d["plots"] = [str(p) for p in rec.plot(args.plot)]
+        if args.plot:
+            from analysis.cli._output import check_output_dir
+
+            check_output_dir(args.plot, "--plot")  # before the record is loaded and re-scored
+        study = open_study(args.study, args.storage, create=False, heartbeat_interval=None)
+        if args.no_rescore:
+            res, note = None, "skipped (--no-rescore)"
+        else:
+            workers = resolve_workers(args.workers)
+            res = rescore_study(study, workers=workers, progress=progress_flag(args), engines=args.engines)
+            note = None
+        rec = StudyRecord.from_study(
+            study, storage=args.storage, importance=args.importance, n_boot=args.n_boot, seed=args.seed
+        )
+        d = merge_rescore(rec.to_dict(), res, note)
+        if args.plot:
+            d["plots"] = [str(p) for p in rec.plot(args.plot)]
     if args.json:
         print(json.dumps(d, indent=2))
         return 0
     why = f" {d['pruned_reasons']}" if d["pruned_reasons"] else ""
 
     print(
-        f"study {rec.study_name}: {d['n_trials']} trials: {d['n_complete']} complete, "
+        f"study {d['study_name']}: {d['n_trials']} trials: {d['n_complete']} complete, "
         f"{d['n_pruned']} pruned{why}, {d['n_failed']} failed, {d['n_running']} running, "
         f"{d['n_waiting']} waiting"
         + (" (robust objective: randomized trials)" if d["config"].get("randomization") else "")
@@ -215,7 +261,7 @@ def run_show(args: argparse.Namespace) -> int:
             vals = "  ".join(f"{_f(p['values'].get(g)):>16}" for g in goals)
             des = " ".join(f"{k}={_f(v)}" for k, v in p["design_mm"].items())
             print(f"  {p['trial']:>6}  {vals}  {des}")
-    if d["best_value_default_settings"] is not None:
+    if d.get("best_value_default_settings") is not None:
         print(
             f"best at the study's settings: trial {d['best_trial_default_settings']}, "
             f"score {_f(d['best_value_default_settings'])}"
@@ -231,11 +277,11 @@ def run_show(args: argparse.Namespace) -> int:
             + f"): {r['n_designs']} designs, {r['n_cached']} from the cache, {r['wall_time_s']:.1f} s"
             + (f"; in {', '.join(st['engines'])} (MuJoCo at its own reference)" if st.get("engines") else "")
         )
-        for line in _engine_lines(res):
+        for line in _engine_lines(r):
             print("  " + line)
-        for line in _rescore_table(res):
+        for line in _rescore_table(r.get("table") or []):
             print("  " + line)
-        if d["best_params_source"] == "reference":
+        if d.get("best_params_source") == "reference":
             print(
                 f"best at reference settings: trial {d['best_trial']} (rank {r['best']['rank']}), "
                 f"score {_f(d['best_value'])}"
@@ -252,16 +298,16 @@ def run_show(args: argparse.Namespace) -> int:
             print("  outcomes: " + _outcomes(r["robust_best_outcomes"]))
     if r.get("note"):
         print(f"re-scoring: {r['note']}")
-    if d["importances"]:
+    if d.get("importances"):
         print(
             f"importances ({d['importance_method']}): "
-            + ", ".join(f"{k} {v:.3f}" for k, v in d["importances"].items())
+            + ", ".join(f"{k} {v:.3f}" for k, v in d.get("importances").items())
         )
-    elif d["importance_note"]:
+    elif d.get("importance_note"):
         print(f"importances: {d['importance_note']}")
-    if d["effects"]:
+    if d.get("effects"):
         print("effects on the score (Spearman rho [95% bootstrap interval]):")
-        for e in d["effects"]:
+        for e in d.get("effects"):
             print(
                 f"  {e['feature']:<8} {_f(e['rho'], '+.2f')} [{_f(e['ci_low'], '+.2f')}, "
                 f"{_f(e['ci_high'], '+.2f')}]  {e['description']}"
@@ -271,28 +317,25 @@ def run_show(args: argparse.Namespace) -> int:
     return 0
 
 
-def _engine_lines(res) -> list[str]:
+def _engine_lines(rescore: dict) -> list[str]:
     """Per re-scored design its reference score in each engine and the ratio to the paper's."""
-    if res is None or not res.settings or not res.settings.engines:
+    engines = (rescore.get("settings") or {}).get("engines")
+    rows = rescore.get("table") or []
+    if not engines:
         return []
-    engines = res.settings.engines
     head = f"{'trial':>6}  " + "  ".join(f"{e + ' (ratio)':>18}" for e in engines) + "  smallest ratio"
     out = [head]
-    for d in res.designs:
-        per = (d.reference or {}).get("engines") or {}
-        cells = []
-        for e in engines:
-            x = per.get(e) or {}
-            cells.append(f"{_f(x.get('score'))} ({_f(x.get('ratio'))})".rjust(18))
-        out.append(f"{d.number:>6}  " + "  ".join(cells) + f"  {_f(d.reference_score)}")
-    paper = (
-        [
-            f"{e} {_f(((res.designs[0].reference or {}).get('engines') or {}).get(e, {}).get('paper'))}"
+    for r in rows:
+        per = r.get("engines") or {}
+        cells = [
+            f"{_f((per.get(e) or {}).get('score'))} ({_f((per.get(e) or {}).get('ratio'))})".rjust(18)
             for e in engines
         ]
-        if res.designs
-        else []
-    )
-    if paper:
-        out.append("paper design at the same settings: " + ", ".join(paper))
+        out.append(f"{r['trial']:>6}  " + "  ".join(cells) + f"  {_f(r.get('reference_score'))}")
+    if rows:
+        per = rows[0].get("engines") or {}
+        out.append(
+            "paper design at the same settings: "
+            + ", ".join(f"{e} {_f((per.get(e) or {}).get('paper'))}" for e in engines)
+        )
     return out
