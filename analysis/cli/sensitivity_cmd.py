@@ -70,6 +70,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
     add_design_argument(p, "design of the local method")
     p.add_argument("--trials", type=int, default=2, help="score target: trials per object (default 2)")
+    p.add_argument(
+        "--objects",
+        default=None,
+        metavar="LIST",
+        help="score target: objects, comma-separated, or a named set, as score takes (default: paper's 7)",
+    )
     add_workers_argument(p, "score target: worker processes")
     p.add_argument(
         "--out", default=None, metavar="FILE", help="score target: CSV of finished designs (resumable)"
@@ -85,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     from analysis import sensitivity as S
     from analysis._util import check_int, check_memory, json_safe
     from tendon_model.design import named_design
-    from tendon_model.errors import UnknownKeyError
+    from tendon_model.errors import ArgumentError, CrawlergripError, UnknownKeyError
 
     t0 = time.perf_counter()
     if args.method not in METHODS:
@@ -96,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
     if args.samples is not None and args.method in _BYTES_PER_SAMPLE:
         # SALib's sample and its outputs are arrays of samples x (2 D + 2) (Sobol) or x (D + 1) rows.
         check_memory("--samples", args.samples, _BYTES_PER_SAMPLE[args.method], "the sample and its outputs")
+    if args.objects is not None and args.target != "score":
+        raise CrawlergripError(f"--objects {args.objects} is for the score target only (add --target score)")
     if args.target == "score":
         check_int("--trials", args.trials, 1, what="trials per object and design")
     if args.plot:
@@ -125,8 +133,14 @@ def run(args: argparse.Namespace) -> int:
     if args.target == "score":
         if args.method != "morris":
             raise UnknownKeyError("method for the score target", args.method, ["morris"])
+        from planar_sim.objects import scenario_objects
+
+        objects = None if args.objects is None else scenario_objects(args.objects)
+        if objects is not None and not objects:
+            raise ArgumentError("--objects", args.objects, "must name at least one object")
         res = S.score_morris(
             trajectories=args.samples or 4,
+            objects=objects,
             seed=args.seed,
             trials=args.trials,
             workers=resolve_workers(args.workers),
