@@ -27,34 +27,44 @@ what sweeps need.
 
 CasADi
 ------
-:func:`casadi_functions` returns ``casadi.Function`` objects built from the
-same sympy expressions; their design input is the vector
-:func:`design_vector` (the fields of :data:`~tendon_model.symbolic.PARAM_NAMES`
-in that order).
+:func:`casadi_functions` (:mod:`tendon_model.casadi_model`, importable from
+here) returns ``casadi.Function`` objects built from the same sympy
+expressions (:mod:`tendon_model.signatures`); their design input is the
+vector :func:`design_vector` (the fields of
+:data:`~tendon_model.symbolic.PARAM_NAMES` in that order).
 
 Fast path
 ---------
-:func:`scalar_model` substitutes one design's values and compiles plain
-``math`` code for a simulator's per-step loop (no arrays, a few microseconds
-per call).
+:func:`scalar_model` (:mod:`tendon_model.scalar`, importable from here)
+substitutes one design's values into plain ``math`` code for a simulator's
+per-step loop (no arrays, a few microseconds per call); the code is generated
+by :mod:`tendon_model.scalar_codegen`.
 """
 
 from __future__ import annotations
 
-import types
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from typing import Any, NamedTuple
 
 import numpy as np
 import sympy as sp
 
-from . import symbolic as sym
+from .casadi_model import casadi_functions
+from .casadi_model import sympy_to_casadi as _to_casadi  # noqa: F401  (its name before the split)
 from .design import DesignBatch, GripperDesign
 from .errors import CrawlergripError, UnknownKeyError
+from .friction import DIRECTIONS as DIRECTIONS
+from .friction import direction_sign
 from .scalar import ScalarModel, scalar_model  # noqa: F401  (re-exported: the fast path lives there)
-from .slider import slider_expressions, slider_mode
-from .symbolic import DEFAULT_VARIANT, DQ, DTHETA_C, PARAM_NAMES, PARAMS, SIGMA, T_M, T_S, Q, Variant
+from .scalar_codegen import _math_template as _math_template
+from .scalar_codegen import math_template_source as math_template_source
+from .signatures import FUNCTION_SIGNATURES
+from .signatures import function_exprs as _exprs
+from .signatures import function_key as _key
+from .slider import slider_mode
+from .symbolic import DEFAULT_VARIANT as DEFAULT_VARIANT
+from .symbolic import PARAM_NAMES, Variant
 
 __all__ = [
     "SliderState",
@@ -79,40 +89,6 @@ __all__ = [
 
 Design = GripperDesign | DesignBatch
 
-#: Argument and output order of every compiled function (NumPy and CasADi alike).
-FUNCTION_SIGNATURES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "actuation_from_tensions": (("q", "T_m", "T_s", "p"), ("tau_M1", "tau_I1", "tau_M2", "tau_I2", "tau_c")),
-    "actuation": (("q", "T_m", "p"), ("tau_M1", "tau_I1", "tau_M2", "tau_I2", "tau_c")),
-    "slider": (("q", "p"), ("x_t", "x_s_free", "x_s", "T_s")),
-    "passive": (("q", "dq", "p"), ("tau_M1", "tau_I1", "tau_M2", "tau_I2")),
-    "joint": (("q", "dq", "T_m", "p"), ("tau_M1", "tau_I1", "tau_M2", "tau_I2", "tau_c")),
-    "actuation_friction": (
-        ("q", "T_m", "T_s", "sigma", "p"),
-        ("tau_M1", "tau_I1", "tau_M2", "tau_I2", "tau_c"),
-    ),
-    "belt_factors": (("q", "sigma", "p"), ("a_m", "a_s")),
-}
-
-_VARIANT_FREE = frozenset(
-    {"actuation_from_tensions", "actuation", "slider", "actuation_friction", "belt_factors"}
-)
-
-#: Loading directions of quasi-statics and their sliding sign (tendon towards the motor: +1).
-DIRECTIONS: dict[str, float] = {"closing": 1.0, "releasing": -1.0}
-
-
-def direction_sign(direction: str) -> float:
-    """The sliding sign of a loading direction: ``"closing"`` (tension rising) +1, ``"releasing"`` -1.
-
-    Raises
-    ------
-    UnknownKeyError
-        Any other name.
-    """
-    if direction not in DIRECTIONS:
-        raise UnknownKeyError("direction", direction, list(DIRECTIONS))
-    return DIRECTIONS[direction]
-
 
 class SliderState(NamedTuple):
     """The slider of eq. 2-6 at a batch of states (arrays of the result shape).
@@ -136,36 +112,7 @@ class SliderState(NamedTuple):
     mode: np.ndarray
 
 
-# symbolic sources
-
-
-@lru_cache(maxsize=16)
-def _exprs(name: str, variant: Variant) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Expr, ...]]:
-    """(flat argument symbols, output expressions) of compiled function ``name``."""
-    if name == "actuation_from_tensions":
-        return (*Q, T_M, T_S, *PARAMS), tuple(sym.actuation_from_tensions_exprs())
-    if name == "actuation":
-        return (*Q, T_M, *PARAMS), tuple(sym.actuation_exprs())
-    if name == "slider":
-        x_t, sl = sym.slider_exprs()
-        return (*Q, *PARAMS), (x_t, sl.x_s_free, sl.x_s, sl.T_s)
-    if name == "passive":
-        return (*Q, *DQ, *PARAMS), tuple(sym.passive_torque_exprs(variant))
-    if name == "joint":
-        return (*Q, *DQ, T_M, *PARAMS), tuple(sym.joint_torque_exprs(variant))
-    if name == "actuation_friction":
-        return (*Q, T_M, T_S, SIGMA, *PARAMS), tuple(sym.actuation_friction_exprs())
-    if name == "belt_factors":
-        prof = sym.tension_profile(Q, (SIGMA,) * len(sym.tendon_path(Q)))
-        return (*Q, SIGMA, *PARAMS), (prof["belt_motor"], prof["belt_slider"])
-    if name == "design_derivatives":
-        d = sym.design_derivative_exprs(variant)
-        return (*Q, *DQ, T_M, *PARAMS), tuple(e for n in PARAM_NAMES for e in d[n])
-    raise KeyError(name)
-
-
-def _key(name: str, variant: Variant) -> tuple[str, Variant]:
-    return name, (DEFAULT_VARIANT if name in _VARIANT_FREE else Variant(*variant))
+# NumPy functions
 
 
 @lru_cache(maxsize=32)
@@ -441,176 +388,3 @@ def design_derivatives(
     out = _evaluate("design_derivatives", design, [q, dq], [T_m], q.ndim - 1)
     out = out.reshape(out.shape[:-1] + (len(PARAM_NAMES), 5))
     return {n: out[..., PARAM_NAMES.index(n), :] for n in names}
-
-
-# CasADi
-
-
-def _to_casadi(exprs: Sequence[sp.Expr], env: Mapping[sp.Symbol, Any]) -> list[Any]:
-    """Translate sympy expressions to CasADi SX, sharing common subexpressions."""
-    import casadi as ca
-
-    memo: dict[sp.Basic, Any] = dict(env)
-    unary = {
-        sp.sin: ca.sin,
-        sp.cos: ca.cos,
-        sp.tan: ca.tan,
-        sp.exp: ca.exp,
-        sp.log: ca.log,
-        sp.Abs: ca.fabs,
-        sp.sign: ca.sign,
-    }
-
-    def tr(e: sp.Basic) -> Any:
-        if e in memo:
-            return memo[e]
-        if e.is_Number or e is sp.pi or e is sp.E:
-            r = float(e)
-        elif e is sp.true:
-            r = 1.0
-        elif e is sp.false:
-            r = 0.0
-        elif e.is_Add:
-            r = tr(e.args[0])
-            for a in e.args[1:]:
-                r = r + tr(a)
-        elif e.is_Mul:
-            r = tr(e.args[0])
-            for a in e.args[1:]:
-                r = r * tr(a)
-        elif e.is_Pow:
-            b, x = e.args
-            r = ca.sqrt(tr(b)) if x == sp.S.Half else tr(b) ** tr(x)
-        elif e.func in unary:
-            r = unary[e.func](tr(e.args[0]))
-        elif isinstance(e, sp.Max):
-            r = tr(e.args[0])
-            for a in e.args[1:]:
-                r = ca.fmax(r, tr(a))
-        elif isinstance(e, sp.Min):
-            r = tr(e.args[0])
-            for a in e.args[1:]:
-                r = ca.fmin(r, tr(a))
-        elif isinstance(e, sp.Piecewise):
-            r = tr(e.args[-1][0])
-            if e.args[-1][1] is not sp.true:
-                r = ca.if_else(tr(e.args[-1][1]), r, float("nan"))
-            for val, cond in reversed(e.args[:-1]):
-                r = ca.if_else(tr(cond), tr(val), r)
-        elif isinstance(e, sp.ITE):
-            r = ca.if_else(tr(e.args[0]), tr(e.args[1]), tr(e.args[2]))
-        elif isinstance(e, sp.core.relational.Relational):
-            a, b = tr(e.lhs), tr(e.rhs)
-            r = {"<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b, "==": a == b, "!=": a != b}[e.rel_op]
-        elif isinstance(e, sp.And):
-            r = ca.logic_and(*[tr(a) for a in e.args[:2]]) if len(e.args) == 2 else tr(sp.And(*e.args[:2]))
-        elif isinstance(e, sp.Or):
-            r = ca.logic_or(tr(e.args[0]), tr(sp.Or(*e.args[1:])) if len(e.args) > 2 else tr(e.args[1]))
-        elif isinstance(e, sp.Not):
-            r = ca.logic_not(tr(e.args[0]))
-        else:
-            raise NotImplementedError(f"no CasADi translation for {e.func.__name__}")
-        memo[e] = r
-        return r
-
-    return [tr(e) for e in exprs]
-
-
-@lru_cache(maxsize=8)
-def casadi_functions(variant: Variant | tuple[bool, bool] = DEFAULT_VARIANT) -> dict[str, Any]:
-    """CasADi Functions of the model, built from the same sympy expressions.
-
-    Parameters
-    ----------
-    variant : Variant or (bool, bool)
-        ``(literal_mp_spring, literal_stopper)``; see :func:`variant_of`.
-
-    Returns
-    -------
-    dict of str to casadi.Function
-        Keys and signatures (all inputs dense column vectors; ``p`` is
-        :func:`design_vector`, length ``len(PARAM_NAMES)``):
-
-        * ``"actuation_from_tensions"``: (q[5], T_m, T_s, p) -> tau[5]
-        * ``"actuation"``: (q[5], T_m, p) -> tau[5]
-        * ``"slider"``: (q[5], p) -> [x_t, x_s_free, x_s, T_s] (4)
-        * ``"passive"``: (q[5], dq[4], p) -> tau[4]
-        * ``"joint"``: (q[5], dq[4], T_m, p) -> tau[5]
-        * ``"actuation_friction"``: (q[5], T_m, T_s, sigma, p) -> tau[5]
-        * ``"belt_factors"``: (q[5], sigma, p) -> [a_m, a_s] (2)
-
-        Units as in the NumPy functions.
-    """
-    import casadi as ca
-
-    variant = Variant(*variant)
-    qs, dqs = ca.SX.sym("q", 5), ca.SX.sym("dq", 4)
-    Tm, Ts, ps = ca.SX.sym("T_m"), ca.SX.sym("T_s"), ca.SX.sym("p", len(PARAMS))
-    sg = ca.SX.sym("sigma")
-    env: dict[sp.Symbol, Any] = {T_M: Tm, T_S: Ts, SIGMA: sg}
-    env.update({s: qs[i] for i, s in enumerate(Q)})
-    env.update({s: dqs[i] for i, s in enumerate(DQ)})
-    env.update({s: ps[i] for i, s in enumerate(PARAMS)})
-    inputs = {"q": qs, "dq": dqs, "T_m": Tm, "T_s": Ts, "sigma": sg, "p": ps}
-    out = {}
-    for name, (ins, _outs) in FUNCTION_SIGNATURES.items():
-        _, exprs = _exprs(name, variant)
-        res = ca.vertcat(*_to_casadi(exprs, env))
-        out[name] = ca.Function(name, [inputs[i] for i in ins], [res], list(ins), ["out"])
-    return out
-
-
-# scalar fast path
-
-
-@lru_cache(maxsize=32)
-def _math_template(name: str, variant: Variant) -> types.FunctionType:
-    """Plain-``math`` code of one scalar function, design parameters left as free names.
-
-    Generated once per (function, variant); :func:`scalar_model` binds a design
-    by giving the code a globals dict holding the parameter values, which costs
-    microseconds instead of a sympy substitution and recompilation per design.
-    """
-    if name == "actuation":
-        args, exprs = (*Q[:4], T_M, T_S), sym.actuation_from_tensions_exprs()
-    elif name == "actuation_friction":
-        args, exprs = (*Q[:4], *DQ, DTHETA_C, T_M, T_S), sym.actuation_friction_dynamic_exprs()
-    elif name == "passive":
-        args, exprs = (*Q[:4], *DQ), sym.passive_torque_exprs(variant, stopper=False)
-    elif name == "x_t":
-        args, exprs = (Q[2], Q[3], Q[4]), [sym.slider_run_displacement()]
-    elif name == "slider":
-        xs = sp.Symbol("x_t", real=True)
-        sl = slider_expressions(xs, sym.P["K"], sym.P["k_s"], sym.P["T_pt"], sym.P["x_max"])
-        args, exprs = (xs,), [sl.x_s, sl.T_s]
-    elif name == "x_offset":
-        args, exprs = (), [sym.x_offset()]
-    else:  # pragma: no cover - internal names only
-        raise KeyError(name)
-    exprs = [sp.sympify(e) for e in exprs]
-    free = set().union(*(e.free_symbols for e in exprs)) - set(args)
-    unknown = sorted(str(s) for s in free if s not in set(PARAMS))
-    if unknown:  # pragma: no cover - guards the symbolic source
-        raise RuntimeError(f"scalar {name} has free symbols that are not design parameters: {unknown}")
-    return sp.lambdify(tuple(args), tuple(exprs) if len(exprs) > 1 else exprs[0], modules="math", cse=True)
-
-
-def math_template_source(name: str, variant: Variant | tuple[bool, bool]) -> str:
-    """Python source of one scalar template (see :func:`_math_template`), for the disk cache.
-
-    Parameters
-    ----------
-    name : str
-        One of :data:`tendon_model.scalar.TEMPLATES`.
-    variant : Variant or (bool, bool)
-        The model variant.
-
-    Returns
-    -------
-    str
-        The code of one function ``_lambdifygenerated`` that uses only ``math``
-        names and the design parameters as free (global) names.
-    """
-    import inspect
-
-    return inspect.getsource(_math_template(name, Variant(*variant)))

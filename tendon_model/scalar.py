@@ -4,7 +4,7 @@
 design has any), the passive joint torques, the tendon-end displacement and the
 slider law of one design as plain Python functions of floats. Their code is
 generated from the symbolic source (:mod:`tendon_model.symbolic`, by
-:func:`tendon_model.compiled.math_template_source`) once per model variant and
+:func:`tendon_model.scalar_codegen.math_template_source`) once per model variant and
 kept in a disk cache, so a process that only simulates never imports sympy and
 never re-derives the model: the first process on a machine pays about a second
 of derivation, every later one reads a small file.
@@ -36,20 +36,17 @@ from pathlib import Path
 
 from .design import GripperDesign
 from .errors import CrawlergripError
+from .friction import V_EPS, W_EPS  # the simulator's friction smoothing, importable from here as before
 
 __all__ = ["ScalarModel", "scalar_model", "cache_dir", "V_EPS", "W_EPS"]
-
-#: Regularization speed of the simulator's smooth sliding direction ``tanh(u / V_EPS)``, m/s.
-V_EPS = 0.02
-#: Regularization rate of the simulator's smooth joint-friction direction ``tanh(dtheta / W_EPS)``, rad/s.
-W_EPS = 0.5
 
 #: The functions of a scalar model, by template name.
 TEMPLATES = ("actuation", "passive", "x_t", "slider", "actuation_friction", "x_offset")
 
 _FLAGS = ("literal_mp_spring", "literal_stopper")
 _PARAM_NAMES = tuple(f.name for f in fields(GripperDesign) if f.name not in _FLAGS)
-_SOURCES = ("symbolic.py", "compiled.py", "slider.py", "scalar.py", "design.py")
+#: The files (or packages: every ``.py`` in them) whose text the generated code depends on.
+_SOURCES = ("symbolic", "scalar_codegen.py", "friction.py", "slider.py", "scalar.py", "design")
 
 
 @dataclass(frozen=True)
@@ -117,8 +114,10 @@ def _source_key() -> str:
     h = hashlib.sha256()
     here = Path(__file__).resolve().parent
     for name in _SOURCES:
-        h.update(name.encode())
-        h.update((here / name).read_bytes())
+        files = sorted((here / name).glob("*.py")) if (here / name).is_dir() else [here / name]
+        for f in files:
+            h.update(f.relative_to(here).as_posix().encode())
+            h.update(f.read_bytes())
     try:
         sympy_version = importlib.metadata.version("sympy")
     except importlib.metadata.PackageNotFoundError:  # pragma: no cover - sympy is a dependency
@@ -252,7 +251,7 @@ def _hoist(name: str, source: str) -> _Template:
 
 
 def _generate(variant: tuple[bool, bool]) -> dict[str, str]:
-    from .compiled import math_template_source  # sympy: only here
+    from .scalar_codegen import math_template_source  # sympy: only here
 
     return {name: math_template_source(name, variant) for name in TEMPLATES}
 
