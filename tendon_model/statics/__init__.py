@@ -8,11 +8,13 @@ stiff penalty gains. All functions take a :class:`~tendon_model.design.GripperDe
 :class:`~tendon_model.design.DesignBatch` and are vectorized over designs.
 SI units throughout. See ``docs/statics.md``.
 
-Modules: :mod:`.closing` (free closing), :mod:`.grasp` (parallel grasp),
+Modules: :mod:`.closing` (free closing), :mod:`.parallel` (its stopper-held
+path), :mod:`.grasp` (parallel grasp),
 :mod:`.modes` (slider modes), :mod:`.contacts` (enveloping contact forces,
 ejection map), :mod:`.crawler` (draw-in band),
 :mod:`.precision` (precision-grasp band), :mod:`.reach` (draw-in needed to
-reach a PP), :mod:`.metrics` (one row per design), :mod:`.solvers` (active-set equilibrium, three backends),
+reach a PP), :mod:`.metrics` (one row per design), :mod:`.widths` (the default grasp widths),
+:mod:`.problem` (the constrained equilibrium problem), :mod:`.solvers` (active-set equilibrium, three backends),
 :mod:`.thin` (the thin-object limit),
 :mod:`.smooth` (the parallel-grasp balance as one smooth CasADi Function, for gradients).
 """

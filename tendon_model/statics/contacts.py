@@ -43,7 +43,7 @@ from ._model import (
     spring_terms,
     springs,
 )
-from .solvers import check_crawler
+from .problem import check_crawler
 
 __all__ = ["Contact", "ContactForces", "contact_forces", "GraspStateMap", "grasp_state_map", "GRASP_STATES"]
 

@@ -42,9 +42,9 @@ from .. import compiled, kinematics
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
 from ._model import PairedBatch, as_paired, has_capstan  # noqa: F401 (type of balanced_force's design)
-from .closing import _tension_of, parallel_posture
 from .grasp import _parallel_forces, finger_parallel_force, theta_M_for_face
-from .metrics import METRIC_WIDTHS
+from .parallel import _tension_of, parallel_posture
+from .widths import METRIC_WIDTHS
 
 __all__ = ["CrawlerBand", "crawler_band", "balanced_force"]
 

@@ -69,8 +69,9 @@ from ._model import (
     spring_terms,
     springs,
 )
-from .closing import parallel_posture
-from .solvers import check_crawler, check_solver
+from .parallel import parallel_posture
+from .problem import check_crawler
+from .solvers import check_solver
 
 __all__ = [
     "ParallelGraspResult",
@@ -246,7 +247,7 @@ def _contact_theta_c(db: PairedBatch, theta_M: np.ndarray) -> np.ndarray:
     expression is used as an approximation). ``T_s = T_m = T_c`` and the slider
     law give ``x_t``, hence ``theta_c``.
     """
-    from .closing import _tension_of
+    from .parallel import _tension_of
 
     T_c, _, _, _ = _tension_of(db, theta_M)
     T_c = np.where(np.isfinite(T_c), T_c, 0.0)

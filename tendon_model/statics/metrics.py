@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CrawlergripError, UnknownKeyError
+from .widths import METRIC_WIDTHS
 
 __all__ = [
     "METRICS",
@@ -29,10 +30,6 @@ __all__ = [
     "DesignMetrics",
     "design_metrics",
 ]
-
-#: Grasp widths of the paper's seven objects, m: cylinder diameters 8, 20, 80 mm and
-#: box widths 50, 150 mm (boxes lie flat, so a parallel grasp spans their width).
-METRIC_WIDTHS: tuple[float, ...] = (0.008, 0.020, 0.050, 0.080, 0.150)
 
 #: Where on the DP (fraction of ``l_D`` from the IP joint) ``stopper_holds_all`` puts the contact.
 STOPPER_CONTACT_FRACTION: float = 0.5
@@ -203,11 +200,11 @@ def design_metrics(
     """
     from .. import kinematics
     from ._model import as_paired
-    from .closing import parallel_path
     from .contacts import ejection_free_fraction
     from .crawler import crawler_band
     from .grasp import _parallel_grasp_paired
     from .modes import free_switch_tensions
+    from .parallel import parallel_path
 
     db, _ = as_paired(designs, direction, mu_t, F_sl, tau_f)
     w = np.asarray(widths, dtype=float).reshape(-1)

@@ -30,15 +30,10 @@ from .. import compiled
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
 from ._model import PairedBatch, as_paired, free_tension, has_capstan
-from .closing import (
-    FreeClosingResult,
-    _assemble,
-    _initial_guess,
-    free_closing,
-    parallel_path,
-    parallel_posture,
-)
-from .solvers import HandProblem, check_crawler, check_solver, continuation, solve_equilibrium
+from .closing import FreeClosingResult, _assemble, _initial_guess, free_closing
+from .parallel import parallel_path, parallel_posture
+from .problem import HandProblem, check_crawler
+from .solvers import check_solver, continuation, solve_equilibrium
 
 __all__ = ["ModeCurve", "mode_curve", "free_switch_tensions", "switch_tensions_at"]
 

@@ -51,9 +51,9 @@ from .. import compiled, kinematics
 from ..design import DesignBatch, GripperDesign
 from ..errors import ArgumentError
 from ._model import as_paired, free_tension, has_capstan
-from .closing import _tension_of, parallel_posture
 from .grasp import _parallel_forces, theta_M_for_face
 from .modes import free_switch_tensions
+from .parallel import _tension_of, parallel_posture
 
 __all__ = ["PrecisionBand", "precision_band", "LOW_LIMITS", "HIGH_LIMITS", "PRECISION_WIDTH"]
 

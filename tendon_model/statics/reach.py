@@ -28,9 +28,9 @@ from .. import kinematics
 from ..design import DesignBatch, GripperDesign
 from ..errors import CrawlergripError
 from ._model import as_paired
-from .closing import parallel_posture
 from .crawler import balanced_force, crawler_band
 from .grasp import theta_M_for_face
+from .parallel import parallel_posture
 
 __all__ = ["PAPER_BOXES", "BoxReach", "box_reach"]
 

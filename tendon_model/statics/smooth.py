@@ -70,7 +70,7 @@ def casadi_statics(constants: Mapping[str, Any] | None = None, widths: Sequence[
         ``(constants, widths)`` and cached.
     """
     if widths is None:
-        from .metrics import METRIC_WIDTHS
+        from .widths import METRIC_WIDTHS
 
         widths = METRIC_WIDTHS
     key = tuple(sorted(dict(constants or {}).items()))

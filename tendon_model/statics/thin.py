@@ -195,7 +195,7 @@ def thin_plate_limit(
     else:
         H = np.broadcast_to(np.asarray(grasp_force, dtype=float), r.shape).copy()
     from .. import kinematics
-    from .closing import parallel_path
+    from .parallel import parallel_path
 
     # The tips must reach the plate in parallel: if the stopper releases on the free-closing path
     # while the hand is still wider than the plate, the DPs arrive curled and there is no pinch.
