@@ -14,7 +14,8 @@ path), :mod:`.grasp` (parallel grasp),
 ejection map), :mod:`.crawler` (draw-in band),
 :mod:`.precision` (precision-grasp band), :mod:`.reach` (draw-in needed to
 reach a PP), :mod:`.metrics` (one row per design), :mod:`.widths` (the default grasp widths),
-:mod:`.problem` (the constrained equilibrium problem), :mod:`.solvers` (active-set equilibrium, three backends),
+:mod:`.problem` (the constrained equilibrium problem), :mod:`.solvers` (active-set
+equilibrium, three backends),
 :mod:`.thin` (the thin-object limit),
 :mod:`.smooth` (the parallel-grasp balance as one smooth CasADi Function, for gradients).
 """
