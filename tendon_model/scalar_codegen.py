@@ -25,7 +25,7 @@ __all__ = ["math_template_source"]
 def _math_template(name: str, variant: Variant) -> types.FunctionType:
     """Plain-``math`` code of one scalar function, design parameters left as free names.
 
-    Generated once per (function, variant); :func:`scalar_model` binds a design
+    Generated once per (function, variant); :func:`tendon_model.scalar.scalar_model` binds a design
     by giving the code a globals dict holding the parameter values, which costs
     microseconds instead of a sympy substitution and recompilation per design.
     """

@@ -37,7 +37,22 @@ _VARIANT_FREE = frozenset(
 
 @lru_cache(maxsize=16)
 def function_exprs(name: str, variant: Variant) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Expr, ...]]:
-    """(flat argument symbols, output expressions) of compiled function ``name``."""
+    """The flat argument symbols and the output expressions of compiled function ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`FUNCTION_SIGNATURES`, or ``"design_derivatives"``.
+    variant : Variant
+        The model variant (ignored by the variant-free functions, see :func:`function_key`).
+
+    Returns
+    -------
+    (tuple of sympy.Symbol, tuple of sympy.Expr)
+        The arguments in call order (state rad and m, rates rad/s, tensions N,
+        the sliding direction, the design parameters in SI) and the outputs
+        (torques N m, crawler force N, slider lengths m, tension factors 1).
+    """
     if name == "actuation_from_tensions":
         return (*Q, T_M, T_S, *PARAMS), tuple(sym.actuation_from_tensions_exprs())
     if name == "actuation":
