@@ -29,23 +29,19 @@ The few questions a trial asks beyond that (which hand parts touch the object,
 how low its lowest point is, whether a joint came apart) are methods.
 
 A new engine is a subclass of :class:`Engine` and of :class:`EngineSettings`,
-registered in :data:`ENGINES`.
+registered in :data:`ENGINES` and built by :func:`planar_sim.engines.build_engine`.
+This module is the contract and the settings only: it imports no engine, and the
+engines (:mod:`planar_sim.world`, :mod:`planar_sim.mujoco_world`) import it.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
-from tendon_model.errors import ArgumentError, UnknownKeyError
-
-if TYPE_CHECKING:  # pragma: no cover
-    from tendon_model.design import GripperDesign
-
-    from .objects import ObjectSpec
-    from .protocol import TrialProtocol
+from tendon_model.errors import ArgumentError, CrawlergripError, UnknownKeyError
 
 __all__ = [
     "BODY_NAMES",
@@ -160,6 +156,29 @@ class Engine:
         """Why the engine's own state is unphysical ("" if it is not): a solver's reset or failure."""
         return ""
 
+    def loop_ops(self) -> dict[str, Callable[..., Any]]:
+        """The operations the trial's step calls (:data:`planar_sim.step.ENGINE_OPS`), by name.
+
+        Each takes a first argument it ignores (the compiled loop passes its engine's pointers
+        there, :mod:`planar_sim.jit`) and then the arguments of :meth:`step`,
+        :meth:`place_belt`, :meth:`set_palm_velocity`, :meth:`touches_hand` and
+        :meth:`tangential_tip`, whatever they are when this is called (a test may wrap them).
+        """
+        step, place, palm, touches, tip = (
+            self.step,
+            self.place_belt,
+            self.set_palm_velocity,
+            self.touches_hand,
+            self.tangential_tip,
+        )
+        return {
+            "engine_step": lambda _h: step(),
+            "place_belt": lambda _h, x, y: place(x, y),
+            "set_palm_velocity": lambda _h, vy: palm(vy),
+            "touches_hand": lambda _h: touches(),
+            "tangential_tip": lambda _h, cx, cy, cd, sd, v: tip(cx, cy, cd, sd, v),
+        }
+
 
 class EngineSettings:
     """An engine's own solver settings: frozen, validated, serialisable, with a tighter reference."""
@@ -168,10 +187,6 @@ class EngineSettings:
 
     def reference(self) -> EngineSettings:
         """The tighter settings a default-settings result is checked against."""
-        raise NotImplementedError
-
-    def build(self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol) -> Engine:
-        """The world of one trial of ``design`` on ``obj`` under ``protocol``."""
         raise NotImplementedError
 
     def check_available(self) -> EngineSettings:
@@ -222,11 +237,6 @@ class PymunkSettings(EngineSettings):
     def reference(self) -> PymunkSettings:
         """Itself: Pymunk's reference is :meth:`TrialProtocol.reference`."""
         return self
-
-    def build(self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol) -> Engine:
-        from .world import PymunkEngine
-
-        return PymunkEngine(design, obj, protocol)
 
 
 def _check(name: str, ok: bool, bound: str, value: Any) -> None:
@@ -324,16 +334,17 @@ class MujocoSettings(EngineSettings):
             noslip_iterations=min(5 * self.noslip_iterations, 1000),
         )
 
-    def build(self, design: GripperDesign, obj: ObjectSpec, protocol: TrialProtocol) -> Engine:
-        from .mujoco_world import MujocoEngine
-
-        return MujocoEngine(design, obj, protocol, self)
-
     def check_available(self) -> MujocoSettings:
-        from .mujoco_world import import_mujoco
-
-        import_mujoco()
+        """Itself, or a :class:`~tendon_model.errors.CrawlergripError` saying how to install MuJoCo."""
+        try:
+            import mujoco  # noqa: F401
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise CrawlergripError(f"{MUJOCO_MISSING} (import failed: {e})") from None
         return self
+
+
+#: What a missing ``mujoco`` package is told with (the mujoco extra).
+MUJOCO_MISSING = "engine 'mujoco' needs the mujoco package: pip install 'crawlergrip[mujoco]'"
 
 
 #: The engines by name.

@@ -1,113 +1,148 @@
-"""Optional: the trial loop compiled with numba, with the same results bit for bit.
+"""The trial step compiled with numba: the same code as the Python loop's, the same results bit for bit.
 
 About half of a trial's time is the Python loop around Chipmunk's steps
-(``bench/results/peers.md``). With numba installed (``pip install numba``, or
-the ``jit`` extra) and the compiled loop enabled, ``run_trial`` makes most of
-its loop steps in one compiled kernel (:mod:`planar_sim._loop_kernel`): the
-ramp, the hold and the lift, between two checks. The Python loop still makes
-every ``check_every``-th step and the steps that end a phase (the ramp's and
-the hold's last, a lift that reaches its cap), and it runs the object tests of
-a lift step whose object is falling or near the ground (the kernel hands that
-step back, made); so every check, trace row, phase change and end of a trial
-happens where it did. The compiled steps compute the same doubles in the same
-order and call the same Chipmunk functions, so a trial's result is the same
-bit for bit (tested over designs, objects and protocol variants, traces
-included); only its ``wall_time`` differs. Measured in
-``bench/results/compiled_loop.md``.
+(``bench/results/peers.md``). With numba installed (the ``jit`` extra) a trial can run
+its steps compiled: :func:`planar_sim.step.loop_steps`, the one definition of the step
+that the Python loop runs too, compiled by numba with its globals bound to the design's
+step functions (:func:`tendon_model.scalar.step_model`, compiled from their generated
+source) and to Chipmunk's C functions (:mod:`planar_sim._chipmunk_ops`, the compiled
+counterparts of :meth:`planar_sim.world.PymunkEngine.loop_ops`). Every step runs compiled
+(the ramp, the hold and the lift, up to each check); between two calls the trial loop
+(:mod:`planar_sim.trial_loop`) runs the checks, traces, phase changes and the ground test
+of a lift near the ground, as it does around the Python loop. numba compiles without
+fast-math and calls the same ``sin``, ``cos``, ``tanh`` and ``exp``, so a trial's result is
+the same bit for bit (every field but ``wall_time``; ``tests/unit/planar_sim/test_jit.py``).
+Measured in ``bench/results/compiled_loop.md``.
 
-Enable it with ``CRAWLERGRIP_JIT=1`` in the environment (read when this module
-is first imported; ``1``, ``true``, ``yes`` or ``on`` turn it on, ``0``,
-``false``, ``no``, ``off`` or empty leave it off, in any case; any other value
-is refused by :func:`env_setting` with an error naming the variable) or
-:func:`enable`. A numba that is installed but fails to import is warned about
-once, and trials run in the Python loop. It is off by default: numba's import and
-the kernel's compilation take 4-5 s in each process that uses it, which one
-``crawlergrip simulate`` never wins back. A trial uses the compiled loop only
-where it applies (:func:`loop_kernel` says why not otherwise); then the Python
-loop runs as before:
+The kernel is a module this package writes, from ``loop_steps``' source and the model
+functions' (keyed by a hash of them, of :mod:`planar_sim._chipmunk_ops` and of the numba
+and Python versions), into ``<cache>/jit`` (:func:`tendon_model.scalar.cache_dir`), where
+numba keeps its compiled code: the first process on a machine compiles it (several seconds),
+later ones load it (about a second with numba's import). Where that directory cannot be
+written it is compiled in memory in each process.
 
-- numba importable; a 64-bit x86 or ARM machine that is not Windows (the
-  compiled loop passes Chipmunk's vectors the way those calling conventions do);
-- Pymunk's batch functions in the layout :class:`planar_sim.world.BodyBatch` expects;
-- the default loop configuration: two Pymunk steps per loop step, the palm
-  feedback on (not only until contact), a free crawler without the tangential
-  tip, no fixed tension;
-- a design without transmission friction, with the default MP spring, whose
-  tendon model the compiled functions reproduce bit for bit
-  (:func:`model_matches`, checked once per design).
+When it is used (``CRAWLERGRIP_JIT``, read when this module is first imported):
+
+``1``, ``true``, ``yes``, ``on``
+    Always (a numba that cannot run here is warned about once; trials run in Python).
+``0``, ``false``, ``no``, ``off``
+    Never.
+unset, empty or ``auto`` (the default)
+    Where its start-up is paid back: a process that is about to run at least
+    :data:`PAYBACK_TRIALS` trials turns it on (:func:`auto`), when numba can run here.
+    Study workers (:mod:`analysis.study`) and batch scoring (:func:`analysis.batch.evaluate_batch`
+    of a score function) do; a single ``crawlergrip simulate`` or ``run_trial`` stays in Python.
+
+Any other value is refused by :func:`env_setting`, naming the variable. :func:`enable` turns
+it on or off in a program (and sets the variable, so that worker processes started later
+follow). A trial runs compiled only where the compiled step applies (:func:`why_not` says
+why not otherwise; then the Python loop runs the same code):
+
+- numba importable; a 64-bit x86 or ARM machine that is not Windows (the operations pass
+  Chipmunk's vectors the way those calling conventions do);
+- the Pymunk engine (MuJoCo's runs the Python loop) with Pymunk's own batch layout
+  (:class:`planar_sim.body_batch.BodyBatch`) and its own operations;
+- a palm feedback that does not end at contact, and no tangential tip: these ask the engine
+  (its contacts, its point query) every step, which the compiled step cannot.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import functools
+import hashlib
 import importlib.util
-import math
+import inspect
 import os
 import platform
 import sys
+import types
 import warnings
-from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from tendon_model.design import GripperDesign
 from tendon_model.errors import ArgumentError, CrawlergripWarning
+from tendon_model.scalar import StepModel, cache_dir, step_model
+
+from . import step as _step
 
 __all__ = [
     "available",
+    "auto",
     "enable",
     "enabled",
     "env_setting",
-    "model_matches",
-    "loop_kernel",
-    "LoopKernel",
+    "env_mode",
+    "mode",
+    "compiled_loop",
+    "why_not",
+    "kernel",
     "stats",
     "ENV_VAR",
+    "PAYBACK_TRIALS",
 ]
 
-#: The environment variable that turns the compiled loop on.
+#: The environment variable that chooses when the compiled loop is used.
 ENV_VAR = "CRAWLERGRIP_JIT"
 _ON = ("1", "true", "yes", "on")
-_OFF = ("", "0", "false", "no", "off")
+_OFF = ("0", "false", "no", "off")
+_AUTO = ("", "auto")
+
+#: Trials a process must be about to run for :func:`auto` to turn the compiled loop on: its
+#: start-up (numba's import and the kernel's load from numba's cache) against what it saves
+#: per trial, measured in ``bench/results/compiled_loop.md`` ("Start-up and break-even").
+PAYBACK_TRIALS = 60
 
 
-def env_setting(value: str | None = None) -> bool:
-    """Whether ``CRAWLERGRIP_JIT`` (or ``value``) asks for the compiled loop.
+def env_mode(value: str | None = None) -> str:
+    """``"on"``, ``"off"`` or ``"auto"``: what ``CRAWLERGRIP_JIT`` (or ``value``) asks for.
 
     Parameters
     ----------
     value : str, optional
-        The text to read; default the variable's value in this process's
-        environment (unset: off). Case and surrounding spaces are ignored.
+        The text to read; default the variable's value in this process's environment
+        (unset: ``"auto"``). Case and surrounding spaces are ignored.
 
     Raises
     ------
     ArgumentError
-        Any value other than ``1/true/yes/on`` and ``0/false/no/off`` or empty,
+        Any value other than ``1/true/yes/on``, ``0/false/no/off``, ``auto`` or empty,
         naming the variable.
     """
     text = os.environ.get(ENV_VAR, "") if value is None else value
     t = str(text).strip().lower()
     if t in _ON:
-        return True
+        return "on"
     if t in _OFF:
-        return False
+        return "off"
+    if t in _AUTO:
+        return "auto"
     raise ArgumentError(
-        ENV_VAR, str(text)[:40], "must be 1, true, yes or on (compiled loop) or 0, false, no, off or empty"
+        ENV_VAR,
+        str(text)[:40],
+        "must be 1, true, yes or on (compiled loop) or 0, false, no, off (Python loop) or auto or empty",
     )
 
 
-def _from_env() -> tuple[bool, ArgumentError | None]:
+def env_setting(value: str | None = None) -> bool:
+    """Whether ``CRAWLERGRIP_JIT`` (or ``value``) turns the compiled loop on for every trial.
+
+    False for the off values and for auto (see :func:`env_mode`, which raises as this does).
+    """
+    return env_mode(value) == "on"
+
+
+def _from_env() -> tuple[str, ArgumentError | None]:
     try:
-        return env_setting(), None
+        return env_mode(), None
     except ArgumentError as e:
-        return False, e
+        return "off", e
 
 
-_on, _bad = _from_env()
-_state: dict[str, Any] = {"on": _on, "bad": _bad}
+_mode, _bad = _from_env()
+_state: dict[str, Any] = {"mode": _mode, "on": _mode == "on", "bad": _bad}
 #: Counter for tests and benchmarks: the loop steps made compiled in this process.
 stats = {"steps": 0}
 
@@ -124,37 +159,66 @@ def available() -> str:
 
 
 def enable(on: bool = True) -> None:
-    """Use the compiled loop in later trials of this process and of the worker processes it starts.
+    """Use the compiled loop in later trials of this process and of the worker processes it starts (or not).
 
-    Sets ``CRAWLERGRIP_JIT`` in this process's environment accordingly, so that workers
-    started later (the pools of :mod:`analysis` spawn them) turn it on too; each compiles the
-    kernel once when it first imports this module's kernel.
+    Sets ``CRAWLERGRIP_JIT`` in this process's environment to ``1`` or ``0``, so that workers
+    started later follow; turning it on compiles (or loads) the kernel now, before any trial
+    and before a worker pool forks.
 
     Raises
     ------
     RuntimeError
-        ``on`` and :func:`available` says why it cannot run here.
+        ``on`` and :func:`available` says why it cannot run here (or numba fails to import).
     """
     if on:
         why = available() or _import_failure()
         if why:
             raise RuntimeError(f"the compiled loop cannot run here: {why}")
-    _state["on"] = bool(on)
-    _state["bad"] = None
-    os.environ["CRAWLERGRIP_JIT"] = "1" if on else "0"
+    _state.update(mode="on" if on else "off", on=bool(on), bad=None)
+    os.environ[ENV_VAR] = "1" if on else "0"
+
+
+def mode() -> str:
+    """``"on"``, ``"off"`` or ``"auto"``: this process's setting (the environment's, or :func:`enable`'s)."""
+    if _state["bad"] is not None:
+        raise _state["bad"]
+    return _state["mode"]
 
 
 def enabled() -> bool:
-    """Whether trials use the compiled loop where it applies.
+    """Whether trials use the compiled loop where it applies (on, or auto and turned on by :func:`auto`).
 
     Raises
     ------
     ArgumentError
-        ``CRAWLERGRIP_JIT`` held a value that is neither on nor off (see :func:`env_setting`)
-        and :func:`enable` was not called since.
+        ``CRAWLERGRIP_JIT`` held a value that is neither on, off nor auto (see
+        :func:`env_mode`) and :func:`enable` was not called since.
     """
     if _state["bad"] is not None:
         raise _state["bad"]
+    return _state["on"]
+
+
+def auto(trials: float) -> bool:
+    """Turn the compiled loop on in this process if it pays back here: ``trials`` trials to come.
+
+    In auto mode (:func:`mode`) it turns on, loading the kernel now, when ``trials`` is at
+    least :data:`PAYBACK_TRIALS` and numba can run here (silently staying off where it
+    cannot); ``CRAWLERGRIP_JIT`` on or off (or :func:`enable`) decides instead when set. It
+    does not change the environment, so processes started later decide for themselves.
+
+    Parameters
+    ----------
+    trials : float
+        How many trials this process is about to run (``math.inf`` for a study worker).
+
+    Returns
+    -------
+    bool
+        Whether trials use the compiled loop now.
+    """
+    if mode() == "auto" and not _state["on"] and trials >= PAYBACK_TRIALS:
+        _state["on"] = not (available() or _import_failure())
     return _state["on"]
 
 
@@ -162,7 +226,7 @@ def _import_failure() -> str:
     """Why numba (and the kernel) cannot be imported and compiled here ("" when it can); tried once."""
     if "broken" not in _state:
         try:
-            _kernel()  # import and compile now, not inside the first trial
+            kernel()  # import numba and compile (or load) the default design's kernel now
             _state["broken"] = ""
         except Exception as e:  # noqa: BLE001 - any failure of an optional accelerator means: run in Python
             first = str(e).strip().splitlines()[0][:160] if str(e).strip() else ""
@@ -170,225 +234,177 @@ def _import_failure() -> str:
     return _state["broken"]
 
 
-#: The kernel's argument types, so that :func:`enable` compiles it before any trial (and
-#: before a worker pool forks): the trial's buffers, pointers, indices and constants, the
-#: steps, and the state carried in and out (see planar_sim._loop_kernel.loop_steps).
-_SIGNATURE = (
-    "void(f8[::1], f8[::1], i4[::1], i4[::1], u8[::1], i8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
-    "f8[::1], i8, i8, i8, i8, f8[::1], i8[::1], f8[::1], i8[::1], i8[::1], f8[::1], f8[:, ::1], f8[::1], "
-    "f8[::1])"
-)
+def why_not(protocol: Any, eng: Any) -> str:
+    """Why a trial under ``protocol`` on ``eng`` cannot run compiled ("" if it can; and :func:`available`)."""
+    if eng.name != "pymunk":
+        return f"the {eng.name} engine (its operations are Python)"
+    if protocol.palm_feedback_until_contact:
+        return "the palm feedback ends at contact (the engine's contact query, every step)"
+    if protocol.belt_tip_tangential and not protocol.crawler_blocked:
+        return "the tangential tip (the engine's point query, every step)"
+    if not eng.loop_pointers():
+        return "the engine's batch or operations are not Chipmunk's own (BodyBatch.native, a wrapped step)"
+    return ""
 
 
-@functools.cache
-def _kernel() -> Any:
-    """The compiled module, with its kernel compiled (once per process)."""
-    from . import _loop_kernel as rk
-
-    rk.loop_steps.compile(_SIGNATURE)
-    return rk
-
-
-def model_constants(d: GripperDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The design-only terms of the compiled model functions, by the generated templates' expressions."""
-    act = np.array(
-        [1 / 4 * math.pi, d.R_M * math.sqrt(2), d.R_M - d.delta, d.R_I * math.sqrt(2), -d.r_I, d.r_I]
-    )
-    pas = np.array([d.theta_e_ofs, -d.theta_ofs, d.k_e, -d.K_damp])
-    xt = np.array([d.r_I, d.r_I * d.theta_ofs, -d.R_M + d.delta])
-    return act, pas, xt
-
-
-@functools.lru_cache(maxsize=256)
-def model_matches(design: GripperDesign, n: int = 8) -> bool:
-    """The compiled model functions give the generated ones' doubles for ``design`` (random states).
-
-    The compiled loop carries its own copy of eq. 1, the passive torques and eq. 2; this
-    compares them with :func:`tendon_model.scalar.scalar_model`'s on ``n`` random states,
-    bit for bit, so that a change of the derivation turns the compiled loop off instead of
-    changing results.
-    """
-    from tendon_model.scalar import scalar_model
-
-    rk = _kernel()
-    m = scalar_model(design)
-    act_c, pas_c, xt_c = model_constants(design)
-    rng = np.random.default_rng(0)
-    for _ in range(n):
-        q = [float(v) for v in rng.uniform(-0.5, 2.5, 4)]
-        dq = [float(v) for v in rng.normal(size=4)]
-        T = [float(v) for v in rng.uniform(0, 100, 2)]
-        if tuple(rk.actuation(*q, *T, act_c)) != m.actuation(*q, *T)[:4]:
-            return False
-        if tuple(rk.passive(*q, *dq, pas_c)) != m.passive(*q, *dq):
-            return False
-        if rk.x_t(q[2], q[3], dq[0] * 0.01, xt_c) != m.x_t(q[2], q[3], dq[0] * 0.01):
-            return False
-    return True
-
-
-def _address(pointer: Any) -> int:
-    from pymunk._chipmunk_cffi import ffi
-
-    return int(ffi.cast("uintptr_t", pointer))
-
-
-@dataclass
-class LoopKernel:
-    """One trial's arguments of the compiled loop (see :func:`planar_sim._loop_kernel.loop_steps`).
-
-    ``fv``, ``iv`` and ``ext`` carry the loop's state in and out; ``ev_k``/``ev_m`` the mode
-    switches of the last call. ``check_every`` and ``n_ramp`` say which steps the Python loop
-    keeps (:meth:`stop`).
-    """
-
-    args: tuple
-    fv: np.ndarray
-    iv: np.ndarray
-    ext: np.ndarray
-    ev_k: np.ndarray
-    ev_m: np.ndarray
-    check_every: int
-    n_ramp: int
-    keep: Any = None  # what the raw pointers point into, kept alive with the kernel
-
-    lc: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(15))
-    draws: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((2, 1)))
-    lv: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(5))
-    qout: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(9))
-    lift_of: Any = None  # the draws the lift's arrays were made from
-
-    def start_lift(self, constants: tuple[float, ...], d_angle: Any, d_sign: Any) -> None:
-        """The lift's constants (see loop_steps' ``lc``) and disturbance draws, once per lift."""
-        self.lc[:] = constants
-        self.draws = np.array([d_angle, d_sign], dtype=np.float64)
-        self.lift_of = d_angle
-
-    def stop(self, k: int, phase: int) -> int:
-        """The first step from ``k`` on that the Python loop makes itself (a check, the ramp's end).
-
-        That is the step after which the loop checks the state (``k + 1`` a multiple of
-        ``check_every``) or, in the ramp, the ramp ends (``k + 1 >= n_ramp``); the ends of the
-        hold and of the lift the kernel finds itself.
-        """
-        ce = self.check_every
-        nxt = k + (ce - 1 - k % ce)
-        return min(nxt, self.n_ramp - 1) if phase == 0 else nxt
-
-    def run(self, phase: int, k_phase: int, k0: int, k1: int) -> tuple[int, bool]:
-        """Make loop steps from ``k0`` on, before ``k1``, compiled.
-
-        The state is in ``fv``/``iv``/``ext`` (and ``lv`` in the lift) before and after; the
-        mode switches of these steps in ``ev_k``/``ev_m`` (``iv[2]`` of them). Returns the first
-        step not made and whether the last step made was handed over for the Python loop's
-        object tests (its angles, rates and ``x_t`` in ``qout``).
-        """
-        self.iv[2] = 0
-        self.iv[5] = 0
-        args = (self.fv, self.iv, self.ext, self.ev_k, self.ev_m, self.lc, self.draws, self.lv, self.qout)
-        _kernel().loop_steps(*self.args, phase, k_phase, k0, k1, *args)
-        k = int(self.iv[4])
-        stats["steps"] += k - k0
-        return k, bool(self.iv[5])
-
-
-def loop_kernel(
-    design: GripperDesign,
-    protocol: Any,
-    model: Any,
-    batch: Any,
-    world: Any,
-    constants: tuple[float, ...],
-    belt: tuple,
-) -> tuple[LoopKernel | None, str]:
-    """The compiled loop for one trial, or None and why it does not apply.
+def compiled_loop(design: GripperDesign, protocol: Any, model: StepModel, eng: Any) -> CompiledLoop | None:
+    """The compiled loop of one trial, or None where it does not run (the Python loop runs then).
 
     Parameters
     ----------
-    design, protocol, model, batch, world
-        The trial's design, TrialProtocol, ScalarModel, BodyBatch and World.
-    constants : tuple of float
-        The loop's constants in the order of ``c`` in
-        :func:`planar_sim._loop_kernel.loop_steps` (``dt``, ``h_sub``, ``T_max``, ...,
-        ``n_ramp``, ``settle``, ``n_settle``, ``n_hold_max``), as the Python loop computed them.
-    belt : tuple
-        ``belt_step``'s (thresholds, denominators, slopes, offsets).
+    design : GripperDesign
+        The trial's design.
+    protocol : TrialProtocol
+        The trial's protocol.
+    model : StepModel
+        The design's step functions.
+    eng : Engine
+        The trial's engine, as built.
     """
     if not _state["on"]:
-        return None, "off"
+        return None
     why = available() or _import_failure()
-    if why and not _state.get("warned"):
-        _state["warned"] = True
-        warnings.warn(
-            f"CRAWLERGRIP_JIT is set but the compiled loop cannot run here ({why}); "
-            "trials run in the Python loop, with the same results",
-            CrawlergripWarning,
-            stacklevel=3,
-        )
-    P = protocol
-    if not why:
-        unsupported = (
-            (P.substeps != 2, "substeps != 2"),
-            (P.fixed_tension is not None, "a fixed tension"),
-            (
-                not P.palm_feedback or P.palm_feedback_until_contact,
-                "the palm feedback is off or ends at contact",
-            ),
-            (P.crawler_blocked or P.belt_tip_tangential, "a blocked crawler or a tangential tip"),
-            (model.has_friction, "transmission friction"),
-            (design.literal_mp_spring, "the literal MP spring"),
-            (not batch.native, "Pymunk's batch layout"),
-            (len(world.bodies) > 1, "an object of several bodies (a sheet)"),
-        )
-        why = next((reason for bad, reason in unsupported if bad), "")
-    if not why and not model_matches(design):
-        why = "the compiled model differs from the generated one"
     if why:
-        return None, why
-    h = world.hand
-    pp1, dp1, pp2, dp2, belt_body, palm, ob = h.pp1, h.dp1, h.pp2, h.dp2, h.belt, h.palm, world.body
-    si, li = batch.state_index, batch.load_index
-    idx = [si(x, "angle") for x in (pp1, dp1, pp2, dp2)] + [si(x, "w") for x in (pp1, dp1, pp2, dp2)]
-    idx += [si(dp2, "x"), si(dp2, "y")]
-    idx += [si(belt_body, f) for f in ("x", "y", "vx", "vy")] + [si(dp2, "vx"), si(dp2, "vy")]
-    idx += [li(belt_body, "fx"), li(belt_body, "fy"), li(dp2, "fx"), li(dp2, "fy")]
-    idx += [li(x, "torque") for x in (pp1, dp1, pp2, dp2)]
-    idx += [si(dp1, "y"), si(dp1, "vy"), si(dp2, "vy")]
-    idx += [li(ob, "fx"), li(ob, "fy"), li(ob, "torque"), si(ob, "x"), si(ob, "y")]
-    from pymunk._chipmunk_cffi import ffi
+        if not _state.get("warned"):
+            _state["warned"] = True
+            warnings.warn(
+                f"CRAWLERGRIP_JIT is set but the compiled loop cannot run here ({why}); "
+                "trials run in the Python loop, with the same results",
+                CrawlergripWarning,
+                stacklevel=3,
+            )
+        return None
+    if why_not(protocol, eng):
+        return None
+    return CompiledLoop(kernel(model), eng, protocol.check_every)
 
-    pointers = [
-        world.space._space,
-        batch.get_fn,
-        batch.get_data,
-        batch.set_fn,
-        batch.set_data,
-        belt_body._body,
-        palm._body,
-    ]
-    bu_r, bu_den, bu_s, bu_o = belt
-    args = (
-        np.frombuffer(batch.state, dtype=np.float64),
-        np.frombuffer(batch.load, dtype=np.float64),
-        np.frombuffer(ffi.buffer(batch.get_arr, 4), dtype=np.int32),
-        np.frombuffer(ffi.buffer(batch.set_arr, 4), dtype=np.int32),
-        np.array([_address(p) for p in pointers], dtype=np.uint64),
-        np.array(idx, dtype=np.int64),
-        np.array(constants, dtype=np.float64),
-        *model_constants(design),
-        np.array([*bu_r, *bu_den, *bu_o, *bu_s], dtype=np.float64),
-    )
-    n_ramp = int(constants[17])
-    ce = int(P.check_every)
-    kernel = LoopKernel(
-        args,
-        np.zeros(6),
-        np.zeros(8, dtype=np.int64),
-        np.zeros(8),
-        np.zeros(ce, dtype=np.int64),
-        np.zeros(ce, dtype=np.int64),
-        ce,
-        n_ramp,
-        keep=(world, batch),
-    )
-    return kernel, ""
+
+class CompiledLoop:
+    """:func:`planar_sim.step.loop_steps` compiled, for one trial (as :class:`planar_sim.step.PythonLoop`).
+
+    Parameters
+    ----------
+    fn : numba dispatcher
+        The compiled ``loop_steps`` of the trial's model variant (:func:`kernel`).
+    eng : PymunkEngine
+        The trial's engine: its buffers as arrays, its Chipmunk pointers.
+    n_events : int
+        Room for the mode switches of one call (``check_every``).
+    """
+
+    compiled = True
+
+    def __init__(self, fn: Any, eng: Any, n_events: int) -> None:
+        from ._chipmunk_ops import POINTERS
+
+        pointers = eng.loop_pointers()
+        st = np.frombuffer(eng.state, dtype=np.float64)
+        ld = np.frombuffer(eng.load, dtype=np.float64)
+        eh = (np.array([pointers[n] for n in POINTERS], dtype=np.uint64), float(eng.substep_dt))
+        ev_k = self.ev_k = np.zeros(n_events, dtype=np.int64)
+        ev_m = self.ev_m = np.zeros(n_events, dtype=np.int64)
+        self.keep = eng  # what the pointers point into
+
+        def run(k: int, k_end: int, phase: int, k_phase: int, s: tuple, *fixed: tuple) -> tuple:
+            c, ci, draws, terms = fixed
+            d_angle, d_sign = draws
+            out = fn(k, k_end, phase, k_phase, s, st, ld, c, ci, eh, d_angle, d_sign, ev_k, ev_m, *terms)
+            stats["steps"] += out[0] - k
+            return out
+
+        self.run = run
+
+    @staticmethod
+    def draws(d_angle: list[float], d_sign: list[float]) -> tuple[np.ndarray, np.ndarray]:
+        """The lift's draws as the compiled step reads them (float64 arrays, the same doubles)."""
+        return np.asarray(d_angle, dtype=np.float64), np.asarray(d_sign, dtype=np.float64)
+
+
+def kernel(model: StepModel | None = None) -> Any:
+    """The compiled ``loop_steps`` for ``model``'s variant (default: the paper design's), compiled once.
+
+    The first call per variant and process imports numba and compiles the kernel, or loads it
+    from numba's cache (see the module notes).
+    """
+    if model is None:
+        model = step_model(GripperDesign.paper_optimum())
+    names = _step.MODEL_FUNCTIONS
+    return _kernel(tuple(model.sources[n] for n in names), tuple(len(model.terms[n]) for n in names))
+
+
+_HEADER = '''"""The trial step compiled by numba (key {key}): written by planar_sim.jit; do not edit.
+
+planar_sim.step.loop_steps as it is written, with a model variant's step functions
+(tendon_model.scalar.step_model) and the Pymunk engine's compiled operations
+(planar_sim._chipmunk_ops) as its globals.
+"""
+
+from math import *  # noqa: F403 - the names of the generated model functions
+
+import numba
+
+from planar_sim._chipmunk_ops import engine_step, place_belt, set_palm_velocity, tangential_tip, touches_hand
+from planar_sim.step import BOTTOM, CAP, FELL, HOLD_END, RUN
+
+_njit = numba.njit(cache=CACHE)  # noqa: F821 - set by planar_sim.jit before this runs
+'''
+
+
+@functools.lru_cache(maxsize=8)
+def _kernel(sources: tuple[str, ...], lengths: tuple[int, ...]) -> Any:
+    import numba
+
+    from . import _chipmunk_ops
+
+    body = "\n\n".join(f"@_njit\n{src}" for src in (*sources, inspect.getsource(_step.loop_steps)))
+    h = hashlib.sha256(body.encode())
+    for part in (Path(_chipmunk_ops.__file__).read_bytes(), numba.__version__.encode(), sys.version.encode()):
+        h.update(part)
+    key = h.hexdigest()[:20]
+    module = _load(_HEADER.format(key=key) + "\n\n" + body + "\n", f"crawlergrip_kernel_{key}")
+    fn = module.loop_steps
+    fn.compile(_signature(lengths))  # or load it from numba's cache; trials pass these types
+    return fn
+
+
+def _load(text: str, name: str) -> types.ModuleType:
+    """The kernel module from ``<cache>/jit/<name>.py`` (written if missing), or in memory if that fails."""
+    path = cache_dir() / "jit" / f"{name}.py"
+    try:
+        if not path.is_file() or path.read_text() != text:
+            from tendon_model.io import atomic_write_text
+
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(path, text)
+        spec = importlib.util.spec_from_file_location(name, path)
+        if spec is None or spec.loader is None:
+            raise OSError(f"cannot import {path}")
+        module = importlib.util.module_from_spec(spec)
+        module.CACHE = True  # type: ignore[attr-defined]
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+        return module
+    except OSError:  # a read-only cache: compile in memory, in each process
+        sys.modules.pop(name, None)
+        module = types.ModuleType(name)
+        module.CACHE = False  # type: ignore[attr-defined]
+        exec(compile(text, f"<{name}>", "exec"), module.__dict__)  # the text written above
+        return module
+
+
+def _signature(lengths: tuple[int, ...]) -> tuple:
+    """The kernel's argument types, from sample arguments built as a trial builds them."""
+    import numba
+
+    from ._chipmunk_ops import POINTERS
+
+    params = inspect.signature(_step.constants).parameters
+    sizes = _step.TUPLE_SIZES
+    c = _step.constants(**{n: (0.0,) * sizes[n] if n in sizes else 0.0 for n in params})
+    flags = {n: 0 for n in inspect.signature(_step.int_constants).parameters if n != "index"}
+    ci = _step.int_constants(**flags, index=dict.fromkeys(_step.INDICES, 0))
+    f8, i8 = np.zeros(1), np.zeros(1, dtype=np.int64)
+    eh = (np.zeros(len(POINTERS), dtype=np.uint64), 0.0)
+    terms = tuple((0.0,) * n for n in lengths)
+    sample = (0, 0, 0, 0, _step.initial_state(0.0, True, 0.0), f8, f8, c, ci, eh, f8, f8, i8, i8, *terms)
+    return tuple(numba.typeof(a) for a in sample)

@@ -22,6 +22,8 @@ code are the same text, so results are identical bit for bit.
 from __future__ import annotations
 
 import ast
+import builtins
+import copy
 import hashlib
 import importlib.metadata
 import json
@@ -37,7 +39,7 @@ from pathlib import Path
 from .design import GripperDesign
 from .errors import CrawlergripError
 
-__all__ = ["ScalarModel", "scalar_model", "cache_dir", "V_EPS", "W_EPS"]
+__all__ = ["ScalarModel", "scalar_model", "StepModel", "step_model", "cache_dir", "V_EPS", "W_EPS"]
 
 #: Regularization speed of the simulator's smooth sliding direction ``tanh(u / V_EPS)``, m/s.
 V_EPS = 0.02
@@ -162,6 +164,8 @@ class _Template:
     body: types.FunctionType
     prelude: types.FunctionType | None
     names: tuple[str, ...]
+    tree: ast.FunctionDef | None = None  # the body's syntax tree (for :func:`step_model`)
+    source: str = ""  # the generated source (for :func:`step_model`)
 
 
 class _Hoister(ast.NodeTransformer):
@@ -234,7 +238,7 @@ def _hoist(name: str, source: str) -> _Template:
     hoister = _Hoister(frozenset(_PARAM_NAMES) | _MATH_CONSTANTS)
     tree = hoister.visit(ast.parse(source))
     if not hoister.defs:
-        return _Template(plain, plain, None, ())
+        return _Template(plain, plain, None, (), tree.body[0], source)
     names = tuple(n for n, _ in hoister.defs)
     prelude = ast.FunctionDef(
         name="_prelude",
@@ -248,7 +252,7 @@ def _hoist(name: str, source: str) -> _Template:
     tree.body.append(prelude)
     ns = _namespace()
     exec(compile(ast.fix_missing_locations(tree), f"<crawlergrip scalar {name}>", "exec"), ns)
-    return _Template(plain, ns["_lambdifygenerated"], ns["_prelude"], names)
+    return _Template(plain, ns["_lambdifygenerated"], ns["_prelude"], names, tree.body[0], source)
 
 
 def _generate(variant: tuple[bool, bool]) -> dict[str, str]:
@@ -345,3 +349,104 @@ def scalar_model(design: GripperDesign) -> ScalarModel:
     fric = design.has_friction
     act_f = _bind(t["actuation_friction"], values) if fric else None
     return ScalarModel(design, float(x_offset()), design.r_M, act, pas, x_t, slider, fric, act_f, design.F_sl)
+
+
+#: The functions a simulator's step loop calls with their design terms as an argument (:func:`step_model`).
+STEP_TEMPLATES = ("actuation", "passive", "x_t", "actuation_friction")
+
+
+@dataclass(frozen=True)
+class StepModel:
+    """One design's step functions that take its design terms as their last argument.
+
+    ``functions[name](*args, terms[name])`` is :func:`scalar_model`'s function of that
+    name at ``*args``, bit for bit: the same generated template with the same design-only
+    arithmetic moved out, except that its design terms (the parameters it reads and the
+    moved subexpressions) are unpacked from a tuple argument instead of being bound as
+    globals. One loop, compiled once (numba, :mod:`planar_sim.jit`) or plain Python, then
+    serves every design of a model variant.
+
+    Attributes
+    ----------
+    design : GripperDesign
+    sources : dict of str to str
+        Python source of each function (a ``def`` named after its template, ``math``
+        names free): the same text for every design of the variant.
+    functions : dict of str to function
+        The sources compiled in the ``math`` namespace.
+    terms : dict of str to tuple of float
+        The design's terms of each function, in the order it unpacks them. For a
+        frictionless design ``actuation_friction``'s are zeros (it is never called).
+    """
+
+    design: GripperDesign
+    sources: Mapping[str, str]
+    functions: Mapping[str, Callable[..., object]]
+    terms: Mapping[str, tuple[float, ...]]
+
+
+def _step_form(fn: ast.FunctionDef, name: str) -> tuple[str, tuple[str, ...]]:
+    """Source of ``fn`` renamed ``name`` with its free names unpacked from a last argument ``_c``."""
+    fn = copy.deepcopy(fn)
+    args = {a.arg for a in fn.args.args}
+    names = {n.id for n in ast.walk(fn) if isinstance(n, ast.Name)}
+    stored = {n.id for n in ast.walk(fn) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+    free = tuple(sorted(names - args - stored - set(_namespace()) - set(dir(builtins))))
+    unpack = ast.Assign(
+        targets=[ast.Tuple(elts=[ast.Name(id=n, ctx=ast.Store()) for n in free], ctx=ast.Store())],
+        value=ast.Name(id="_c", ctx=ast.Load()),
+    )
+    fn.name = name
+    fn.args.args = [*fn.args.args, ast.arg(arg="_c")]
+    fn.body = [unpack, *fn.body]
+    return ast.unparse(ast.fix_missing_locations(ast.Module(body=[fn], type_ignores=[]))), free
+
+
+@lru_cache(maxsize=8)
+def _step_parts(variant: tuple[bool, bool], plain: bool) -> dict[str, tuple[str, types.FunctionType, tuple]]:
+    """Per step template: source, compiled function and free names (``plain``: not hoisted)."""
+    out = {}
+    for name, t in _templates(variant).items():
+        if name not in STEP_TEMPLATES:
+            continue
+        tree = ast.parse(t.source).body[0] if plain else t.tree
+        source, free = _step_form(tree, name)
+        ns = _namespace()
+        exec(compile(source, f"<crawlergrip step {name}>", "exec"), ns)  # generated by math_template_source
+        out[name] = (source, ns[name], free)
+    return out
+
+
+@lru_cache(maxsize=256)
+def step_model(design: GripperDesign) -> StepModel:
+    """The step functions of one design with its terms (cached per design); see :class:`StepModel`.
+
+    Parameters
+    ----------
+    design : GripperDesign
+        The design (its ``literal_mp_spring`` flag selects the variant, as in :func:`scalar_model`).
+
+    Returns
+    -------
+    StepModel
+    """
+    if not isinstance(design, GripperDesign):
+        raise CrawlergripError(f"step_model needs one GripperDesign, got {type(design).__name__}")
+    variant = (bool(design.literal_mp_spring), bool(design.literal_stopper))
+    values = {n: float(getattr(design, n)) for n in _PARAM_NAMES}
+    templates = _templates(variant)
+    sources, functions, terms = {}, {}, {}
+    for name in STEP_TEMPLATES:
+        t = templates[name]
+        scope: dict[str, float] | None = dict(values)
+        if t.prelude is not None:
+            try:
+                fixed = types.FunctionType(t.prelude.__code__, {**t.prelude.__globals__, **values})()
+                scope.update(zip(t.names, fixed, strict=True))
+            except (ArithmeticError, ValueError):  # as _bind: the plain template keeps the error where it was
+                scope = None
+        unused = name == "actuation_friction" and not design.has_friction
+        source, fn, free = _step_parts(variant, scope is None and not unused)[name]
+        sources[name], functions[name] = source, fn
+        terms[name] = (0.0,) * len(free) if unused else tuple(float((scope or values)[n]) for n in free)
+    return StepModel(design, sources, functions, terms)

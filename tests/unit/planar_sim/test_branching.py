@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import planar_sim.trial as trial_mod
+import planar_sim.trial_loop as loop_mod
 from analysis.scoring import score_design
 from planar_sim import SimulationError, TrialProtocol, can_branch, run_trial, run_trials
 from tendon_model.design import GripperDesign
@@ -31,13 +32,13 @@ def _same(a, b) -> None:
 def fork_count(monkeypatch):
     """Counts the forks at the lift start in this (the parent) process."""
     calls = []
-    real = trial_mod._branch_lifts
+    real = loop_mod.branch_lifts
 
     def counting(seeds, child):
         calls.append(list(seeds))
         return real(seeds, child)
 
-    monkeypatch.setattr(trial_mod, "_branch_lifts", counting)
+    monkeypatch.setattr(loop_mod, "branch_lifts", counting)
     return calls
 
 
@@ -75,14 +76,14 @@ def test_without_fork_the_trials_run_whole(monkeypatch, fork_count):
 
 
 def test_a_failing_branch_raises_in_the_parent(monkeypatch):
-    real = trial_mod._disturbance_draws
+    real = loop_mod._disturbance_draws
 
     def draws(seed, n):
         if seed == 7:
             raise ValueError("draws of seed 7 failed")
         return real(seed, n)
 
-    monkeypatch.setattr(trial_mod, "_disturbance_draws", draws)
+    monkeypatch.setattr(loop_mod, "_disturbance_draws", draws)
     with pytest.raises(ValueError, match="seed 7"):
         run_trials(PAPER, "box:150x30", seeds=[0, 7, 1])
 
@@ -110,13 +111,13 @@ def test_lost_child_is_reported(monkeypatch):
     """A child that dies without a result (here: exits at once) is a SimulationError naming its seed."""
     import os
 
-    real = trial_mod._disturbance_draws
+    real = loop_mod._disturbance_draws
 
     def draws(seed, n):
         if seed == 9:
             os._exit(3)
         return real(seed, n)
 
-    monkeypatch.setattr(trial_mod, "_disturbance_draws", draws)
+    monkeypatch.setattr(loop_mod, "_disturbance_draws", draws)
     with pytest.raises(SimulationError, match="seed 9"):
         run_trials(PAPER, "box:150x30", seeds=[1, 9, 2])

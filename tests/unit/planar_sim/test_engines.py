@@ -7,13 +7,14 @@ import math
 import pytest
 
 import planar_sim.trial as trial_mod
+import planar_sim.trial_loop as loop_mod
 from planar_sim.engine import MujocoSettings, PymunkSettings, engine_settings
 from planar_sim.protocol import TrialProtocol
 from tendon_model.design import GripperDesign
 from tendon_model.errors import ArgumentError, UnknownKeyError
 
 PAPER = GripperDesign.paper_optimum()
-_DRAWS = trial_mod._disturbance_draws
+_DRAWS = loop_mod._disturbance_draws
 
 
 def test_engine_settings_resolve_names_and_refuse_unknown_ones():
@@ -48,7 +49,7 @@ def _recorded_disturbances(monkeypatch, engine):
         seen.append((seed, out))
         return out
 
-    monkeypatch.setattr(trial_mod, "_disturbance_draws", spy)
+    monkeypatch.setattr(loop_mod, "_disturbance_draws", spy)
     r = trial_mod.run_trial(PAPER, "box:150x30", TrialProtocol(lift_cap=0.1), seed=5, engine=engine)
     return r, seen
 
@@ -78,7 +79,7 @@ def test_the_disturbance_the_engine_receives_follows_the_draws(monkeypatch):
     monkeypatch.setattr(mujoco_world.MujocoEngine, "step", step)
     P = TrialProtocol(lift_cap=0.06)
     r = trial_mod.run_trial(PAPER, "box:150x30", P, seed=3, engine="mujoco")
-    angles, _ = trial_mod._disturbance_draws(3, 10)
+    angles, _ = loop_mod._disturbance_draws(3, 10)
     pushed = [(fx, fy) for fx, fy, _ in loads if fx or fy]
     assert r.ended_by in ("cap", "fell", "ground") and pushed
     a = math.atan2(pushed[0][1], pushed[0][0]) % (2 * math.pi)

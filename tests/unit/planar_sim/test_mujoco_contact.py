@@ -1,6 +1,6 @@
 """Contact sanity of both engines against Coulomb friction, in the trial's own worlds.
 
-The worlds are the ones a trial runs in (``EngineSettings.build`` of the paper
+The worlds are the ones a trial runs in (``planar_sim.engines.build_engine`` of the paper
 design over a box, so the contact pairs, frictions and solver settings are the
 product's), driven through the engine contract: loads on the object's centre,
 steps of ``protocol.dt``. Two checks, each with its reference from Coulomb's law
@@ -17,12 +17,13 @@ MuJoCo's cases skip without the ``mujoco`` package.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import pytest
 
+import planar_sim.trial as trial_mod
 from planar_sim.engine import EngineSettings, MujocoSettings, PymunkSettings
+from planar_sim.engines import build_engine
 from planar_sim.objects import parse_object
 from planar_sim.protocol import TrialProtocol
 from planar_sim.trial import run_trial
@@ -53,7 +54,7 @@ def _incline(settings: EngineSettings, tan_ratio: float, duration: float = 0.3) 
     """
     P = TrialProtocol(gravity=False)
     obj = parse_object("box:50x10")
-    eng = settings.build(PAPER, obj, P)
+    eng = build_engine(settings, PAPER, obj, P)
     mu = P.friction_ground * obj.friction
     a = math.atan(tan_ratio * mu)
     fx = obj.mass * G * math.sin(a) * NEWTON
@@ -90,35 +91,34 @@ def test_block_on_an_incline_above_the_friction_angle_slides_at_the_coulomb_rate
     assert slide == pytest.approx(expected, rel=0.05)
 
 
-def _weighted(base: EngineSettings, weight: float, t_on: float, rec: list) -> EngineSettings:
-    """``base``'s engine with a weight (N, downwards) on the object from ``t_on`` (s) of the trial.
+def _weighted(monkeypatch, weight: float, t_on: float, rec: list) -> None:
+    """The trials' engines get a weight (N, downwards) on the object from ``t_on`` (s) of the trial.
 
     The trial loop writes the object's load only in the lift, so the weight set here before each
     step stays as it is. Every 10 steps from ``t_on`` on it records ``(t, object y in mm, summed
     normal force of the fingers on the object in N)``.
     """
 
-    class Weighted(type(base)):  # type: ignore[misc, valid-type]
-        def build(self, design, obj, protocol):
-            eng = super().build(design, obj, protocol)
-            j = eng.load_index("object", "fy")
-            iy = eng.state_index("object", "y")
-            plain = eng.step
-            count = [0]
+    def build(settings, design, obj, protocol):
+        eng = build_engine(settings, design, obj, protocol)
+        j = eng.load_index("object", "fy")
+        iy = eng.state_index("object", "y")
+        plain = eng.step
+        count = [0]
 
-            def step() -> None:
-                count[0] += 1
-                t = count[0] * protocol.dt
-                if t >= t_on:
-                    eng.load[j] = -weight * NEWTON
-                plain()
-                if t >= t_on and count[0] % 10 == 0:
-                    rec.append((t, eng.state[iy], sum(eng.contacts()[1].values())))
+        def step() -> None:
+            count[0] += 1
+            t = count[0] * protocol.dt
+            if t >= t_on:
+                eng.load[j] = -weight * NEWTON
+            plain()
+            if t >= t_on and count[0] % 10 == 0:
+                rec.append((t, eng.state[iy], sum(eng.contacts()[1].values())))
 
-            eng.step = step
-            return eng
+        eng.step = step
+        return eng
 
-    return Weighted(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)})
+    monkeypatch.setattr(trial_mod, "build_engine", build)
 
 
 #: How long the weight hangs in the pinch, s; the creep allowed while it holds, mm/s.
@@ -128,7 +128,7 @@ HANG = 0.4
 CREEP = TrialProtocol().hold_margin / (TrialProtocol().lift_cap / TrialProtocol().lift_speed) * 1e3
 
 
-def _pinch(settings: EngineSettings, ratio: float) -> tuple[list, float, float]:
+def _pinch(monkeypatch, settings: EngineSettings, ratio: float) -> tuple[list, float, float]:
     """The 150x30 box pinched at a fixed 12 N (mode a), no gravity and no ground, frictions 0.5
     on the finger and the belt; after 0.9 s a weight of ``ratio * 2 mu N`` (N the statics'
     parallel-grasp force per finger, 3.96 N) pulls it down for :data:`HANG` s."""
@@ -147,16 +147,17 @@ def _pinch(settings: EngineSettings, ratio: float) -> tuple[list, float, float]:
     ref = statics.parallel_grasp(PAPER, 0.150, T_m, crawler="free")
     weight = ratio * 2 * mu * float(ref.force_finger1)
     rec: list = []
-    r = run_trial(PAPER, "box:150x30", P, engine=_weighted(settings, weight, t_on, rec))
+    _weighted(monkeypatch, weight, t_on, rec)
+    r = run_trial(PAPER, "box:150x30", P, engine=settings)
     assert r.valid, r.invalid_reason
     return rec, weight, mu
 
 
-def test_pinch_holds_a_weight_below_its_friction_limit(settings):
+def test_pinch_holds_a_weight_below_its_friction_limit(monkeypatch, settings):
     """A weight 0.8 of 2 mu N: the friction limit of the normal forces measured under it is above
     the weight (it presses the DPs harder through the linkage: measured 1.38-1.42x), and the box
     stays: after settling into the load it creeps less than :data:`CREEP`."""
-    rec, weight, mu = _pinch(settings, 0.8)
+    rec, weight, mu = _pinch(monkeypatch, settings, 0.8)
     early = [n for t, _, n in rec if t < 0.93]
     assert mu * sum(early) / len(early) > 1.05 * weight
     late = [(t, y) for t, y, _ in rec if t >= 1.1]
@@ -165,21 +166,21 @@ def test_pinch_holds_a_weight_below_its_friction_limit(settings):
     assert abs(rec[-1][1] - rec[0][1]) < 2.0
 
 
-def test_pinch_drops_a_weight_above_its_friction_limit(settings):
+def test_pinch_drops_a_weight_above_its_friction_limit(monkeypatch, settings):
     """A weight 1.5 of 2 mu N, above the friction limit of the normal forces measured as it starts
     to pull (0.74x the weight in Pymunk, 0.88x in MuJoCo): the box slides out of the pinch, past
     the trial's 25 mm fall margin within the 0.4 s."""
-    rec, weight, mu = _pinch(settings, 1.5)
+    rec, weight, mu = _pinch(monkeypatch, settings, 1.5)
     early = [n for t, _, n in rec if t < 0.93]
     assert mu * sum(early) / len(early) < 0.95 * weight
     assert rec[0][1] - rec[-1][1] > TrialProtocol().fall_margin * 1e3
 
 
-def test_pinch_at_the_friction_limit_follows_the_measured_normal_forces(settings):
+def test_pinch_at_the_friction_limit_follows_the_measured_normal_forces(monkeypatch, settings):
     """Between the two: at 1.05 of 2 mu N the weight's own push on the DPs raises the limit above
     it (measured 1.09x in Pymunk, 1.12x in MuJoCo), so Coulomb says hold, and the box must. MuJoCo with
     the no-slip post-solve off let it fall here (and creep 2.7 mm/s at 0.8): the reason it is on."""
-    rec, weight, mu = _pinch(settings, 1.05)
+    rec, weight, mu = _pinch(monkeypatch, settings, 1.05)
     early = [n for t, _, n in rec if t < 0.93]
     limit = mu * sum(early) / len(early)
     assert limit > 1.03 * weight
