@@ -48,6 +48,7 @@ why not otherwise; then the Python loop runs the same code):
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib.util
@@ -57,6 +58,7 @@ import platform
 import sys
 import types
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -67,10 +69,12 @@ from tendon_model.errors import ArgumentError, CrawlergripWarning
 from tendon_model.scalar import StepModel, cache_dir, step_model
 
 from . import step as _step
+from . import step_args as _args
 
 __all__ = [
     "available",
     "auto",
+    "auto_while",
     "enable",
     "enabled",
     "env_setting",
@@ -220,6 +224,27 @@ def auto(trials: float) -> bool:
     if mode() == "auto" and not _state["on"] and trials >= PAYBACK_TRIALS:
         _state["on"] = not (available() or _import_failure())
     return _state["on"]
+
+
+@contextlib.contextmanager
+def auto_while(trials: float) -> Iterator[bool]:
+    """:func:`auto` for the body of a ``with`` block; whether trials used it before is restored after.
+
+    Parameters
+    ----------
+    trials : float
+        How many trials the block is about to run (``math.inf`` for a study worker).
+
+    Yields
+    ------
+    bool
+        Whether trials use the compiled loop in the block.
+    """
+    before = _state["on"]
+    try:
+        yield auto(trials)
+    finally:
+        _state["on"] = before
 
 
 def _import_failure() -> str:
@@ -398,13 +423,13 @@ def _signature(lengths: tuple[int, ...]) -> tuple:
 
     from ._chipmunk_ops import POINTERS
 
-    params = inspect.signature(_step.constants).parameters
-    sizes = _step.TUPLE_SIZES
-    c = _step.constants(**{n: (0.0,) * sizes[n] if n in sizes else 0.0 for n in params})
-    flags = {n: 0 for n in inspect.signature(_step.int_constants).parameters if n != "index"}
-    ci = _step.int_constants(**flags, index=dict.fromkeys(_step.INDICES, 0))
+    params = inspect.signature(_args.constants).parameters
+    sizes = _args.TUPLE_SIZES
+    c = _args.constants(**{n: (0.0,) * sizes[n] if n in sizes else 0.0 for n in params})
+    flags = {n: 0 for n in inspect.signature(_args.int_constants).parameters if n != "index"}
+    ci = _args.int_constants(**flags, index=dict.fromkeys(_args.INDICES, 0))
     f8, i8 = np.zeros(1), np.zeros(1, dtype=np.int64)
     eh = (np.zeros(len(POINTERS), dtype=np.uint64), 0.0)
     terms = tuple((0.0,) * n for n in lengths)
-    sample = (0, 0, 0, 0, _step.initial_state(0.0, True, 0.0), f8, f8, c, ci, eh, f8, f8, i8, i8, *terms)
+    sample = (0, 0, 0, 0, _args.initial_state(0.0, True, 0.0), f8, f8, c, ci, eh, f8, f8, i8, i8, *terms)
     return tuple(numba.typeof(a) for a in sample)

@@ -24,6 +24,7 @@ from tendon_model.scalar import V_EPS, StepModel
 
 from . import jit as _jit
 from . import step as _step
+from . import step_args as _args
 from .branch import Branch, branch_lifts
 from .checks import check_state
 from .crawler import SliderLaw, belt_step
@@ -134,7 +135,7 @@ def simulate(
     ip_max = design.theta_I_max
     # Bounding radius of the object about its centre, mm: its lowest point is above oy - r_obj.
     r_obj = max(math.hypot(x, y) for x, y in obj.outline()) * MM
-    c = _step.constants(
+    c = _args.constants(
         dt=dt,
         T_max=design.T_max,
         fixed=P.fixed_tension if P.fixed_tension is not None else 0.0,
@@ -171,7 +172,7 @@ def simulate(
         bu_o=bu.offsets,
         breaks=law.breaks,
     )
-    ci = _step.int_constants(
+    ci = _args.int_constants(
         n_ramp=n_ramp,
         n_hold_max=n_hold_max,
         n_settle=n_settle,
@@ -187,16 +188,16 @@ def simulate(
         movable=not P.static_object,
         has_ground=P.ground,
         positions_first=eng.positions_first,
-        index=_step.engine_indices(si, eng.load_index),
+        index=_args.engine_indices(si, eng.load_index),
     )
     terms = tuple(model.terms[n] for n in _step.MODEL_FUNCTIONS)
 
-    # The loop's state (planar_sim.step.STATE), unpacked here and after every call of the loop.
+    # The loop's state (planar_sim.step_args.STATE), unpacked here and after every call of the loop.
     (
         theta_c, v_belt, T_s, T_m, v_palm, y_palm, piece, mode, n_quiet, feedback, j_draw, k_draw,
         fxd, fyd, tqd, score, left_ground, held, y_lift0, rel0x, rel0y, obj_y0,
         loM1, hiM1, loM2, hiM2, loI1, hiI1, loI2, hiI2,
-    ) = _step.initial_state(eng.y_palm0 * MM, P.palm_feedback, th)  # fmt: skip
+    ) = _args.initial_state(eng.y_palm0 * MM, P.palm_feedback, th)  # fmt: skip
 
     mode_times: dict[str, float] = {}
     switches: list[tuple[float, str, str]] = []

@@ -28,6 +28,7 @@ in this process for one worker, else one "spawn" process each. The rules:
 from __future__ import annotations
 
 import logging
+import math
 import multiprocessing
 import os
 import re
@@ -389,35 +390,23 @@ def run_worker(job: WorkerJob, storage_obj: Any = None, on_trial: Callable[[], N
 
 
 class _compiled_loop:
-    """Context: the compiled trial loop on while a worker runs (the previous setting restored)."""
+    """Context: the compiled trial loop on while a worker runs unless ``CRAWLERGRIP_JIT`` is off
+    (:func:`planar_sim.jit.auto_while`: a worker runs trials until its budget); restored after."""
 
     def __init__(self, on: bool):
         self.on = on
-        self.saved: tuple[bool, str | None] | None = None
+        self.saved: Any = None
 
     def __enter__(self) -> None:
-        if not self.on:
-            return
-        from planar_sim import jit
+        if self.on:
+            from planar_sim import jit
 
-        if jit.available():
-            return
-        self.saved = (jit.enabled(), os.environ.get("CRAWLERGRIP_JIT"))
-        if not self.saved[0]:
-            jit.enable()
+            self.saved = jit.auto_while(math.inf)
+            self.saved.__enter__()
 
     def __exit__(self, *exc: Any) -> None:
-        if self.saved is None:
-            return
-        from planar_sim import jit
-
-        was_on, env = self.saved
-        if not was_on:
-            jit.enable(False)
-        if env is None:
-            os.environ.pop("CRAWLERGRIP_JIT", None)
-        else:
-            os.environ["CRAWLERGRIP_JIT"] = env
+        if self.saved is not None:
+            self.saved.__exit__(*exc)
 
 
 def _optimize_loop(job: WorkerJob, study: Any, on_trial: Callable[[], None] | None) -> int:

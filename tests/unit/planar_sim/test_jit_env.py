@@ -25,9 +25,18 @@ def test_on_values(value):
     assert jit.env_setting(value) is True
 
 
-@pytest.mark.parametrize("value", ["", "0", "false", "False", "no", "NO", "off", " off "])
+@pytest.mark.parametrize("value", ["", "0", "false", "False", "no", "NO", "off", " off ", "auto", " Auto "])
 def test_off_values(value):
+    """Not on for every trial: off, or auto (on where it pays back, planar_sim.jit.auto)."""
     assert jit.env_setting(value) is False
+
+
+@pytest.mark.parametrize(
+    ("value", "mode"),
+    [("1", "on"), ("Yes", "on"), ("0", "off"), ("OFF", "off"), ("", "auto"), ("auto", "auto")],
+)
+def test_modes(value, mode):
+    assert jit.env_mode(value) == mode
 
 
 @pytest.mark.parametrize("value", ["2", "maybe", "enable", "-1", "offf"])
@@ -59,7 +68,7 @@ def test_the_command_line_refuses_another_value_in_one_line(tmp_path):
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == [
         "crawlergrip: error: CRAWLERGRIP_JIT='maybe' violates must be 1, true, yes or on (compiled loop) "
-        "or 0, false, no, off or empty"
+        "or 0, false, no, off (Python loop) or auto or empty"
     ]
 
 
