@@ -34,6 +34,7 @@ import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))  # this checkout's packages, whatever else is installed (its workers' too)
 
 #: The worker: reads one JSON command per line, answers one JSON line. Runs in either tree.
 _WORKER = r"""
@@ -78,6 +79,16 @@ for line in sys.stdin:
     out.update(cpu=cpu() - c0, wall=time.perf_counter() - w0, compiled=jit.stats["steps"] - s0)
     print(json.dumps(out), flush=True)
 """
+
+#: Under callgrind: warm up with one trial per object, then ``n`` more rounds (the instructions of those).
+_COUNTED = (
+    "import sys\n"
+    "from planar_sim import run_trial\n"
+    "from planar_sim.objects import PAPER_OBJECTS\n"
+    "for _ in range(1 + int(sys.argv[1])):\n"
+    "    for obj in PAPER_OBJECTS:\n"
+    "        run_trial('paper', obj, seed=0)\n"
+)
 
 #: A fresh process: import, turn the compiled loop on (or not), two trials (seconds of each).
 _FIRST = (
@@ -136,6 +147,29 @@ def _fresh(tree: Path, cache: str, on: bool = True) -> list[float]:
     return [float(x) for x in r.stdout.split()]
 
 
+def _instructions(tree: Path, cache: str) -> float:
+    """Instructions (callgrind) of one Python-loop trial of each paper object in ``tree``, summed.
+
+    The difference between a process that runs the seven trials twice and one that runs them
+    once (imports, model generation and warm-up cancel); deterministic with a fixed hash seed.
+    """
+    env = {**os.environ, "PYTHONPATH": str(tree), "CRAWLERGRIP_CACHE_DIR": cache, "PYTHONHASHSEED": "0"}
+    env.pop("CRAWLERGRIP_JIT", None)
+    counts = []
+    for n in (0, 1):
+        cmd = [
+            "valgrind",
+            "--tool=callgrind",
+            "--callgrind-out-file=/dev/null",
+            sys.executable,
+            "-c",
+            _COUNTED,
+        ]
+        r = subprocess.run([*cmd, str(n)], cwd=tree, env=env, capture_output=True, text=True, check=True)
+        counts.append(float(r.stderr.split("Collected :")[1].split()[0]))
+    return counts[1] - counts[0]
+
+
 def _versions() -> dict:
     from planar_sim.trial import package_versions
 
@@ -160,6 +194,11 @@ def main() -> None:
     ap.add_argument("--score-rounds", type=int, default=3, help="alternating design-score rounds (default 3)")
     ap.add_argument("--old", default="5482991", help="the earlier commit (default 5482991)")
     ap.add_argument("--out", default=str(REPO / "bench" / "results" / "compiled_loop.md"))
+    ap.add_argument(
+        "--callgrind",
+        action="store_true",
+        help="also count the Python loop's instructions per trial in both trees (valgrind; minutes)",
+    )
     args = ap.parse_args()
     from planar_sim import jit
     from planar_sim.objects import PAPER_OBJECTS
@@ -184,6 +223,11 @@ def main() -> None:
         first_warm = [_fresh(REPO, cold) for _ in range(3)]
         first_old = _fresh(old_tree, warm_dir)
         first_plain = _fresh(REPO, cold, on=False)
+        counted = (
+            {t: _instructions(tree, warm_dir) for t, tree in (("old", old_tree), ("new", REPO))}
+            if args.callgrind
+            else {}
+        )
         workers = {"old": Worker(old_tree, warm_dir), "new": Worker(REPO, warm_dir)}
         try:
             objs = [str(o) for o in PAPER_OBJECTS]
@@ -219,13 +263,13 @@ def main() -> None:
     load1 = "{:.2f} / {:.2f} / {:.2f}".format(*os.getloadavg())
     text = _report(
         args, rev.stdout.strip(), (load0, load1), objs, same, steps, times, scores, score_values,
-        (first_cold, first_warm, first_old, first_plain),
+        (first_cold, first_warm, first_old, first_plain), counted,
     )  # fmt: skip
     Path(args.out).write_text(text)
     print(text)
 
 
-def _report(args, rev, loads, objs, same, steps, times, scores, score_values, first) -> str:  # noqa: ANN001
+def _report(args, rev, loads, objs, same, steps, times, scores, score_values, first, counted) -> str:  # noqa: ANN001
     first_cold, first_warm, first_old, first_plain = first
     yes = {True: "yes", False: "**no**"}
     keys = (("old", False), ("new", False), ("old", True), ("new", True))
@@ -295,9 +339,16 @@ def _report(args, rev, loads, objs, same, steps, times, scores, score_values, fi
 
     warm = min(w[1] for w in first_warm)
     agree = "the same in all four" if len(score_values) == 1 else "**they differ**"
+    out += ["", "new / old below 1 is faster; each ratio by the fastest and by the medians."]
+    if counted:
+        out += [
+            "",
+            "Instructions of the Python loop (callgrind, `--callgrind`; the seven trials once, imports and "
+            f"warm-up taken off, hash seed 0): old {counted['old'] / 1e6:.1f} M, "
+            f"new {counted['new'] / 1e6:.1f} M, new / old **{counted['new'] / counted['old']:.4f}**: a count "
+            "of the work done, which the load of the shared machine does not disturb.",
+        ]
     out += [
-        "",
-        "new / old below 1 is faster; each ratio by the fastest and by the medians.",
         "",
         "## One design score",
         "",

@@ -56,7 +56,7 @@ def _call(builder: Any, values: Any, llvm_args: list) -> None:
 
 
 @intrinsic
-def _call_pd(typingctx: Any, address: Any, p: Any, d: Any) -> Any:  # noqa: ARG001 - numba's typer protocol
+def _call_pd(typingctx: Any, address: Any, p: Any, d: Any) -> Any:
     """``f(p, d)`` at ``address``: ``cpSpaceStep(space, dt)``."""
 
     def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
@@ -67,7 +67,7 @@ def _call_pd(typingctx: Any, address: Any, p: Any, d: Any) -> Any:  # noqa: ARG0
 
 
 @intrinsic
-def _call_ppp(typingctx: Any, address: Any, a: Any, b: Any, c: Any) -> Any:  # noqa: ARG001
+def _call_ppp(typingctx: Any, address: Any, a: Any, b: Any, c: Any) -> Any:
     """``f(a, b, c)`` at ``address``, three pointers: ``cpSpaceEachBody(space, func, data)``."""
 
     def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
@@ -78,7 +78,7 @@ def _call_ppp(typingctx: Any, address: Any, a: Any, b: Any, c: Any) -> Any:  # n
 
 
 @intrinsic
-def _call_pdd(typingctx: Any, address: Any, p: Any, x: Any, y: Any) -> Any:  # noqa: ARG001
+def _call_pdd(typingctx: Any, address: Any, p: Any, x: Any, y: Any) -> Any:
     """``f(p, (x, y))`` at ``address``, the vector as two doubles: ``cpBodySetPosition``, ``...Velocity``."""
 
     def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
@@ -89,7 +89,7 @@ def _call_pdd(typingctx: Any, address: Any, p: Any, x: Any, y: Any) -> Any:  # n
 
 
 @intrinsic
-def _clear_count(typingctx: Any, address: Any) -> Any:  # noqa: ARG001 - numba's typer protocol
+def _clear_count(typingctx: Any, address: Any) -> Any:
     """``*(int *)address = 0``: a batch array's element count (``pmFloatArray.num``)."""
 
     def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
@@ -101,7 +101,7 @@ def _clear_count(typingctx: Any, address: Any) -> Any:  # noqa: ARG001 - numba's
 
 
 @numba.njit(cache=True)
-def engine_step(eh):  # noqa: ANN001, ANN201
+def engine_step(eh):
     """:meth:`PymunkEngine.step`: per Pymunk step the loads set and ``cpSpaceStep``; then the state read."""
     p, h = eh
     for _ in range(p[_N_SUB]):
@@ -113,26 +113,26 @@ def engine_step(eh):  # noqa: ANN001, ANN201
 
 
 @numba.njit(cache=True)
-def place_belt(eh, x, y):  # noqa: ANN001, ANN201
+def place_belt(eh, x, y):
     """:meth:`PymunkEngine.place_belt`: ``cpBodySetPosition(belt, (x, y))``, mm."""
     p = eh[0]
     _call_pdd(p[_SET_POS], p[_BELT], x, y)
 
 
 @numba.njit(cache=True)
-def set_palm_velocity(eh, vy):  # noqa: ANN001, ANN201
+def set_palm_velocity(eh, vy):
     """:meth:`PymunkEngine.set_palm_velocity`: ``cpBodySetVelocity(palm, (0, vy))``, mm/s."""
     p = eh[0]
     _call_pdd(p[_SET_VEL], p[_PALM], 0.0, vy)
 
 
 @numba.njit(cache=True)
-def touches_hand(eh):  # noqa: ANN001, ANN201
+def touches_hand(eh):
     """Never called compiled: a trial whose feedback ends at contact runs in Python (planar_sim.jit)."""
     return False
 
 
 @numba.njit(cache=True)
-def tangential_tip(eh, cx, cy, cd, sd, v):  # noqa: ANN001, ANN201
+def tangential_tip(eh, cx, cy, cd, sd, v):
     """Never called compiled: a trial with the tangential tip runs in Python (planar_sim.jit)."""
     return None

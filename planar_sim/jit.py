@@ -81,6 +81,7 @@ __all__ = [
     "env_mode",
     "mode",
     "compiled_loop",
+    "CompiledLoop",
     "why_not",
     "kernel",
     "stats",
@@ -94,9 +95,10 @@ _ON = ("1", "true", "yes", "on")
 _OFF = ("0", "false", "no", "off")
 _AUTO = ("", "auto")
 
-#: Trials a process must be about to run for :func:`auto` to turn the compiled loop on: its
-#: start-up (numba's import and the kernel's load from numba's cache) against what it saves
-#: per trial, measured in ``bench/results/compiled_loop.md`` ("Start-up and break-even").
+#: Trials a process must be about to run for :func:`auto` to turn the compiled loop on (two
+#: design scores): its start-up (numba's import and the kernel's load from numba's cache, about
+#: 0.7 s) is paid back after about 15 trials, the first compilation on a machine (about 7 s,
+#: once per version) after about 150; ``bench/results/compiled_loop.md``, "Start-up and break-even".
 PAYBACK_TRIALS = 60
 
 
