@@ -550,7 +550,9 @@ def evaluate_batch(
 
     desc = getattr(fn, "desc", None) or "batch"
     bar = progress_bar(n, desc, progress if todo else False, initial=n - len(todo))
-    n_tr = _trials_per_process(fn, len(todo), executor, workers)  # for planar_sim.jit.auto
+    c = json.loads(ctext)  # a score batch: the compiled trial loop where its trials pay back (planar_sim.jit)
+    per_row = len(c["objects"]) * c["trials"] if isinstance(c, dict) and c.get("kind") == "score" else 0
+    n_tr = per_row * len(todo) / (1 if executor is None and workers == 1 else workers or default_workers())
     tasks = map_tasks(_guarded, [(fn, X[i], on_error, n_tr) for i in todo], executor, workers, progress=False)
     try:
         for j, r in tasks:
@@ -582,17 +584,8 @@ class _Failure:
         self.message = message
 
 
-def _trials_per_process(fn: Callable, rows: int, executor: cf.Executor | None, workers: int | None) -> float:
-    """The simulated trials each process of a batch runs: a score function's (its config), else 0."""
-    cfg = fn.config() if callable(getattr(fn, "config", None)) else getattr(fn, "config", None)
-    if not (isinstance(cfg, dict) and cfg.get("kind") == "score"):
-        return 0.0
-    processes = 1 if executor is None and workers == 1 else workers or default_workers()
-    return len(cfg["objects"]) * cfg["trials"] * rows / processes
-
-
 def _guarded(fn: Callable, x: np.ndarray, on_error: str, trials: float = 0.0) -> Any:
-    if trials:  # the trials this process is to run: the compiled loop where they pay back its start-up
+    if trials:  # the trials of a score batch this process runs (planar_sim.jit.auto)
         from planar_sim import jit
 
         jit.auto(trials)

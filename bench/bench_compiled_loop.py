@@ -155,6 +155,8 @@ def _instructions(tree: Path, cache: str) -> float:
     """
     env = {**os.environ, "PYTHONPATH": str(tree), "CRAWLERGRIP_CACHE_DIR": cache, "PYTHONHASHSEED": "0"}
     env.pop("CRAWLERGRIP_JIT", None)
+    # The model's generated code into the cache first: the counted processes must both read it.
+    subprocess.run([sys.executable, "-c", _COUNTED, "0"], cwd=tree, env=env, capture_output=True, check=True)
     counts = []
     for n in (0, 1):
         cmd = [
