@@ -343,7 +343,10 @@ def evaluate_batch(
 
     desc = getattr(fn, "desc", None) or "batch"
     bar = progress_bar(n, desc, progress if todo else False, initial=n - len(todo))
-    tasks = map_tasks(_guarded, [(fn, X[i], on_error) for i in todo], executor, workers, progress=False)
+    c = json.loads(ctext)  # a score batch: the compiled trial loop where its trials pay back (planar_sim.jit)
+    per_row = len(c["objects"]) * c["trials"] if isinstance(c, dict) and c.get("kind") == "score" else 0
+    n_tr = per_row * len(todo) / (1 if executor is None and workers == 1 else workers or default_workers())
+    tasks = map_tasks(_guarded, [(fn, X[i], on_error, n_tr) for i in todo], executor, workers, progress=False)
     try:
         for j, r in tasks:
             i = todo[j]
@@ -374,7 +377,11 @@ class _Failure:
         self.message = message
 
 
-def _guarded(fn: Callable, x: np.ndarray, on_error: str) -> Any:
+def _guarded(fn: Callable, x: np.ndarray, on_error: str, trials: float = 0.0) -> Any:
+    if trials:  # the trials of a score batch this process runs (planar_sim.jit.auto)
+        from planar_sim import jit
+
+        jit.auto(trials)
     try:
         return np.asarray(fn(x), dtype=float)
     except (KeyboardInterrupt, SystemExit):
