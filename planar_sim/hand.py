@@ -11,8 +11,8 @@ Joints: pivot joints at the MPs (palm-PP) and IPs (PP-DP); rotary limit joints
 for the mechanism's ranges, ``0 <= theta_M <= design.theta_M_max`` at the MPs and
 ``theta_I <= design.theta_I_max`` at the IPs, and for the parallel-link stopper,
 written between the DP and the palm (the DP cannot turn outwards past
-vertical, ``theta_M + theta_I >= theta_ofs``): SPEC measured stiff penalty
-torques failing where constraints hold. The belt body of the crawler rides on
+vertical, ``theta_M + theta_I >= theta_ofs``): constraints, because stiff penalty
+torques were measured to fail where constraints hold. The belt body of the crawler rides on
 finger 2's DP (see :mod:`planar_sim.crawler`).
 
 Collisions: every pair of parts that can touch in the hardware touches here.

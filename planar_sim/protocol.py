@@ -1,7 +1,7 @@
 """The trial protocol: every number that says how one grasp trial is run (SI units).
 
 A :class:`TrialProtocol` is a frozen dataclass validated on construction. Its
-defaults are those of ``docs/simulation.md`` (the project's SPEC, "Trial
+defaults are those of ``docs/simulation.md`` ("Trial
 protocol" and "Values the paper does not give"); the world constants that the
 paper leaves open (finger mass, belt inertia and drag, contact frictions) live
 here too, so that a trial is fully described by ``(design, object, protocol, seed)``.

@@ -20,7 +20,7 @@ indexing of the buffers, ``math``'s functions, calls of those globals; and its g
 only those (plus the status codes below). Numba compiles without fast-math: the same
 doubles come out, in the same order, bit for bit (``tests/unit/planar_sim/test_jit.py``).
 
-It is written for the Python loop's speed too (SPEC: a Python step's cost is its name lookups
+It is written for the Python loop's speed too (a Python step's cost is its name lookups
 and calls): what a step reads is a local (the constants are unpacked from their tuples once per
 call, which makes up to ``check_every`` steps), the engine's buffers are indexed directly, and
 the engine's operations are Chipmunk's calls with no layer between (``PymunkEngine.loop_ops``).

@@ -8,7 +8,7 @@ after an ``@`` (``box:150x3@rubber``, see :mod:`planar_sim.objects`).
 
 The ``default`` material is the project's object of versions 0.1-0.3:
 500 kg/m^3 and the protocol's coefficients (belt 1.0, fingers 0.5, ground
-0.5; SPEC "Values the paper does not give"). Nothing of an object of the
+0.5; docs/model.md, "Values the paper does not give"). Nothing of an object of the
 default material changes with this module.
 
 The other values are handbook values: one representative number picked from
@@ -105,7 +105,7 @@ class Material:
         }
 
 
-#: The project's object material of versions 0.1-0.3 (SPEC defaults).
+#: The project's object material of versions 0.1-0.3 (the protocol's defaults).
 DEFAULT_MATERIAL = Material(
     "default",
     500.0,
@@ -113,7 +113,7 @@ DEFAULT_MATERIAL = Material(
     0.5,
     0.5,
     None,
-    "the project's default object (SPEC): density not given by the paper, 500 kg/m^3; the protocol's "
+    "the project's default object: density not given by the paper, 500 kg/m^3; the protocol's "
     "coefficients belt 1.0, fingers 0.5, ground 0.5; rigid",
 )
 

@@ -29,7 +29,7 @@ plain gripper (mode c). The band is ``[T_low, min(T_high, T_max)]``; the
 travel is the slider (= belt) advance reached by ``T_max``.
 
 Defaults ``mu_b = 1.0`` (belt-object) and ``mu_f = 0.5`` (finger-object) are
-those of SPEC.md.
+the trial protocol's (docs/simulation.md).
 """
 
 from __future__ import annotations

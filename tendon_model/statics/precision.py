@@ -143,7 +143,7 @@ def precision_band(
     width : float
         Object width between the DP inner faces, m (> 0); default the 20 mm cylinder.
     mu_b, mu_f : float
-        Belt-object and finger-object friction coefficients (>= 0; SPEC's 1.0 and 0.5).
+        Belt-object and finger-object friction coefficients (>= 0; the trial protocol's 1.0 and 0.5).
     weight : float
         Force along the DP opposing the draw-in (the object's weight when lifted), N (>= 0).
     min_force : float
