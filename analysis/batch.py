@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import atexit
 import concurrent.futures as cf
+import json
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any

@@ -85,7 +85,9 @@ def main() -> None:
         help="take the best designs from this study (default the committed ranges2000, run at the "
         "0.2.0 defaults of 10 iterations; '' for the neighbourhood of the old paper2000 optimum)",
     )
-    ap.add_argument("--storage", default="journal:studies/ranges2000.journal.gz", help="storage URL of --study")
+    ap.add_argument(
+        "--storage", default="journal:studies/ranges2000.journal.gz", help="storage URL of --study"
+    )
     ap.add_argument(
         "--noise-floor",
         type=int,

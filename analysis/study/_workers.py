@@ -95,7 +95,9 @@ def make_sampler(name: str = "tpe", seed: int | None = 0, n_startup_trials: int 
     if name == "tpe":
         with warnings.catch_warnings():  # constant_liar is experimental before Optuna 4.4; it is wanted here
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-            return optuna.samplers.TPESampler(seed=seed, constant_liar=True, n_startup_trials=n_startup_trials)
+            return optuna.samplers.TPESampler(
+                seed=seed, constant_liar=True, n_startup_trials=n_startup_trials
+            )
     if name == "cmaes":
         try:
             import cmaes  # noqa: F401
