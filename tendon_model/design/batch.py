@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ArgumentError, DesignError, UnknownKeyError
+from ..errors import ArgumentError, DesignError
 from .fields import _BOOL_FIELDS, OPTIMIZED
 from .gripper import _NUMERIC, GripperDesign
-from .rules import _validate
+from .rules import _check_keys, _validate
 
 __all__ = ["DesignBatch"]
 
@@ -32,15 +32,7 @@ class DesignBatch:
     __slots__ = ("_data", "_n")
 
     def __init__(self, **arrays: Any):
-        names = [f.name for f in fields(GripperDesign)]
-        for k in arrays:
-            if k not in names:
-                raise UnknownKeyError("design field", k, names)
-        missing = [k for k in OPTIMIZED if k not in arrays]
-        if missing:
-            raise DesignError(
-                missing[0], None, "is required (one of the 8 optimized parameters)", missing=True
-            )
+        _check_keys(arrays, [f.name for f in fields(GripperDesign)])
         n = None
         for k in OPTIMIZED:
             a = np.asarray(arrays[k], dtype=float)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import DesignError, InputFileError, UnknownKeyError
 from .fields import _BOOL_FIELDS, FRICTION_FIELDS, OPTIMIZED, _from_mm_dict, _kind, _to_mm_dict
-from .rules import UPPER_BOUNDS, _validate
+from .rules import UPPER_BOUNDS, _check_keys, _validate
 from .space import DESIGN_SPACE
 
 __all__ = [
@@ -186,15 +186,7 @@ class GripperDesign:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> GripperDesign:
         """Build a design from a mapping of field names to SI values; unknown keys raise."""
-        names = [f.name for f in fields(cls)]
-        for k in d:
-            if k not in names:
-                raise UnknownKeyError("design field", k, names)
-        missing = [k for k in OPTIMIZED if k not in d]
-        if missing:
-            raise DesignError(
-                missing[0], None, "is required (one of the 8 optimized parameters)", missing=True
-            )
+        _check_keys(d, [f.name for f in fields(cls)])
         return cls(**dict(d))
 
     @classmethod

@@ -8,13 +8,13 @@ that differs, in the mm convention.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from ..errors import DesignError
-from .fields import MM_FIELDS, N_PER_MM_FIELDS
+from ..errors import DesignError, UnknownKeyError
+from .fields import MM_FIELDS, N_PER_MM_FIELDS, OPTIMIZED
 
 __all__ = ["UPPER_BOUNDS"]
 
@@ -42,6 +42,17 @@ UPPER_BOUNDS: tuple[tuple[str, float, str, str], ...] = (
     ("K_damp", 100.0, "N m s/rad", "joint damping that lets a finger move at all"),
     ("tau_f", 100.0, "N m", "a joint friction a 10 kN tendon on a 10 mm arm could overcome"),
 )
+
+
+def _check_keys(keys: Iterable[str], names: Sequence[str]) -> None:
+    """Refuse a key that is not a design field and a missing optimized parameter, naming it."""
+    keys = list(keys)
+    for k in keys:
+        if k not in names:
+            raise UnknownKeyError("design field", k, names)
+    missing = [k for k in OPTIMIZED if k not in keys]
+    if missing:
+        raise DesignError(missing[0], None, "is required (one of the 8 optimized parameters)", missing=True)
 
 
 def _physical_rules(p: Mapping[str, Any]) -> Iterator[tuple[str, Any, Any, str]]:
