@@ -271,14 +271,18 @@ def test_multi_objective_refuses_cmaes_and_a_pruner():
         optimize("x", ":memory:", n_trials=1, objectives="score,mean", pruner="sha")
 
 
-def test_compiled_loop_in_a_worker_is_on_while_it_runs_and_restored():
+def test_compiled_loop_in_a_worker_is_on_while_it_runs_and_restored(monkeypatch):
     from analysis.study._workers import _compiled_loop
     from planar_sim import jit
 
-    if jit.available():
-        pytest.skip(f"compiled loop unavailable: {jit.available()}")
+    if jit.available() or jit._import_failure():
+        pytest.skip(f"compiled loop unavailable: {jit.available() or jit._import_failure()}")
     import os
 
+    # the default mode (CRAWLERGRIP_JIT unset), whatever an earlier test in this process set
+    monkeypatch.setitem(jit._state, "mode", "auto")
+    monkeypatch.setitem(jit._state, "on", False)
+    monkeypatch.setitem(jit._state, "bad", None)
     before, env = jit.enabled(), os.environ.get("CRAWLERGRIP_JIT")
     with _compiled_loop(True):
         assert jit.enabled()
