@@ -188,7 +188,7 @@ def belt_update(
 
     Notes
     -----
-    The trial loop (:mod:`planar_sim.trial`) takes the constants from :func:`belt_step` once
+    The trial step (:mod:`planar_sim.step`) takes the constants from :func:`belt_step` once
     per trial and writes out the four lines above in its loop; a change to them must be made
     there too (the golden fingerprints, ``tests/integration/test_golden_outputs.py``, would
     show it).
